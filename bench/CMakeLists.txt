@@ -1,0 +1,1 @@
+# bench/ — benchmarks (Google Benchmark); not tests.

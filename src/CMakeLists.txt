@@ -1,0 +1,37 @@
+# src/ — tabletsim_core (physics, engine, scenarios, analysis: Eigen + OpenMP only),
+# tabletsim_io (config, VTK, HDF5, JSON, CSV) and the tabletsim command line.
+add_library(tabletsim_core STATIC
+  engine/engine.cpp
+  scenario/run_config.cpp
+  scenario/build.cpp
+  scenario/die.cpp
+  scenario/free_run.cpp
+  analysis/bed_metrics.cpp
+)
+target_include_directories(tabletsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tabletsim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_compile_options(tabletsim_core PRIVATE ${TABLETSIM_WARNINGS})
+
+if(TABLETSIM_WITH_IO)
+  find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+  find_package(HDF5 REQUIRED COMPONENTS C)
+  find_package(tomlplusplus REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+
+  add_library(tabletsim_io STATIC
+    io/config.cpp
+    io/vtk_writer.cpp
+    io/run_directory.cpp
+    io/csv.cpp
+  )
+  target_include_directories(tabletsim_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(tabletsim_io
+    PUBLIC tabletsim_core nlohmann_json::nlohmann_json
+    PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML hdf5::hdf5 tomlplusplus::tomlplusplus)
+  target_compile_options(tabletsim_io PRIVATE ${TABLETSIM_WARNINGS})
+
+  add_executable(tabletsim app/main.cpp app/commands.cpp)
+  target_link_libraries(tabletsim PRIVATE tabletsim_io CLI11::CLI11)
+  target_compile_options(tabletsim PRIVATE ${TABLETSIM_WARNINGS})
+endif()

@@ -1,0 +1,19 @@
+// app/commands.h — the CLI's commands: each returns a process exit code.
+#pragma once
+
+#include <string>
+
+namespace tabletsim {
+
+struct RunOptions {
+    std::string configPath;  ///< empty: the built-in default (the paper's tablet)
+    std::string outDir;      ///< empty: runs/<name>/
+    bool overwrite = false;
+    bool quiet = false;
+    int threads = -1;        ///< −1: from the config
+};
+
+int runCommand(const RunOptions& options);
+int checkCommand(const std::string& configPath);
+
+}  // namespace tabletsim

@@ -1,0 +1,42 @@
+// core/errors.h — typed exceptions thrown at the edges; only app/main maps them to exit codes.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace tabletsim {
+
+/// Base of every tabletsim error; the message names the place, the value, what was expected and a fix.
+class Error : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// Bad configuration or setup (exit code 2).
+class ConfigError : public Error {
+public:
+    using Error::Error;
+};
+
+/// A file could not be read or written (exit code 3).
+class IoError : public Error {
+public:
+    using Error::Error;
+};
+
+/// The model was asked for something it cannot do, e.g. placing particles that do not fit (exit code 2).
+class ModelError : public Error {
+public:
+    using Error::Error;
+};
+
+/// Process exit codes, documented in docs/cli.md.
+enum ExitCode : int {
+    kExitOk = 0,
+    kExitInternal = 1,
+    kExitConfig = 2,
+    kExitIo = 3,
+    kExitDiverged = 4,
+};
+
+}  // namespace tabletsim

@@ -1,0 +1,476 @@
+// engine/engine.cpp — neighbor list, force assembly and the velocity-Verlet step loop.
+#include "engine/engine.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "model/friction.h"
+
+namespace tabletsim {
+
+ContactLaw Model::pairLaw(int mi, int mj) const {
+    if (mi == mj) return materials[mi].law;
+    return mixLaws(materials[mi].law, materials[mj].law);
+}
+
+double Model::pairFriction(int mi, int mj) const {
+    return 0.5 * (materials[mi].friction + materials[mj].friction);
+}
+
+std::vector<int> indexById(const ParticleStore& particles) {
+    ParticleId maxId = -1;
+    for (ParticleId id : particles.id) maxId = std::max(maxId, id);
+    std::vector<int> index(static_cast<size_t>(maxId + 1), -1);
+    for (int i = 0; i < particles.size(); ++i) index[particles.id[i]] = i;
+    return index;
+}
+
+void resolveModel(Model& model, const ParticleStore& particles, const std::vector<Wall>& walls) {
+    double rMax = 0.0;
+    for (double r : particles.radius) rMax = std::max(rMax, r);
+    if (model.skin <= 0.0) model.skin = 0.2 * rMax;
+    if (model.timeStep.maxStep > 0.0 || particles.size() == 0) return;
+    // Stiffness at first touch: f'(0) = k + A·a, or the plastic unloading slope f'(0)/B.
+    auto firstTouchStiffness = [&](const ContactLaw& law) {
+        const double s0 = law.k + law.A * law.a;
+        return model.unloading == Unloading::kPlastic && law.B > 0.0 ? s0 / law.B : s0;
+    };
+    double limit = std::numeric_limits<double>::infinity();
+    const int nMat = static_cast<int>(model.materials.size());
+    // The lightest particle of each material bounds its pairs and wall contacts.
+    std::vector<double> lightest(nMat, std::numeric_limits<double>::infinity());
+    for (int i = 0; i < particles.size(); ++i)
+        lightest[particles.material[i]] = std::min(lightest[particles.material[i]], particles.mass[i]);
+    for (int p = 0; p < nMat; ++p) {
+        if (!std::isfinite(lightest[p])) continue;
+        for (int q = 0; q < nMat; ++q) {
+            if (!std::isfinite(lightest[q])) continue;
+            const double m = effectiveMass(lightest[p], lightest[q]);
+            limit = std::min(limit, contactStepLimit(model.timeStep.stiffnessFactor, m,
+                                                     firstTouchStiffness(model.pairLaw(p, q))));
+        }
+        for (const Wall& w : walls) {
+            limit = std::min(limit, contactStepLimit(model.timeStep.stiffnessFactor, lightest[p],
+                                                     firstTouchStiffness(model.pairLaw(w.material, p))));
+        }
+    }
+    model.timeStep.maxStep = limit;
+}
+
+void moveWalls(std::vector<Wall>& walls, double t, double dt) {
+    for (Wall& w : walls) {
+        if (w.motion.kind == WallMotion::Kind::kFixed) {
+            w.velocity.setZero();
+            continue;
+        }
+        w.point.z() = w.motion.position(t);
+        // Velocity over the last drift, consistent with the particles' half-step velocities.
+        const double tMid = dt > 0.0 ? t - 0.5 * dt : t;
+        w.velocity = Vec3(0.0, 0.0, w.motion.speed(tMid));
+    }
+}
+
+namespace {
+
+/// Bins particles into cells of edge >= the interaction range; fills ws.cellStart/cellParticles.
+struct Grid {
+    Vec3 origin;
+    double cell = 1.0;
+    int nx = 1, ny = 1, nz = 1;
+    int index(int ix, int iy, int iz) const { return (iz * ny + iy) * nx + ix; }
+    void locate(const Vec3& x, int& ix, int& iy, int& iz) const {
+        ix = std::clamp(static_cast<int>((x.x() - origin.x()) / cell), 0, nx - 1);
+        iy = std::clamp(static_cast<int>((x.y() - origin.y()) / cell), 0, ny - 1);
+        iz = std::clamp(static_cast<int>((x.z() - origin.z()) / cell), 0, nz - 1);
+    }
+};
+
+Grid binParticles(const ParticleStore& p, double range, Workspace& ws) {
+    Grid g;
+    const int n = p.size();
+    Vec3 lo = p.position.rowwise().minCoeff();
+    Vec3 hi = p.position.rowwise().maxCoeff();
+    g.origin = lo;
+    g.cell = range;
+    const Vec3 extent = hi - lo;
+    // Cap the cell count so a stray particle cannot blow up memory; cells then grow.
+    const double maxCells = std::max(64.0, 8.0 * n);
+    for (;;) {
+        g.nx = std::max(1, static_cast<int>(extent.x() / g.cell) + 1);
+        g.ny = std::max(1, static_cast<int>(extent.y() / g.cell) + 1);
+        g.nz = std::max(1, static_cast<int>(extent.z() / g.cell) + 1);
+        if (static_cast<double>(g.nx) * g.ny * g.nz <= maxCells) break;
+        g.cell *= 1.5;
+    }
+    const int nCells = g.nx * g.ny * g.nz;
+    ws.cellStart.assign(nCells + 1, 0);
+    std::vector<int> cellOf(n);
+    for (int i = 0; i < n; ++i) {
+        int ix, iy, iz;
+        g.locate(p.position.col(i), ix, iy, iz);
+        cellOf[i] = g.index(ix, iy, iz);
+        ++ws.cellStart[cellOf[i] + 1];
+    }
+    std::partial_sum(ws.cellStart.begin(), ws.cellStart.end(), ws.cellStart.begin());
+    ws.cellParticles.resize(n);
+    std::vector<int> fill(ws.cellStart.begin(), ws.cellStart.end() - 1);
+    for (int i = 0; i < n; ++i) ws.cellParticles[fill[cellOf[i]]++] = i;
+    return g;
+}
+
+/// Calls visit(j) for every particle j with id[j] > id[i] within R_i + R_j + skin of particle i.
+template <class Visit>
+void forEachNeighbor(const ParticleStore& p, const Grid& g, const Workspace& ws, int i, double skin,
+                     Visit&& visit) {
+    const Vec3 xi = p.position.col(i);
+    int ix, iy, iz;
+    g.locate(xi, ix, iy, iz);
+    const ParticleId idi = p.id[i];
+    for (int z = std::max(0, iz - 1); z <= std::min(g.nz - 1, iz + 1); ++z)
+        for (int y = std::max(0, iy - 1); y <= std::min(g.ny - 1, iy + 1); ++y)
+            for (int x = std::max(0, ix - 1); x <= std::min(g.nx - 1, ix + 1); ++x) {
+                const int c = g.index(x, y, z);
+                for (int k = ws.cellStart[c]; k < ws.cellStart[c + 1]; ++k) {
+                    const int j = ws.cellParticles[k];
+                    if (p.id[j] <= idi) continue;
+                    const double range = p.radius[i] + p.radius[j] + skin;
+                    if ((p.position.col(j) - xi).squaredNorm() < range * range) visit(j);
+                }
+            }
+}
+
+}  // namespace
+
+/// Rebuilds the pair list from the grid, carrying each pair's history and bond across by id.
+/// Bonded partners stay listed at any distance (a stretched bond acts until it breaks).
+static void buildPairs(const Model& model, State& s, Workspace& ws) {
+    const ParticleStore& p = s.particles;
+    const int n = p.size();
+    double rMax = 0.0;
+    for (double r : p.radius) rMax = std::max(rMax, r);
+    const Grid grid = binParticles(p, 2.0 * rMax + model.skin, ws);
+    ws.indexOfId = indexById(p);
+
+    const PairList& old = s.pairs;
+    std::vector<int> oldRowOfId(ws.indexOfId.size(), -1);
+    for (size_t r = 0; r < old.rowOwnerId.size(); ++r) {
+        const ParticleId owner = old.rowOwnerId[r];
+        if (owner >= 0 && static_cast<size_t>(owner) < oldRowOfId.size()) oldRowOfId[owner] = int(r);
+    }
+    // Calls visit(j) for the old bonded partners of i that the grid search does not reach.
+    auto forEachDistantBond = [&](int i, auto&& visit) {
+        const int r = oldRowOfId[p.id[i]];
+        if (r < 0) return;
+        for (int c = old.rowStart[r]; c < old.rowStart[r + 1]; ++c) {
+            if (old.bond[c] < 0) continue;
+            const ParticleId partner = old.secondId[c];
+            if (static_cast<size_t>(partner) >= ws.indexOfId.size()) continue;
+            const int j = ws.indexOfId[partner];
+            if (j < 0) continue;
+            const double range = p.radius[i] + p.radius[j] + model.skin;
+            if ((p.position.col(j) - p.position.col(i)).squaredNorm() >= range * range) visit(j);
+        }
+    };
+
+    PairList next;
+    next.rowStart.assign(n + 1, 0);
+    next.rowOwnerId = p.id;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; ++i) {
+        int count = 0;
+        forEachNeighbor(p, grid, ws, i, model.skin, [&](int) { ++count; });
+        forEachDistantBond(i, [&](int) { ++count; });
+        next.rowStart[i + 1] = count;
+    }
+    std::partial_sum(next.rowStart.begin(), next.rowStart.end(), next.rowStart.begin());
+    const int nPairs = next.rowStart[n];
+    next.first.resize(nPairs);
+    next.second.resize(nPairs);
+    next.secondId.resize(nPairs);
+    next.history.assign(nPairs, ContactHistory{});
+    next.bond.assign(nPairs, -1);
+
+#pragma omp parallel
+    {
+        std::vector<std::pair<ParticleId, int>> row;
+#pragma omp for schedule(static)
+        for (int i = 0; i < n; ++i) {
+            row.clear();
+            auto add = [&](int j) { row.emplace_back(p.id[j], j); };
+            forEachNeighbor(p, grid, ws, i, model.skin, add);
+            forEachDistantBond(i, add);
+            std::sort(row.begin(), row.end());
+            const int begin = next.rowStart[i];
+            for (size_t k = 0; k < row.size(); ++k) {
+                next.first[begin + k] = i;
+                next.second[begin + k] = row[k].second;
+                next.secondId[begin + k] = row[k].first;
+            }
+            // Merge walk with the old row of the same owner id: both are sorted by partner id.
+            const int r = oldRowOfId[p.id[i]];
+            if (r < 0) continue;
+            int c = old.rowStart[r];
+            const int cEnd = old.rowStart[r + 1];
+            for (size_t k = 0; k < row.size() && c < cEnd; ++k) {
+                while (c < cEnd && old.secondId[c] < row[k].first) ++c;
+                if (c < cEnd && old.secondId[c] == row[k].first) {
+                    next.history[begin + k] = old.history[c];
+                    next.bond[begin + k] = old.bond[c];
+                }
+            }
+        }
+    }
+
+    // Incoming lists: for each particle, the pairs where it is `second`, in owner-id order.
+    next.incomingStart.assign(n + 1, 0);
+    for (int c = 0; c < nPairs; ++c) ++next.incomingStart[next.second[c] + 1];
+    std::partial_sum(next.incomingStart.begin(), next.incomingStart.end(),
+                     next.incomingStart.begin());
+    next.incoming.resize(nPairs);
+    std::vector<int> fill(next.incomingStart.begin(), next.incomingStart.end() - 1);
+    for (int id = 0; id < static_cast<int>(ws.indexOfId.size()); ++id) {
+        const int i = ws.indexOfId[id];
+        if (i < 0) continue;
+        for (int c = next.rowStart[i]; c < next.rowStart[i + 1]; ++c)
+            next.incoming[fill[next.second[c]]++] = c;
+    }
+    s.pairs = std::move(next);
+    ws.referencePosition = p.position;
+    ws.needsRebuild = false;
+    ++s.neighborBuilds;
+}
+
+namespace {
+
+/// Result of one body–body or body–wall contact, on the first body.
+struct ContactResult {
+    Vec3 force = Vec3::Zero();       ///< [N]
+    Vec3 torqueAxis = Vec3::Zero();  ///< n × F_t; torque = R·(n × F_t) [N]
+    double normalForce = 0.0;        ///< [N]
+    double stepLimit = std::numeric_limits<double>::infinity();  ///< [s]
+    bool touching = false;
+};
+
+/// Contact of body 1 with body 2 along unit normal n (from 1 towards 2) at overlap δ: normal law
+/// (paper or plastic variant) and Cundall–Strack friction. vRel: velocity of body 1 relative to
+/// body 2 at the contact point [m/s]. Updates the contact's history.
+inline ContactResult contactForce(const Model& model, const ContactLaw& law, double mu,
+                                  double overlap, const Vec3& n, const Vec3& vRel, double mEff,
+                                  double dt, ContactHistory& h) {
+    ContactResult out;
+    const double overlapRate = vRel.dot(n);  // > 0 while the bodies approach
+    const NormalForce normal = model.unloading == Unloading::kPaper
+                                   ? paperNormalForce(law, overlap, overlapRate)
+                                   : plasticNormalForce(law, overlap, h.maxOverlap);
+    const Vec3 vt = vRel - overlapRate * n;
+    const double kt = tangentialStiffness(law.stiffness(overlap));
+    const Vec3 ft = tangentialForce(h.tangential, n, vt, dt, kt, mu, normal.force);
+    out.force = -normal.force * n + ft;
+    out.torqueAxis = n.cross(ft);
+    out.normalForce = normal.force;
+    out.stepLimit = contactStepLimit(model.timeStep.stiffnessFactor, mEff, normal.stiffness);
+    out.touching = true;
+    return out;
+}
+
+/// Contact of particle i with wall w, or none. Normal n points from the particle to the wall.
+inline ContactResult wallContact(const Model& model, const Wall& w, const ParticleStore& p, int i,
+                                 double dt, ContactHistory& h) {
+    if (!w.enabled) return {};
+    const Vec3 x = p.position.col(i);
+    const double r = p.radius[i];
+    double overlap = 0.0;
+    Vec3 n;
+    if (w.kind == Wall::Kind::kPlane) {
+        const double gap = (x - w.point).dot(w.normal);
+        overlap = r - gap;
+        n = -w.normal;
+    } else {
+        if (x.z() < w.zMin || x.z() > w.zMax) overlap = -1.0;
+        else {
+            Vec3 radial = x - w.point;
+            radial.z() = 0.0;
+            const double rho = radial.norm();
+            overlap = r - (w.radius - rho);
+            n = rho > 0.0 ? Vec3(radial / rho) : Vec3::UnitX();
+        }
+    }
+    if (overlap <= 0.0) {
+        h = ContactHistory{};
+        return {};
+    }
+    const Vec3 vRel = p.velocity.col(i) - w.velocity + r * Vec3(p.angularVelocity.col(i)).cross(n);
+    const int mp = p.material[i];
+    return contactForce(model, model.pairLaw(w.material, mp), model.pairFriction(w.material, mp),
+                        overlap, n, vRel, p.mass[i], dt, h);
+}
+
+/// Forces and torques on every particle and wall at the current positions, using the current
+/// (half-step) velocities for rates; history advances by dt. Then kicks velocities by dt/2.
+void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt, double kick) {
+    ParticleStore& p = s.particles;
+    PairList& pl = s.pairs;
+    const int n = p.size();
+    const int nPairs = pl.size();
+    const int nWalls = static_cast<int>(s.walls.size());
+    ws.pairForce.resize(3, nPairs);
+    ws.pairTorqueAxis.resize(3, nPairs);
+    ws.pairTouching.resize(nPairs);
+    ws.wallForceOnParticle.resize(nWalls);
+    for (auto& m : ws.wallForceOnParticle) m.resize(3, n);
+    ws.wallNormalOnParticle.resize(static_cast<size_t>(n) * nWalls);
+    ws.coordination.resize(n);
+    const int nThreads = omp_get_max_threads();
+    ws.stepLimitPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
+    std::vector<double> speedPerThread(nThreads, 0.0);
+
+#pragma omp parallel
+    {
+        const int t = omp_get_thread_num();
+        double limit = std::numeric_limits<double>::infinity();
+        // 1. Pair forces, each computed once, on the lower-id particle.
+#pragma omp for schedule(static)
+        for (int c = 0; c < nPairs; ++c) {
+            const int i = pl.first[c], j = pl.second[c];
+            const Vec3 d = p.position.col(j) - p.position.col(i);
+            const double sumR = p.radius[i] + p.radius[j];
+            const double dist2 = d.squaredNorm();
+            ContactHistory& h = pl.history[c];
+            if (dist2 >= sumR * sumR || dist2 == 0.0) {
+                h = ContactHistory{};
+                ws.pairForce.col(c).setZero();
+                ws.pairTorqueAxis.col(c).setZero();
+                ws.pairTouching[c] = 0;
+                continue;
+            }
+            const double dist = std::sqrt(dist2);
+            const Vec3 nrm = d / dist;
+            const Vec3 vRel = p.velocity.col(i) - p.velocity.col(j) +
+                              (p.radius[i] * Vec3(p.angularVelocity.col(i)) +
+                               p.radius[j] * Vec3(p.angularVelocity.col(j)))
+                                  .cross(nrm);
+            const int mi = p.material[i], mj = p.material[j];
+            const ContactResult r =
+                contactForce(model, model.pairLaw(mi, mj), model.pairFriction(mi, mj), sumR - dist,
+                             nrm, vRel, effectiveMass(p.mass[i], p.mass[j]), dt, h);
+            ws.pairForce.col(c) = r.force;
+            ws.pairTorqueAxis.col(c) = r.torqueAxis;
+            ws.pairTouching[c] = 1;
+            limit = std::min(limit, r.stepLimit);
+        }
+        // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
+        double vmax2 = 0.0;
+#pragma omp for schedule(static)
+        for (int i = 0; i < n; ++i) {
+            Vec3 f = Vec3::Zero();
+            Vec3 axisSum = Vec3::Zero();
+            int touching = 0;
+            for (int k = pl.incomingStart[i]; k < pl.incomingStart[i + 1]; ++k) {
+                const int c = pl.incoming[k];
+                f -= ws.pairForce.col(c);
+                axisSum += ws.pairTorqueAxis.col(c);
+                touching += ws.pairTouching[c];
+            }
+            for (int c = pl.rowStart[i]; c < pl.rowStart[i + 1]; ++c) {
+                f += ws.pairForce.col(c);
+                axisSum += ws.pairTorqueAxis.col(c);
+                touching += ws.pairTouching[c];
+            }
+            Vec3 torque = p.radius[i] * axisSum;
+            for (int w = 0; w < nWalls; ++w) {
+                const ContactResult r = wallContact(model, s.walls[w], p, i, dt,
+                                                    s.wallHistory[static_cast<size_t>(i) * nWalls + w]);
+                f += r.force;
+                torque += p.radius[i] * r.torqueAxis;
+                ws.wallForceOnParticle[w].col(i) = -r.force;
+                ws.wallNormalOnParticle[static_cast<size_t>(i) * nWalls + w] = r.normalForce;
+                limit = std::min(limit, r.stepLimit);
+            }
+            f += p.mass[i] * model.gravity;
+            p.force.col(i) = f;
+            p.torque.col(i) = torque;
+            ws.coordination[i] = touching;
+            p.velocity.col(i) += kick * f / p.mass[i];
+            p.angularVelocity.col(i) += kick * torque / p.inertia[i];
+            vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
+        }
+        ws.stepLimitPerThread[t] = limit;
+        speedPerThread[t] = vmax2;
+    }
+    ws.contactStepLimit = *std::min_element(ws.stepLimitPerThread.begin(), ws.stepLimitPerThread.end());
+    s.maxSpeed = std::sqrt(*std::max_element(speedPerThread.begin(), speedPerThread.end()));
+
+    // 3. Wall totals, summed in id order so they do not depend on storage order or threads.
+    for (int w = 0; w < nWalls; ++w) {
+        Wall& wall = s.walls[w];
+        wall.force.setZero();
+        wall.normalForce = 0.0;
+        wall.contacts = 0;
+        for (int i : ws.indexOfId) {
+            if (i < 0) continue;
+            const double fn = ws.wallNormalOnParticle[static_cast<size_t>(i) * nWalls + w];
+            if (fn == 0.0 && ws.wallForceOnParticle[w].col(i).isZero()) continue;
+            wall.force += ws.wallForceOnParticle[w].col(i);
+            wall.normalForce += fn;
+            ++wall.contacts;
+        }
+    }
+}
+
+void ensureSizes(State& s) {
+    const size_t need = static_cast<size_t>(s.particles.size()) * s.walls.size();
+    if (s.wallHistory.size() != need) s.wallHistory.resize(need);
+}
+
+}  // namespace
+
+void initialize(const Model& model, State& s, Workspace& ws) {
+    ensureSizes(s);
+    double rMin = std::numeric_limits<double>::infinity();
+    for (double r : s.particles.radius) rMin = std::min(rMin, r);
+    ws.minRadius = rMin;
+    moveWalls(s.walls, s.time, 0.0);
+    buildPairs(model, s, ws);
+    computeForcesAndKick(model, s, ws, 0.0, 0.0);
+    s.dt = nextTimeStep(model.timeStep, 0.0, ws.contactStepLimit, ws.minRadius, s.maxSpeed);
+}
+
+void step(const Model& model, State& s, Workspace& ws) {
+    ParticleStore& p = s.particles;
+    const int n = p.size();
+    const double dt = s.dt;
+    const double half = 0.5 * dt;
+    double maxDisplacement2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : maxDisplacement2)
+    for (int i = 0; i < n; ++i) {
+        p.velocity.col(i) += half * p.force.col(i) / p.mass[i];
+        p.angularVelocity.col(i) += half * p.torque.col(i) / p.inertia[i];
+        p.position.col(i) += dt * p.velocity.col(i);
+        maxDisplacement2 =
+            std::max(maxDisplacement2, (p.position.col(i) - ws.referencePosition.col(i)).squaredNorm());
+    }
+    s.time += dt;
+    moveWalls(s.walls, s.time, dt);
+    const double halfSkin = 0.5 * model.skin;
+    if (ws.needsRebuild || maxDisplacement2 > halfSkin * halfSkin) buildPairs(model, s, ws);
+    computeForcesAndKick(model, s, ws, dt, half);
+    ++s.steps;
+    s.dt = nextTimeStep(model.timeStep, dt, ws.contactStepLimit, ws.minRadius, s.maxSpeed);
+}
+
+EnergySummary kineticEnergy(const State& s, const Workspace& ws) {
+    EnergySummary e;
+    const ParticleStore& p = s.particles;
+    for (int i : ws.indexOfId) {
+        if (i < 0) continue;
+        e.translational += 0.5 * p.mass[i] * p.velocity.col(i).squaredNorm();
+        e.rotational += 0.5 * p.inertia[i] * p.angularVelocity.col(i).squaredNorm();
+    }
+    return e;
+}
+
+}  // namespace tabletsim

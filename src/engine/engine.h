@@ -1,0 +1,92 @@
+// engine/engine.h — immutable Model, mutable State and the step loop (velocity Verlet, adaptive Δt).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/vec.h"
+#include "model/contact_law.h"
+#include "model/time_step.h"
+#include "state/contact_store.h"
+#include "state/particle_store.h"
+#include "state/walls.h"
+
+namespace tabletsim {
+
+/// One material: the Eq. 1 constants, friction and density.
+struct Material {
+    ContactLaw law;
+    double friction = 0.3;    ///< μ [-]
+    double density = 1530.0;  ///< ρ [kg/m³]
+};
+
+/// Everything that stays fixed while the engine steps (MuJoCo's mjModel).
+struct Model {
+    std::vector<Material> materials;
+    Unloading unloading = Unloading::kPlastic;
+    TimeStepRule timeStep;
+    Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< [m/s²]
+    double skin = 0.0;                     ///< Verlet skin [m]; resolved from the sizes when ≤ 0
+
+    /// Pair law of two materials (mixed when they differ) and its friction coefficient.
+    ContactLaw pairLaw(int mi, int mj) const;
+    double pairFriction(int mi, int mj) const;
+};
+
+/// Everything that changes while the engine steps (MuJoCo's mjData), plus derived caches.
+struct State {
+    ParticleStore particles;
+    std::vector<Wall> walls;
+    std::vector<ContactHistory> wallHistory;  ///< (N x walls) history, index i·W + w
+    PairList pairs;
+    double time = 0.0;  ///< simulated time [s]
+    double dt = 0.0;    ///< step to take next [s]
+    std::int64_t steps = 0;
+    std::int64_t neighborBuilds = 0;
+    double maxSpeed = 0.0;  ///< max |v| after the last step [m/s]
+};
+
+/// Per-step scratch and caches owned by the engine; never needed to continue a run.
+struct Workspace {
+    Matrix3X referencePosition;      ///< positions at the last neighbor build [m]
+    Matrix3X pairForce;              ///< (3 x pairs) force on `first` [N]
+    Matrix3X pairTorqueAxis;         ///< (3 x pairs) n × F_t; torque on a side = R·(n × F_t) [N]
+    std::vector<std::uint8_t> pairTouching;  ///< 1 where the pair is in contact
+    std::vector<Matrix3X> wallForceOnParticle;  ///< per wall (3 x N) [N]
+    std::vector<double> wallNormalOnParticle;   ///< (N x walls) [N]
+    std::vector<int> coordination;   ///< particle–particle contacts per particle
+    std::vector<int> indexOfId;      ///< storage index of each id, −1 where absent
+    std::vector<int> cellStart, cellParticles;
+    std::vector<double> stepLimitPerThread;
+    double contactStepLimit = 0.0;
+    double minRadius = 0.0;
+    bool needsRebuild = true;
+};
+
+/// Kinetic energy per particle and the global sums, in id order (deterministic).
+struct EnergySummary {
+    double translational = 0.0;  ///< Σ ½·m·v² [J]
+    double rotational = 0.0;     ///< Σ ½·I·ω² [J]
+};
+
+/// Resolves Δt_max (when ≤ 0) so that it satisfies the stiffness rule at first touch for the
+/// lightest pair (MODEL.md §6), and the skin (when ≤ 0) as 0.1 × the largest diameter.
+void resolveModel(Model& model, const ParticleStore& particles, const std::vector<Wall>& walls);
+
+/// Builds caches, evaluates forces at the current state without advancing history and picks Δt.
+/// Call after the particle set or the walls changed outside step().
+void initialize(const Model& model, State& state, Workspace& ws);
+
+/// One velocity-Verlet step of length state.dt: half kick, drift, walls to t + Δt, forces, half
+/// kick; then chooses the next Δt.
+void step(const Model& model, State& state, Workspace& ws);
+
+/// Storage index for each id (−1 where absent); deterministic reductions iterate it.
+std::vector<int> indexById(const ParticleStore& particles);
+
+EnergySummary kineticEnergy(const State& state, const Workspace& ws);
+
+/// Moves every prescribed wall to time t (position and velocity).
+void moveWalls(std::vector<Wall>& walls, double t, double dt);
+
+}  // namespace tabletsim

@@ -1,0 +1,214 @@
+// io/vtk_writer.cpp — particle and wall frames as VTK PolyData (.vtp) with .pvd time-series indexes.
+#include "io/vtk_writer.h"
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkStringArray.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+
+#include "core/errors.h"
+#include "io/run_directory.h"
+
+namespace tabletsim {
+
+namespace fs = std::filesystem;
+
+PvdIndex::PvdIndex(std::string directory, std::string name)
+    : mDirectory(std::move(directory)), mName(std::move(name)) {}
+
+void PvdIndex::add(double time, const std::string& relativeFile) {
+    mEntries.emplace_back(time, relativeFile);
+    write();
+}
+
+void PvdIndex::write() const {
+    std::ostringstream o;
+    o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      << "  <Collection>\n";
+    for (const auto& [t, file] : mEntries)
+        o << "    <DataSet timestep=\"" << std::setprecision(17) << t << "\" part=\"0\" file=\"" << file << "\"/>\n";
+    o << "  </Collection>\n</VTKFile>\n";
+    writeFileAtomically(mDirectory + "/" + mName, o.str());
+}
+
+namespace {
+
+void addFieldData(vtkPolyData* pd, const Frame& frame, const std::string& runName) {
+    vtkNew<vtkDoubleArray> time;
+    time->SetName("TimeValue");
+    time->InsertNextValue(frame.state.time);
+    pd->GetFieldData()->AddArray(time);
+    vtkNew<vtkStringArray> name;
+    name->SetName("RunName");
+    name->InsertNextValue(runName);
+    pd->GetFieldData()->AddArray(name);
+    vtkNew<vtkStringArray> phase;
+    phase->SetName("Phase");
+    phase->InsertNextValue(frame.phase);
+    pd->GetFieldData()->AddArray(phase);
+}
+
+void writePolyData(vtkPolyData* pd, const std::string& path) {
+    const std::string tmp = path + ".tmp";
+    vtkNew<vtkXMLPolyDataWriter> w;
+    w->SetFileName(tmp.c_str());
+    w->SetInputData(pd);
+    w->SetDataModeToAppended();
+    w->EncodeAppendedDataOff();
+    w->SetCompressorTypeToZLib();
+    if (w->Write() != 1) throw IoError(path + ": VTK could not write the file; check free disk space and permissions");
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) throw IoError(path + ": cannot move the finished frame into place (" + ec.message() + ")");
+}
+
+vtkNew<vtkDoubleArray> vectorArray(const char* name, const Matrix3X& m) {
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name);
+    a->SetNumberOfComponents(3);
+    a->SetNumberOfTuples(m.cols());
+    for (Eigen::Index i = 0; i < m.cols(); ++i) a->SetTuple3(i, m(0, i), m(1, i), m(2, i));
+    return a;
+}
+
+}  // namespace
+
+void writeParticlesVtp(const std::string& path, const Frame& frame, const std::string& runName) {
+    const ParticleStore& p = frame.state.particles;
+    const int n = p.size();
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(n);
+    vtkNew<vtkCellArray> verts;
+    for (int i = 0; i < n; ++i) {
+        points->SetPoint(i, p.position(0, i), p.position(1, i), p.position(2, i));
+        const vtkIdType id = i;
+        verts->InsertNextCell(1, &id);
+    }
+    vtkNew<vtkPolyData> pd;
+    pd->SetPoints(points);
+    pd->SetVerts(verts);
+    vtkNew<vtkIntArray> ids;
+    ids->SetName("id");
+    vtkNew<vtkDoubleArray> radius;
+    radius->SetName("radius");
+    vtkNew<vtkIntArray> coordination;
+    coordination->SetName("coordination");
+    for (int i = 0; i < n; ++i) {
+        ids->InsertNextValue(p.id[i]);
+        radius->InsertNextValue(p.radius[i]);
+        const auto& c = frame.workspace.coordination;
+        coordination->InsertNextValue(static_cast<size_t>(i) < c.size() ? c[i] : 0);
+    }
+    pd->GetPointData()->AddArray(ids);
+    pd->GetPointData()->AddArray(radius);
+    pd->GetPointData()->AddArray(vectorArray("velocity", p.velocity));
+    pd->GetPointData()->AddArray(vectorArray("angular_velocity", p.angularVelocity));
+    pd->GetPointData()->AddArray(vectorArray("force", p.force));
+    pd->GetPointData()->AddArray(coordination);
+    pd->GetPointData()->SetActiveScalars("radius");
+    addFieldData(pd, frame, runName);
+    writePolyData(pd, path);
+}
+
+void writeWallsVtp(const std::string& path, const Frame& frame, const std::string& runName) {
+    vtkNew<vtkPoints> points;
+    vtkNew<vtkCellArray> polys;
+    vtkNew<vtkIntArray> wallIndex;
+    wallIndex->SetName("wall");
+    vtkNew<vtkDoubleArray> normalForce;
+    normalForce->SetName("normal_force");
+    constexpr int kSegments = 64;
+    // Extent for drawing: the punches' span and the particles' height range.
+    double zLo = 0.0, zHi = 0.0, radius = 0.0;
+    const ParticleStore& p = frame.state.particles;
+    for (int i = 0; i < p.size(); ++i) zHi = std::max(zHi, p.position(2, i) + p.radius[i]);
+    for (const Wall& w : frame.state.walls)
+        if (w.kind == Wall::Kind::kCylinder) radius = std::max(radius, w.radius);
+    if (radius == 0.0) radius = std::max(1e-3, zHi);
+    for (size_t wi = 0; wi < frame.state.walls.size(); ++wi) {
+        const Wall& w = frame.state.walls[wi];
+        if (w.kind == Wall::Kind::kPlane && w.enabled) {
+            zLo = std::min(zLo, w.point.z());
+            zHi = std::max(zHi, w.point.z());
+        }
+    }
+    for (size_t wi = 0; wi < frame.state.walls.size(); ++wi) {
+        const Wall& w = frame.state.walls[wi];
+        if (!w.enabled) continue;
+        const vtkIdType base = points->GetNumberOfPoints();
+        if (w.kind == Wall::Kind::kCylinder) {
+            const double z0 = std::isfinite(w.zMin) ? w.zMin : zLo;
+            const double z1 = std::isfinite(w.zMax) ? w.zMax : zHi;
+            for (int s = 0; s < kSegments; ++s) {
+                const double phi = 2.0 * kPi * s / kSegments;
+                const double x = w.point.x() + w.radius * std::cos(phi), y = w.point.y() + w.radius * std::sin(phi);
+                points->InsertNextPoint(x, y, z0);
+                points->InsertNextPoint(x, y, z1);
+            }
+            for (int s = 0; s < kSegments; ++s) {
+                const vtkIdType a = base + 2 * s, b = base + 2 * ((s + 1) % kSegments);
+                const vtkIdType quad[4] = {a, b, b + 1, a + 1};
+                polys->InsertNextCell(4, quad);
+                wallIndex->InsertNextValue(static_cast<int>(wi));
+                normalForce->InsertNextValue(w.normalForce);
+            }
+        } else {
+            // A disc of the die's radius (or a square patch for free planes) on the plane.
+            const Vec3 nrm = w.normal;
+            const Vec3 u = (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
+            const Vec3 v = nrm.cross(u);
+            const Vec3 centre = w.point;
+            std::vector<vtkIdType> ring;
+            for (int s = 0; s < kSegments; ++s) {
+                const double phi = 2.0 * kPi * s / kSegments;
+                const Vec3 x = centre + radius * (std::cos(phi) * u + std::sin(phi) * v);
+                ring.push_back(points->InsertNextPoint(x.x(), x.y(), x.z()));
+            }
+            polys->InsertNextCell(static_cast<vtkIdType>(ring.size()), ring.data());
+            wallIndex->InsertNextValue(static_cast<int>(wi));
+            normalForce->InsertNextValue(w.normalForce);
+        }
+    }
+    vtkNew<vtkPolyData> pd;
+    pd->SetPoints(points);
+    pd->SetPolys(polys);
+    pd->GetCellData()->AddArray(wallIndex);
+    pd->GetCellData()->AddArray(normalForce);
+    addFieldData(pd, frame, runName);
+    writePolyData(pd, path);
+}
+
+VtkFrameWriter::VtkFrameWriter(std::string runDirectory, std::string runName)
+    : mDir(std::move(runDirectory)), mRunName(std::move(runName)), mParticles(mDir, "particles.pvd"),
+      mWalls(mDir, "walls.pvd") {
+    fs::create_directories(mDir + "/particles");
+    fs::create_directories(mDir + "/walls");
+}
+
+void VtkFrameWriter::write(const Frame& frame) {
+    char name[64];
+    std::snprintf(name, sizeof name, "%06d.vtp", mFrame);
+    const std::string particleFile = std::string("particles/particles_") + name;
+    const std::string wallFile = std::string("walls/walls_") + name;
+    writeParticlesVtp(mDir + "/" + particleFile, frame, mRunName);
+    writeWallsVtp(mDir + "/" + wallFile, frame, mRunName);
+    mParticles.add(frame.state.time, particleFile);
+    mWalls.add(frame.state.time, wallFile);
+    ++mFrame;
+}
+
+}  // namespace tabletsim

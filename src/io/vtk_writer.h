@@ -1,0 +1,44 @@
+// io/vtk_writer.h — particle and wall frames as VTK PolyData (.vtp) with .pvd time-series indexes.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "scenario/frame.h"
+
+namespace tabletsim {
+
+/// A .pvd collection written next to its frames with relative paths; rewritten (atomically) after
+/// each frame so an interrupted run still opens in ParaView.
+class PvdIndex {
+public:
+    PvdIndex(std::string directory, std::string name);
+    void add(double time, const std::string& relativeFile);
+    void write() const;
+    const std::vector<std::pair<double, std::string>>& entries() const { return mEntries; }
+
+private:
+    std::string mDirectory, mName;
+    std::vector<std::pair<double, std::string>> mEntries;
+};
+
+/// Writes particles/particles_NNNNNN.vtp and walls/walls_NNNNNN.vtp for every frame, with
+/// particles.pvd and walls.pvd indexes (docs/outputs.md lists the arrays).
+class VtkFrameWriter : public FrameSink {
+public:
+    VtkFrameWriter(std::string runDirectory, std::string runName);
+    void write(const Frame& frame) override;
+    int framesWritten() const { return mFrame; }
+
+private:
+    std::string mDir, mRunName;
+    PvdIndex mParticles, mWalls;
+    int mFrame = 0;
+};
+
+/// Writes one particle frame (points with arrays) to path.
+void writeParticlesVtp(const std::string& path, const Frame& frame, const std::string& runName);
+/// Writes the walls (die cylinder surface, punch discs) at their current positions to path.
+void writeWallsVtp(const std::string& path, const Frame& frame, const std::string& runName);
+
+}  // namespace tabletsim

@@ -1,0 +1,240 @@
+// scenario/die.cpp — the die: particle generation, pour and settle (fill).
+#include "scenario/die.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <unordered_map>
+
+#include "core/errors.h"
+#include "scenario/build.h"
+
+namespace tabletsim {
+
+namespace {
+
+std::string fmt(double v, int precision = 3) {
+    std::ostringstream os;
+    os.precision(precision);
+    os << v;
+    return os.str();
+}
+
+double meanSphereVolume(const ParticlesConfig& p) {
+    switch (p.distribution) {
+        case SizeDistribution::kMonodisperse:
+            return kPi / 6.0 * p.diameter * p.diameter * p.diameter;
+        case SizeDistribution::kUniform: {
+            // E[d³] for d uniform in [lo, hi] = (hi⁴ − lo⁴) / (4·(hi − lo)).
+            const double lo = p.diameterMin, hi = p.diameterMax;
+            const double d3 = hi > lo ? (std::pow(hi, 4) - std::pow(lo, 4)) / (4.0 * (hi - lo)) : lo * lo * lo;
+            return kPi / 6.0 * d3;
+        }
+        case SizeDistribution::kFile: {
+            double v = 0.0;
+            for (double d : p.diameterList) v += kPi / 6.0 * d * d * d;
+            return p.diameterList.empty() ? 0.0 : v / static_cast<double>(p.diameterList.size());
+        }
+    }
+    return 0.0;
+}
+
+}  // namespace
+
+std::vector<double> drawDiameters(const ParticlesConfig& p, int count, Rng& rng) {
+    std::vector<double> d(count);
+    for (int i = 0; i < count; ++i) {
+        switch (p.distribution) {
+            case SizeDistribution::kUniform:
+                d[i] = rng.uniform(p.diameterMin, p.diameterMax);
+                break;
+            case SizeDistribution::kMonodisperse:
+                d[i] = p.diameter;
+                break;
+            case SizeDistribution::kFile: {
+                const size_t n = p.diameterList.size();
+                // The list itself when the counts agree, otherwise a seeded sample with replacement.
+                d[i] = static_cast<size_t>(count) == n
+                           ? p.diameterList[i]
+                           : p.diameterList[std::min(n - 1, static_cast<size_t>(rng.uniform01() * n))];
+                break;
+            }
+        }
+    }
+    return d;
+}
+
+DieSimulation::DieSimulation(const RunConfig& config)
+    : mConfig(config), mModel(buildModel(config)), mRng(config.seed) {
+    const double radius = dieRadius();
+    Wall die;
+    die.kind = Wall::Kind::kCylinder;
+    die.name = "die";
+    die.radius = radius;
+    die.normal = Vec3::UnitZ();
+    die.material = materialIndex(config, "wall");
+    Wall lower;
+    lower.name = "lower_punch";
+    lower.point = Vec3::Zero();
+    lower.normal = Vec3::UnitZ();
+    lower.material = die.material;
+    Wall upper = lower;
+    upper.name = "upper_punch";
+    upper.normal = -Vec3::UnitZ();
+    upper.enabled = false;  // placed and enabled by the compression
+    mState.walls = {die, lower, upper};
+}
+
+void DieSimulation::generate(int count, double regionHeight) {
+    const std::vector<double> diameters = drawDiameters(mConfig.particles, count, mRng);
+    const double dieR = dieRadius();
+    const int pellet = materialIndex(mConfig, "pellet");
+    const double density = mConfig.materials[pellet].density;
+    double dMax = 0.0;
+    for (double d : diameters) dMax = std::max(dMax, d);
+    const double cell = dMax;
+    auto key = [](long ix, long iy, long iz) {
+        return (static_cast<std::uint64_t>(ix + 100000) << 40) ^
+               (static_cast<std::uint64_t>(iy + 100000) << 20) ^ static_cast<std::uint64_t>(iz + 100000);
+    };
+    std::unordered_map<std::uint64_t, std::vector<int>> cells;
+    ParticleStore& p = mState.particles;
+    constexpr int kMaxTries = 20000;
+    for (int n = 0; n < count; ++n) {
+        const double r = 0.5 * diameters[n];
+        const double rMaxCentre = dieR - r;
+        bool placed = false;
+        for (int attempt = 0; attempt < kMaxTries && !placed; ++attempt) {
+            // Uniform in the disc by rejection (keeps the draw sequence simple and seeded).
+            const double x = mRng.uniform(-rMaxCentre, rMaxCentre);
+            const double y = mRng.uniform(-rMaxCentre, rMaxCentre);
+            const double z = mRng.uniform(r, regionHeight - r);
+            if (x * x + y * y > rMaxCentre * rMaxCentre) continue;
+            const Vec3 pos(x, y, z);
+            const long cx = std::lround(std::floor(x / cell)), cy = std::lround(std::floor(y / cell)),
+                       cz = std::lround(std::floor(z / cell));
+            bool free = true;
+            for (long dz = -1; dz <= 1 && free; ++dz)
+                for (long dy = -1; dy <= 1 && free; ++dy)
+                    for (long dx = -1; dx <= 1 && free; ++dx) {
+                        auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
+                        if (it == cells.end()) continue;
+                        for (int j : it->second) {
+                            const double s = r + p.radius[j];
+                            if ((p.position.col(j) - pos).squaredNorm() < s * s) {
+                                free = false;
+                                break;
+                            }
+                        }
+                    }
+            if (!free) continue;
+            const int idx = p.add(static_cast<ParticleId>(n), pos, r, density, static_cast<std::uint8_t>(pellet));
+            cells[key(cx, cy, cz)].push_back(idx);
+            placed = true;
+        }
+        if (!placed) {
+            throw ModelError("fill: could not place particle " + std::to_string(n + 1) + " of " +
+                             std::to_string(count) + " (diameter " + fmt(2e3 * r) +
+                             " mm) without overlap in the generation region (diameter " +
+                             fmt(2e3 * dieR) + " mm, height " + fmt(1e3 * regionHeight) +
+                             " mm) after " + std::to_string(kMaxTries) +
+                             " tries; raise fill.region_height or lower fill.generation_fraction");
+        }
+    }
+}
+
+void DieSimulation::emit(const std::vector<FrameSink*>& sinks, const std::string& phase,
+                         const std::string& event) {
+    const Frame frame{mState, mWs, phase, event};
+    for (FrameSink* s : sinks) s->write(frame);
+}
+
+void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink*>& sinks,
+                           const ProgressFn& progress, double& frameClock) {
+    const FillConfig& f = mConfig.fill;
+    const double tStart = mState.time;
+    double calmSince = -1.0;
+    const double interval = mConfig.output.interval;
+    const int n = mState.particles.size();
+    for (;;) {
+        step(mModel, mState, mWs);
+        if (interval > 0.0 && mState.time >= frameClock + interval) {
+            frameClock += interval * std::floor((mState.time - frameClock) / interval);
+            emit(sinks, phase, "");
+        }
+        const EnergySummary e = kineticEnergy(mState, mWs);
+        const double perParticle = (e.translational + e.rotational) / n;
+        if (perParticle < f.keThreshold) {
+            if (calmSince < 0.0) calmSince = mState.time;
+            if (mState.time - calmSince >= f.settleTime) return;
+        } else {
+            calmSince = -1.0;
+        }
+        if (progress && mState.steps % 2000 == 0) progress(phase, mState.time - tStart, f.maxTime, mState.steps);
+        if (mState.time - tStart > f.maxTime) {
+            throw ModelError("fill: the bed did not settle within fill.max_time = " + fmt(f.maxTime) +
+                             " s (kinetic energy per particle " + fmt(perParticle) +
+                             " J, threshold fill.ke_threshold = " + fmt(f.keThreshold) +
+                             " J); raise fill.max_time or fill.ke_threshold");
+        }
+    }
+}
+
+FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const ProgressFn& progress) {
+    const auto wallStart = std::chrono::steady_clock::now();
+    const FillConfig& f = mConfig.fill;
+    const ParticlesConfig& pc = mConfig.particles;
+    const double dieR = dieRadius();
+    const double dieArea = kPi * dieR * dieR;
+    const double meanVolume = meanSphereVolume(pc);
+    int count = pc.count;
+    if (pc.fillMode == FillMode::kVolume) {
+        // Enough spheres to overfill the cavity at a loose packing of 0.6.
+        count = static_cast<int>(std::ceil(f.overfill * 0.6 * dieArea * mConfig.die.depth / meanVolume));
+    }
+    double regionHeight = f.regionHeight;
+    if (regionHeight <= 0.0)
+        regionHeight = std::max(mConfig.die.depth, count * meanVolume / (dieArea * f.generationFraction));
+    generate(count, regionHeight);
+    resolveModel(mModel, mState.particles, mState.walls);
+    initialize(mModel, mState, mWs);
+
+    FillReport report;
+    report.generated = count;
+    double frameClock = mState.time;
+    emit(sinks, "fill", "start_of_fill");
+    settle("fill", sinks, progress, frameClock);
+
+    if (pc.fillMode == FillMode::kVolume) {
+        // The feed shoe: remove every particle that reaches above the die table, then let the rest
+        // settle again [choice, docs/model.md].
+        std::vector<bool> keep(mState.particles.size());
+        for (int i = 0; i < mState.particles.size(); ++i)
+            keep[i] = mState.particles.position(2, i) + mState.particles.radius[i] <= tableZ();
+        mState.particles.keepOnly(keep);
+        report.removed = count - mState.particles.size();
+        mState.wallHistory.clear();
+        mState.pairs = PairList{};
+        initialize(mModel, mState, mWs);
+        settle("fill", sinks, progress, frameClock);
+    }
+
+    report.bed = measureBed(mState, mWs, 0.0, dieR);
+    report.particles = mState.particles.size();
+    report.simulatedTime = mState.time;
+    report.steps = mState.steps;
+    report.bedTop = report.bed.fillHeight;
+    report.bedAboveTable = report.bedTop > tableZ();
+    if (report.bedAboveTable) {
+        report.warnings.push_back(
+            "fill: the bed's top stands " + fmt(1e3 * report.bedTop) + " mm above the lower punch, " +
+            fmt(1e3 * (report.bedTop - tableZ())) + " mm above the die table (die.depth = " +
+            fmt(1e3 * tableZ()) + " mm); the upper punch starts just above the bed. Use " +
+            "particles.fill_mode = \"volume\" to fill the die as a press does, or fewer particles");
+    }
+    emit(sinks, "fill", "end_of_fill");
+    report.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    return report;
+}
+
+}  // namespace tabletsim

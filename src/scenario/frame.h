@@ -1,0 +1,26 @@
+// scenario/frame.h — what a scenario hands to output sinks: a read-only view of one instant.
+#pragma once
+
+#include <string>
+
+#include "engine/engine.h"
+
+namespace tabletsim {
+
+/// One output instant. Sinks only read it; the engine knows no file format.
+struct Frame {
+    const State& state;
+    const Workspace& workspace;
+    const std::string& phase;  ///< "fill", "compress", "free"
+    const std::string& event;  ///< "" for periodic frames, else e.g. "end_of_fill"
+};
+
+/// Receives frames (VTK writers, trajectory CSV, progress line). Called per frame, never per step.
+class FrameSink {
+public:
+    virtual ~FrameSink() = default;
+    virtual void write(const Frame& frame) = 0;
+    virtual void finish() {}
+};
+
+}  // namespace tabletsim

@@ -1,0 +1,137 @@
+// scenario/run_config.h — every input of a run as plain structs; all defaults live here (docs/config.md).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "model/contact_law.h"
+
+namespace tabletsim {
+
+/// Constants of one material; `pellet` is the particles', `wall` the die's and punches'.
+struct MaterialConfig {
+    std::string name = "pellet";
+    double k = 900.0;        ///< Eq. 1 linear stiffness [N/m]
+    double a = 60000.0;      ///< Eq. 1 exponential rate [1/m]
+    double A = 0.00032;      ///< Eq. 1 exponential magnitude [N]
+    double B = 0.1;          ///< elasticity [-], 0 ≤ B ≤ 1
+    double friction = 0.3;   ///< μ [-]
+    double density = 1530.0; ///< ρ [kg/m³]
+};
+
+enum class SizeDistribution { kUniform, kMonodisperse, kFile };
+enum class FillMode { kCount, kVolume };
+
+struct ParticlesConfig {
+    int count = 616;                                       ///< particles to generate (fill_mode count)
+    FillMode fillMode = FillMode::kCount;
+    SizeDistribution distribution = SizeDistribution::kUniform;
+    double diameterMin = 0.71e-3;                          ///< uniform: smallest diameter [m]
+    double diameterMax = 1.00e-3;                          ///< uniform: largest diameter [m]
+    double diameter = 0.855e-3;                            ///< monodisperse diameter [m]
+    std::string diameterFile;                              ///< CSV of diameters [m], one per row
+    std::vector<double> diameterList;                      ///< diameters read from diameterFile [m]
+};
+
+struct DieConfig {
+    double diameter = 9.0e-3;  ///< die bore D [m]
+    double depth = 7.0e-3;     ///< lower punch below the die table during the fill [m]
+};
+
+struct FillConfig {
+    double regionHeight = 0.0;      ///< height of the generation region above the lower punch [m]; 0 = auto
+    double generationFraction = 0.2;///< auto region height: sphere volume / region volume [-]
+    double keThreshold = 1e-13;     ///< settled when KE per particle stays below this [J]
+    double settleTime = 0.02;       ///< ... for this long [s]
+    double maxTime = 2.0;           ///< give up (error) after this much simulated time [s]
+    double overfill = 1.3;          ///< volume mode: generated sphere volume / (0.6 × die volume) [-]
+};
+
+struct CompressionConfig {
+    bool enabled = true;
+    double minSeparation = 3.17e-3; ///< h_min, minimum punch separation = tablet thickness [m]
+    double halfPeriod = 0.5;        ///< T_c: time from the start to h_min [s]
+    double startGap = 0.05e-3;      ///< a bed standing above the table: punch starts this far above it [m]
+};
+
+struct TimeConfig {
+    double maxStep = 0.0;          ///< Δt_max [s]; 0 = auto (stiffness rule at first touch)
+    double stiffnessFactor = 0.0;  ///< C_c [-]; 0 = auto: 0.12 (plastic), 0.02 (paper)
+    double velocityFactor = 0.02;  ///< C_v [-]
+    double growthLimit = 1.05;     ///< largest growth of Δt per step [-]
+};
+
+struct OutputConfig {
+    double interval = 0.01;        ///< particle frames every this much simulated time [s]; 0 = none
+    double seriesInterval = 1e-3;  ///< rows of series.csv [s]
+    double forceScale = 0.001;     ///< simulated / press force (MODEL.md §7) [-]
+    bool frames = true;            ///< write VTK frames
+};
+
+/// One explicitly given particle of the free scenario.
+struct FreeParticle {
+    std::array<double, 3> position{0, 0, 0};         ///< [m]
+    std::array<double, 3> velocity{0, 0, 0};         ///< [m/s]
+    std::array<double, 3> angularVelocity{0, 0, 0};  ///< [rad/s]
+    double radius = 0.4275e-3;                       ///< [m]
+    std::string material = "pellet";
+};
+
+/// One infinite plane of the free scenario.
+struct FreePlane {
+    std::array<double, 3> point{0, 0, 0};
+    std::array<double, 3> normal{0, 0, 1};  ///< towards the particles
+    std::string material = "wall";
+};
+
+struct FreeConfig {
+    double duration = 0.01;            ///< simulated time [s]
+    double trajectoryInterval = 0.0;   ///< rows of trajectories.csv [s]; 0 = every step
+    std::vector<FreeParticle> particles;
+    std::vector<FreePlane> planes;
+};
+
+enum class Scenario { kDie, kFree };
+
+/// The whole input of a run: read from TOML by io::loadConfig, checked by validate().
+struct RunConfig {
+    std::string name = "paper_tablet";
+    std::uint64_t seed = 1;
+    int threads = 0;                         ///< 0 = all cores (results do not depend on it)
+    Scenario scenario = Scenario::kDie;
+    Unloading unloading = Unloading::kPlastic;
+    double gravity = 9.81;                   ///< magnitude, along −z [m/s²]
+    double skin = 0.0;                       ///< Verlet skin [m]; 0 = 0.1 × largest diameter
+    std::vector<MaterialConfig> materials{MaterialConfig{},
+                                          MaterialConfig{"wall", 900.0, 60000.0, 0.00032, 0.1, 0.3, 7800.0}};
+    ParticlesConfig particles;
+    DieConfig die;
+    FillConfig fill;
+    CompressionConfig compression;
+    TimeConfig time;
+    OutputConfig output;
+    FreeConfig free;
+    std::string sourcePath;                  ///< file the config came from, for messages
+
+    const MaterialConfig* material(const std::string& n) const {
+        for (const auto& m : materials)
+            if (m.name == n) return &m;
+        return nullptr;
+    }
+};
+
+/// One problem found by validate(): the key, the value, what was expected, and a fix.
+struct ConfigProblem {
+    std::string key;
+    std::string message;
+};
+
+/// Checks ranges and consistency; returns every problem, empty when the config can run.
+std::vector<ConfigProblem> validate(const RunConfig& config);
+
+/// Default stiffness factor C_c of each unloading variant (restitution within 1e-3 of √B).
+double defaultStiffnessFactor(Unloading unloading);
+
+}  // namespace tabletsim

@@ -1,0 +1,9 @@
+# tests/ — unit (analytic), regression (golden outputs) and CLI tests, all through ctest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(unit_tests
+  unit/test_contact_law.cpp
+)
+target_link_libraries(unit_tests PRIVATE tabletsim_core GTest::gtest_main)
+gtest_discover_tests(unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
