@@ -106,10 +106,12 @@ int runCommand(const RunOptions& o) {
         Workspace ws;
         TrajectoryCsvWriter trajectories(dir + "/trajectories.csv");
         std::unique_ptr<VtkFrameWriter> vtk;
+        std::unique_ptr<IntervalSink> vtkEvery;
         std::vector<FrameSink*> sinks{&trajectories};
-        if (c.output.frames) {
+        if (c.output.frames && c.output.interval > 0.0) {
             vtk = std::make_unique<VtkFrameWriter>(dir, c.name);
-            sinks.push_back(vtk.get());
+            vtkEvery = std::make_unique<IntervalSink>(*vtk, c.output.interval);
+            sinks.push_back(vtkEvery.get());
         }
         const FreeRunResult r = runFree(c, model, state, ws, sinks);
         summary["n_particles"] = state.particles.size();

@@ -12,6 +12,10 @@
 
 namespace tabletsim {
 
+/// Below this many particles + pairs a step runs on one thread: a parallel region costs more
+/// than it saves. Results are the same either way.
+constexpr int kParallelThreshold = 2000;
+
 ContactLaw Model::pairLaw(int mi, int mj) const {
     if (mi == mj) return materials[mi].law;
     return mixLaws(materials[mi].law, materials[mj].law);
@@ -328,7 +332,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     ws.stepLimitPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
     std::vector<double> speedPerThread(nThreads, 0.0);
 
-#pragma omp parallel
+#pragma omp parallel if (n + nPairs > kParallelThreshold)
     {
         const int t = omp_get_thread_num();
         double limit = std::numeric_limits<double>::infinity();
@@ -445,7 +449,7 @@ void step(const Model& model, State& s, Workspace& ws) {
     const double dt = s.dt;
     const double half = 0.5 * dt;
     double maxDisplacement2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : maxDisplacement2)
+#pragma omp parallel for schedule(static) reduction(max : maxDisplacement2) if (n > kParallelThreshold)
     for (int i = 0; i < n; ++i) {
         p.velocity.col(i) += half * p.force.col(i) / p.mass[i];
         p.angularVelocity.col(i) += half * p.torque.col(i) / p.inertia[i];
@@ -460,6 +464,24 @@ void step(const Model& model, State& s, Workspace& ws) {
     computeForcesAndKick(model, s, ws, dt, half);
     ++s.steps;
     s.dt = nextTimeStep(model.timeStep, dt, ws.contactStepLimit, ws.minRadius, s.maxSpeed);
+}
+
+void reorderParticles(State& s, Workspace& ws, const std::vector<int>& order) {
+    const size_t nWalls = s.walls.size();
+    std::vector<ContactHistory> wallHistory;
+    wallHistory.reserve(order.size() * nWalls);
+    for (int i : order)
+        for (size_t w = 0; w < nWalls; ++w) wallHistory.push_back(s.wallHistory[i * nWalls + w]);
+    s.wallHistory.swap(wallHistory);
+    s.particles.select(order);
+    // The pair list's storage indices are stale now; rebuild before the next force evaluation.
+    PairList& pl = s.pairs;
+    pl.first.clear();
+    pl.second.clear();
+    pl.incomingStart.clear();
+    pl.incoming.clear();
+    ws.indexOfId = indexById(s.particles);
+    ws.needsRebuild = true;
 }
 
 EnergySummary kineticEnergy(const State& s, const Workspace& ws) {

@@ -81,6 +81,10 @@ void initialize(const Model& model, State& state, Workspace& ws);
 /// kick; then chooses the next Δt.
 void step(const Model& model, State& state, Workspace& ws);
 
+/// Reorders particle storage (new index k holds old index order[k]; a subset removes particles)
+/// together with their wall history; the pair list is rebuilt at the next step, history kept by id.
+void reorderParticles(State& state, Workspace& ws, const std::vector<int>& order);
+
 /// Storage index for each id (−1 where absent); deterministic reductions iterate it.
 std::vector<int> indexById(const ParticleStore& particles);
 

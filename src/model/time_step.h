@@ -10,7 +10,7 @@ namespace tabletsim {
 /// Parameters of Δt = min(Δt_max, C_c·min √(m_eff/k_eff), C_v·R_min/v_max), growth bounded.
 struct TimeStepRule {
     double maxStep = 0.0;          ///< Δt_max [s]; resolved by resolveMaxStep when ≤ 0
-    double stiffnessFactor = 0.12; ///< C_c [-]
+    double stiffnessFactor = 0.10; ///< C_c [-]
     double velocityFactor = 0.02;  ///< C_v [-]
     double growthLimit = 1.05;     ///< a step may grow by at most this factor [-]; it shrinks at once
 };

@@ -180,8 +180,7 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
     }
 }
 
-FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const ProgressFn& progress) {
-    const auto wallStart = std::chrono::steady_clock::now();
+int DieSimulation::startFill() {
     const FillConfig& f = mConfig.fill;
     const ParticlesConfig& pc = mConfig.particles;
     const double dieR = dieRadius();
@@ -198,7 +197,13 @@ FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const Progr
     generate(count, regionHeight);
     resolveModel(mModel, mState.particles, mState.walls);
     initialize(mModel, mState, mWs);
+    return count;
+}
 
+FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const ProgressFn& progress) {
+    const auto wallStart = std::chrono::steady_clock::now();
+    const ParticlesConfig& pc = mConfig.particles;
+    const int count = startFill();
     FillReport report;
     report.generated = count;
     double frameClock = mState.time;
@@ -208,18 +213,16 @@ FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const Progr
     if (pc.fillMode == FillMode::kVolume) {
         // The feed shoe: remove every particle that reaches above the die table, then let the rest
         // settle again [choice, docs/model.md].
-        std::vector<bool> keep(mState.particles.size());
+        std::vector<int> kept;
         for (int i = 0; i < mState.particles.size(); ++i)
-            keep[i] = mState.particles.position(2, i) + mState.particles.radius[i] <= tableZ();
-        mState.particles.keepOnly(keep);
-        report.removed = count - mState.particles.size();
-        mState.wallHistory.clear();
-        mState.pairs = PairList{};
+            if (mState.particles.position(2, i) + mState.particles.radius[i] <= tableZ()) kept.push_back(i);
+        report.removed = count - static_cast<int>(kept.size());
+        reorderParticles(mState, mWs, kept);
         initialize(mModel, mState, mWs);
         settle("fill", sinks, progress, frameClock);
     }
 
-    report.bed = measureBed(mState, mWs, 0.0, dieR);
+    report.bed = measureBed(mState, mWs, 0.0, dieRadius());
     report.particles = mState.particles.size();
     report.simulatedTime = mState.time;
     report.steps = mState.steps;

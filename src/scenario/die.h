@@ -43,6 +43,12 @@ public:
     /// under gravity and runs until settled; in volume mode scrapes off what stands above the table.
     FillReport fill(const std::vector<FrameSink*>& sinks, const ProgressFn& progress = {});
 
+    /// The first part of fill(): generates the particles and initializes the engine, so a caller
+    /// (a test, a benchmark) can step the pour itself. Returns the number generated.
+    int startFill();
+
+    Workspace& workspace() { return mWs; }
+
     const Model& model() const { return mModel; }
     const State& state() const { return mState; }
     State& state() { return mState; }

@@ -24,3 +24,29 @@ public:
 };
 
 }  // namespace tabletsim
+
+namespace tabletsim {
+
+/// Forwards periodic frames at most every `interval` of simulated time, and every event frame.
+class IntervalSink : public FrameSink {
+public:
+    IntervalSink(FrameSink& target, double interval) : mTarget(target), mInterval(interval) {}
+    void write(const Frame& frame) override {
+        if (!frame.event.empty()) {
+            mTarget.write(frame);
+            return;
+        }
+        const double t = frame.state.time + 1e-9 * mInterval;  // tolerate round-off in the clock
+        if (t < mNext) return;
+        mTarget.write(frame);
+        while (mNext <= t) mNext += mInterval;
+    }
+    void finish() override { mTarget.finish(); }
+
+private:
+    FrameSink& mTarget;
+    double mInterval;
+    double mNext = 0.0;
+};
+
+}  // namespace tabletsim

@@ -8,7 +8,7 @@ namespace tabletsim {
 
 double defaultStiffnessFactor(Unloading unloading) {
     // Measured in tests/unit/test_restitution.cpp: max |e − √B| < 1e-3 over B, speeds and laws.
-    return unloading == Unloading::kPaper ? 0.02 : 0.12;
+    return unloading == Unloading::kPaper ? 0.02 : 0.10;
 }
 
 namespace {
@@ -61,7 +61,7 @@ std::vector<ConfigProblem> validate(const RunConfig& c) {
     }
     ck.positive("time.velocity_factor", c.time.velocityFactor, "typical 0.01–0.05");
     ck.nonNegative("time.max_step", c.time.maxStep, "use 0 for the automatic bound");
-    ck.range("time.stiffness_factor", c.time.stiffnessFactor, 0.0, 1.0, "use 0 for the default (0.12 plastic, 0.02 paper)");
+    ck.range("time.stiffness_factor", c.time.stiffnessFactor, 0.0, 1.0, "use 0 for the default (0.10 plastic, 0.02 paper)");
     if (c.time.growthLimit < 1.0)
         ck.fail("time.growth_limit", "time.growth_limit = " + num(c.time.growthLimit) + ": expected ≥ 1; a step may grow by at most this factor (default 1.05)");
     ck.nonNegative("output.interval", c.output.interval, "use 0 for no frames");

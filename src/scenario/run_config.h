@@ -58,7 +58,7 @@ struct CompressionConfig {
 
 struct TimeConfig {
     double maxStep = 0.0;          ///< Δt_max [s]; 0 = auto (stiffness rule at first touch)
-    double stiffnessFactor = 0.0;  ///< C_c [-]; 0 = auto: 0.12 (plastic), 0.02 (paper)
+    double stiffnessFactor = 0.0;  ///< C_c [-]; 0 = auto: 0.10 (plastic), 0.02 (paper)
     double velocityFactor = 0.02;  ///< C_v [-]
     double growthLimit = 1.05;     ///< largest growth of Δt per step [-]
 };

@@ -44,14 +44,6 @@ struct ParticleStore {
         return n;
     }
 
-    /// Keeps only the particles whose storage index has keep[i] true, in their order.
-    void keepOnly(const std::vector<bool>& keep) {
-        std::vector<int> order;
-        for (int i = 0; i < size(); ++i)
-            if (keep[i]) order.push_back(i);
-        select(order);
-    }
-
     /// Rebuilds storage from a list of old indices: new index k holds old index order[k]
     /// (a permutation reorders; a subset removes).
     void select(const std::vector<int>& order) {

@@ -1,0 +1,116 @@
+// tests/unit/test_motion.cpp — free fall, Coulomb friction, and a sphere rolling or sliding down an incline.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "model/friction.h"
+#include "support/scenes.h"
+
+using namespace tabletsim;
+using namespace tabletsim::testing;
+
+namespace {
+const ContactLaw kPaper{900.0, 60000.0, 0.00032, 0.1};
+constexpr double g = 9.81;
+}  // namespace
+
+// Velocity Verlet integrates a constant force exactly: x0 + v0·t + ½·g·t².
+TEST(Motion, FreeFallIsExact) {
+    Model model = modelWith(kPaper, Unloading::kPlastic, 0.3, g);
+    State s;
+    const Vec3 x0(1e-3, -2e-3, 0.05), v0(0.1, 0.0, 0.3);
+    s.particles.add(0, x0, kPelletRadius, kPelletDensity, 0);
+    s.particles.velocity.col(0) = v0;
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    for (int k = 0; k < 20000; ++k) step(model, s, ws);
+    const double t = s.time;
+    const Vec3 expected = x0 + v0 * t + 0.5 * t * t * Vec3(0, 0, -g);
+    EXPECT_GT(t, 0.005);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(s.particles.position(c, 0), expected[c], 1e-12);
+    EXPECT_NEAR(s.particles.velocity(2, 0), v0.z() - g * t, 1e-12);
+}
+
+// Cundall–Strack: below the cap F_t = −k_t·ξ (stick); above it |F_t| = μ|F_n| with ξ rescaled.
+TEST(Friction, StickThenSlipAtTheCoulombCap) {
+    const Vec3 n = Vec3::UnitZ();
+    Vec3 xi = Vec3::Zero();
+    const double kt = 1000.0, mu = 0.3, fn = 0.01, dt = 1e-6;
+    const Vec3 vt(1e-3, 0, 0);
+    Vec3 f = tangentialForce(xi, n, vt, dt, kt, mu, fn);
+    EXPECT_NEAR(f.x(), -kt * 1e-9, 1e-20);  // stick: spring force of the accumulated displacement
+    for (int k = 0; k < 100000; ++k) f = tangentialForce(xi, n, vt, dt, kt, mu, fn);
+    EXPECT_NEAR(f.norm(), mu * fn, 1e-15);  // slip: capped
+    EXPECT_NEAR(xi.norm(), mu * fn / kt, 1e-15);
+    // History is rotated into a new tangent plane with its length kept.
+    Vec3 xi2(1e-6, 0, 1e-6);
+    tangentialForce(xi2, n, Vec3::Zero(), dt, kt, 1.0, 1.0);
+    EXPECT_NEAR(xi2.z(), 0.0, 1e-20);
+    EXPECT_NEAR(xi2.norm(), std::sqrt(2.0) * 1e-6, 1e-18);
+}
+
+namespace {
+
+struct InclineRun {
+    double acceleration = 0.0;   ///< fitted down-slope acceleration [m/s²]
+    double maxCapRatio = 0.0;    ///< max over steps of |F_t| / (μ·F_n)
+};
+
+/// A pellet released at rest on a plane tilted by theta, gravity −z; fits s = ½·a·t².
+InclineRun roll(double thetaDeg, double mu) {
+    const double th = thetaDeg * kPi / 180.0;
+    Model model = modelWith(kPaper, Unloading::kPlastic, mu, g);
+    State s;
+    const Vec3 n(-std::sin(th), 0, std::cos(th));
+    const Vec3 down = -Vec3(std::cos(th), 0, std::sin(th));
+    s.walls.push_back(plane(Vec3::Zero(), n));
+    // Start at the static overlap f(δ) = m·g·cosθ.
+    const double m = kPelletDensity * sphereVolume(kPelletRadius);
+    double lo = 0, hi = 1e-4;
+    for (int i = 0; i < 200; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (kPaper.force(mid) < m * g * std::cos(th) ? lo : hi) = mid;
+    }
+    s.particles.add(0, (kPelletRadius - lo) * n, kPelletRadius, kPelletDensity, 0);
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    const Vec3 x0 = s.particles.position.col(0);
+    double st2 = 0, t4 = 0;
+    InclineRun out;
+    while (s.time < 0.04) {
+        step(model, s, ws);
+        const double t = s.time;
+        const double dist = (Vec3(s.particles.position.col(0)) - x0).dot(down);
+        st2 += dist * t * t;
+        t4 += t * t * t * t;
+        const Wall& w = s.walls[0];
+        const double ft = (w.force - w.force.dot(n) * n).norm();
+        if (w.normalForce > 0) out.maxCapRatio = std::max(out.maxCapRatio, ft / (mu * w.normalForce));
+    }
+    out.acceleration = 2.0 * st2 / t4;
+    return out;
+}
+
+}  // namespace
+
+// tanθ < 7/2·μ: rolls without slipping, a = 5/7·g·sinθ.
+TEST(Motion, SphereRollsDownAGentleIncline) {
+    const double mu = 0.3, theta = 20.0;
+    ASSERT_LT(std::tan(theta * kPi / 180), 3.5 * mu);
+    const InclineRun r = roll(theta, mu);
+    EXPECT_NEAR(r.acceleration, 5.0 / 7.0 * g * std::sin(theta * kPi / 180), 5e-3 * g);
+    EXPECT_LE(r.maxCapRatio, 1.0 + 1e-9);
+}
+
+// tanθ > 7/2·μ: slides, a = g·(sinθ − μ·cosθ), and |F_t| ≤ μ|F_n| holds at every step.
+TEST(Motion, SphereSlidesDownASteepIncline) {
+    const double mu = 0.3, theta = 60.0;
+    ASSERT_GT(std::tan(theta * kPi / 180), 3.5 * mu);
+    const InclineRun r = roll(theta, mu);
+    const double th = theta * kPi / 180;
+    EXPECT_NEAR(r.acceleration, g * (std::sin(th) - mu * std::cos(th)), 5e-3 * g);
+    EXPECT_LE(r.maxCapRatio, 1.0 + 1e-9);
+    EXPECT_GT(r.maxCapRatio, 1.0 - 1e-6);  // it does slide: the cap is reached
+}

@@ -1,0 +1,77 @@
+// tests/unit/test_neighbors.cpp — the neighbor list finds exactly the brute-force pair and contact sets.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/rng.h"
+#include "support/scenes.h"
+
+using namespace tabletsim;
+using namespace tabletsim::testing;
+
+namespace {
+
+/// A random, dense box of polydisperse spheres (overlaps allowed), with random velocities.
+State randomBox(int n, std::uint64_t seed, double boxEdge) {
+    State s;
+    Rng rng(seed);
+    for (int i = 0; i < n; ++i) {
+        const Vec3 x(rng.uniform(0, boxEdge), rng.uniform(0, boxEdge), rng.uniform(0, boxEdge));
+        const int idx = s.particles.add(static_cast<ParticleId>((i * 7919) % n), x,
+                                        rng.uniform(0.355e-3, 0.5e-3), kPelletDensity, 0);
+        s.particles.velocity.col(idx) = Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+    }
+    return s;
+}
+
+std::set<std::pair<ParticleId, ParticleId>> bruteForce(const ParticleStore& p, double extra) {
+    std::set<std::pair<ParticleId, ParticleId>> out;
+    for (int i = 0; i < p.size(); ++i)
+        for (int j = 0; j < p.size(); ++j) {
+            if (p.id[i] >= p.id[j]) continue;
+            const double r = p.radius[i] + p.radius[j] + extra;
+            if ((p.position.col(i) - p.position.col(j)).squaredNorm() < r * r) out.insert({p.id[i], p.id[j]});
+        }
+    return out;
+}
+
+}  // namespace
+
+TEST(Neighbors, ListEqualsBruteForceWithinCutoff) {
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+        Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
+        State s = randomBox(600, seed, 8e-3);
+        resolveModel(model, s.particles, s.walls);
+        Workspace ws;
+        initialize(model, s, ws);
+        std::set<std::pair<ParticleId, ParticleId>> listed;
+        for (int c = 0; c < s.pairs.size(); ++c) {
+            const ParticleId a = s.particles.id[s.pairs.first[c]], b = s.particles.id[s.pairs.second[c]];
+            EXPECT_LT(a, b);
+            EXPECT_EQ(b, s.pairs.secondId[c]);
+            listed.insert({a, b});
+        }
+        EXPECT_EQ(listed.size(), static_cast<size_t>(s.pairs.size())) << "duplicate pairs";
+        EXPECT_EQ(listed, bruteForce(s.particles, model.skin)) << "seed " << seed;
+    }
+}
+
+// While particles move, the contacts the engine evaluates are exactly the touching pairs.
+TEST(Neighbors, ContactsStayExactWhileParticlesMove) {
+    Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
+    State s = randomBox(500, 7, 7e-3);
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    for (int k = 0; k < 3000; ++k) {
+        step(model, s, ws);
+        if (k % 500 != 499) continue;
+        std::set<std::pair<ParticleId, ParticleId>> touching;
+        for (int c = 0; c < s.pairs.size(); ++c)
+            if (ws.pairTouching[c])
+                touching.insert({s.particles.id[s.pairs.first[c]], s.particles.id[s.pairs.second[c]]});
+        EXPECT_EQ(touching, bruteForce(s.particles, 0.0)) << "step " << k;
+        EXPECT_GT(touching.size(), 200u);
+    }
+    EXPECT_GT(s.neighborBuilds, 1);
+}
