@@ -12,3 +12,35 @@ add_executable(unit_tests
 target_link_libraries(unit_tests PRIVATE tabletsim_core GTest::gtest_main)
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+add_executable(regression_tests
+  regression/test_fill.cpp
+)
+target_link_libraries(regression_tests PRIVATE tabletsim_core GTest::gtest_main)
+target_include_directories(regression_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gtest_discover_tests(regression_tests PROPERTIES LABELS regression DISCOVERY_TIMEOUT 60)
+
+# Command-line behaviour: exit codes and messages (docs/cli.md).
+if(TARGET tabletsim)
+  set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh)
+  set(CONFIGS ${CMAKE_CURRENT_SOURCE_DIR}/cli/configs)
+  set(CLI_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_runs)
+  function(cli_test name rc text)
+    add_test(NAME cli.${name} COMMAND ${EXPECT} ${rc} "${text}" -- $<TARGET_FILE:tabletsim> ${ARGN})
+    set_tests_properties(cli.${name} PROPERTIES LABELS cli)
+  endfunction()
+  cli_test(unknown_key 2 "unknown key particles.cuont" check ${CONFIGS}/unknown_key.toml)
+  cli_test(negative_radius 2 "free.particle[0].radius = -0.0004: expected a positive number" check ${CONFIGS}/negative_radius.toml)
+  cli_test(narrow_die 2 "die.diameter = 0.0008 m is not wider than the largest particle (0.001 m)" check ${CONFIGS}/narrow_die.toml)
+  cli_test(unplaceable 2 "could not place particle" run ${CONFIGS}/unplaceable.toml --out ${CLI_OUT}/unplaceable --overwrite --quiet)
+  cli_test(every_problem_listed 2 "6 problems" check ${CONFIGS}/many_problems.toml)
+  cli_test(bad_enum 2 "unloading = \"elastic\": expected one of \"paper\", \"plastic\"" check ${CONFIGS}/many_problems.toml)
+  cli_test(bad_syntax 2 "bad_syntax.toml: line 1" check ${CONFIGS}/bad_syntax.toml)
+  cli_test(missing_file 2 "no_such_file.csv\": cannot open the file" check ${CONFIGS}/missing_diameter_file.toml)
+  cli_test(missing_config 2 "cannot open the config file" check ${CONFIGS}/does_not_exist.toml)
+  cli_test(check_ok 0 "OK (die scenario, plastic unloading)" check ${PROJECT_SOURCE_DIR}/examples/paper/tablet.toml)
+  # A non-empty output directory is never written into without --overwrite.
+  add_test(NAME cli.nonempty_out_dir COMMAND bash -c
+    "mkdir -p ${CLI_OUT}/keep && echo mine > ${CLI_OUT}/keep/notes.txt && ${EXPECT} 3 'not empty' -- $<TARGET_FILE:tabletsim> run ${PROJECT_SOURCE_DIR}/examples/free/drop.toml --out ${CLI_OUT}/keep --quiet && grep -q mine ${CLI_OUT}/keep/notes.txt")
+  set_tests_properties(cli.nonempty_out_dir PROPERTIES LABELS cli)
+endif()

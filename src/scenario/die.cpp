@@ -162,8 +162,9 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
             frameClock += interval * std::floor((mState.time - frameClock) / interval);
             emit(sinks, phase, "");
         }
-        const EnergySummary e = kineticEnergy(mState, mWs);
-        const double perParticle = (e.translational + e.rotational) / n;
+        // Translational energy only: a rattler spinning in place (ideal spheres have no rolling or
+        // spin resistance) keeps rotational energy forever without moving the bed [choice].
+        const double perParticle = kineticEnergy(mState, mWs).translational / n;
         if (perParticle < f.keThreshold) {
             if (calmSince < 0.0) calmSince = mState.time;
             if (mState.time - calmSince >= f.settleTime) return;
@@ -173,7 +174,7 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
         if (progress && mState.steps % 2000 == 0) progress(phase, mState.time - tStart, f.maxTime, mState.steps);
         if (mState.time - tStart > f.maxTime) {
             throw ModelError("fill: the bed did not settle within fill.max_time = " + fmt(f.maxTime) +
-                             " s (kinetic energy per particle " + fmt(perParticle) +
+                             " s (translational kinetic energy per particle " + fmt(perParticle) +
                              " J, threshold fill.ke_threshold = " + fmt(f.keThreshold) +
                              " J); raise fill.max_time or fill.ke_threshold");
         }

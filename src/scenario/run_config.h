@@ -43,7 +43,7 @@ struct DieConfig {
 struct FillConfig {
     double regionHeight = 0.0;      ///< height of the generation region above the lower punch [m]; 0 = auto
     double generationFraction = 0.2;///< auto region height: sphere volume / region volume [-]
-    double keThreshold = 1e-13;     ///< settled when KE per particle stays below this [J]
+    double keThreshold = 1e-13;     ///< settled when translational KE per particle stays below this [J]
     double settleTime = 0.02;       ///< ... for this long [s]
     double maxTime = 2.0;           ///< give up (error) after this much simulated time [s]
     double overfill = 1.3;          ///< volume mode: generated sphere volume / (0.6 × die volume) [-]
