@@ -1,1 +1,4 @@
-# bench/ — benchmarks (Google Benchmark); not tests.
+# bench/ — benchmarks (Google Benchmark and timing scripts); never part of the test suite.
+find_package(benchmark REQUIRED)
+add_executable(bench_engine bench_engine.cpp)
+target_link_libraries(bench_engine PRIVATE tabletsim_core benchmark::benchmark)

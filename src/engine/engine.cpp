@@ -16,15 +16,6 @@ namespace tabletsim {
 /// than it saves. Results are the same either way.
 constexpr int kParallelThreshold = 2000;
 
-ContactLaw Model::pairLaw(int mi, int mj) const {
-    if (mi == mj) return materials[mi].law;
-    return mixLaws(materials[mi].law, materials[mj].law);
-}
-
-double Model::pairFriction(int mi, int mj) const {
-    return 0.5 * (materials[mi].friction + materials[mj].friction);
-}
-
 std::vector<int> indexById(const ParticleStore& particles) {
     ParticleId maxId = -1;
     for (ParticleId id : particles.id) maxId = std::max(maxId, id);
@@ -34,6 +25,16 @@ std::vector<int> indexById(const ParticleStore& particles) {
 }
 
 void resolveModel(Model& model, const ParticleStore& particles, const std::vector<Wall>& walls) {
+    const size_t nm = model.materials.size();
+    model.pairLaws.resize(nm * nm);
+    model.pairFrictions.resize(nm * nm);
+    for (size_t p = 0; p < nm; ++p)
+        for (size_t q = 0; q < nm; ++q) {
+            const Material& a = model.materials[p];
+            const Material& b = model.materials[q];
+            model.pairLaws[p * nm + q] = p == q ? a.law : mixLaws(a.law, b.law);
+            model.pairFrictions[p * nm + q] = 0.5 * (a.friction + b.friction);
+        }
     double rMax = 0.0;
     for (double r : particles.radius) rMax = std::max(rMax, r);
     if (model.skin <= 0.0) model.skin = 0.2 * rMax;
@@ -262,7 +263,7 @@ struct ContactResult {
 /// Contact of body 1 with body 2 along unit normal n (from 1 towards 2) at overlap δ: normal law
 /// (paper or plastic variant) and Cundall–Strack friction. vRel: velocity of body 1 relative to
 /// body 2 at the contact point [m/s]. Updates the contact's history.
-inline ContactResult contactForce(const Model& model, const ContactLaw& law, double mu,
+[[gnu::always_inline]] inline ContactResult contactForce(const Model& model, const ContactLaw& law, double mu,
                                   double overlap, const Vec3& n, const Vec3& vRel, double mEff,
                                   double dt, ContactHistory& h) {
     ContactResult out;
@@ -271,7 +272,7 @@ inline ContactResult contactForce(const Model& model, const ContactLaw& law, dou
                                    ? paperNormalForce(law, overlap, overlapRate)
                                    : plasticNormalForce(law, overlap, h.maxOverlap);
     const Vec3 vt = vRel - overlapRate * n;
-    const double kt = tangentialStiffness(law.stiffness(overlap));
+    const double kt = tangentialStiffness(normal.loadingStiffness);
     const Vec3 ft = tangentialForce(h.tangential, n, vt, dt, kt, mu, normal.force);
     out.force = -normal.force * n + ft;
     out.torqueAxis = n.cross(ft);

@@ -29,8 +29,12 @@ struct Model {
     double skin = 0.0;                     ///< Verlet skin [m]; resolved from the sizes when ≤ 0
 
     /// Pair law of two materials (mixed when they differ) and its friction coefficient.
-    ContactLaw pairLaw(int mi, int mj) const;
-    double pairFriction(int mi, int mj) const;
+    const ContactLaw& pairLaw(int mi, int mj) const { return pairLaws[mi * materials.size() + mj]; }
+    double pairFriction(int mi, int mj) const { return pairFrictions[mi * materials.size() + mj]; }
+
+    /// (materials x materials) tables filled by resolveModel.
+    std::vector<ContactLaw> pairLaws;
+    std::vector<double> pairFrictions;
 };
 
 /// Everything that changes while the engine steps (MuJoCo's mjData), plus derived caches.
@@ -69,7 +73,7 @@ struct EnergySummary {
     double rotational = 0.0;     ///< Σ ½·I·ω² [J]
 };
 
-/// Resolves Δt_max (when ≤ 0) so that it satisfies the stiffness rule at first touch for the
+/// Fills the pair-law tables; resolves Δt_max (when ≤ 0) so that it satisfies the stiffness rule at first touch for the
 /// lightest pair (MODEL.md §6), and the skin (when ≤ 0) as 0.1 × the largest diameter.
 void resolveModel(Model& model, const ParticleStore& particles, const std::vector<Wall>& walls);
 

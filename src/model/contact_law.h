@@ -24,11 +24,13 @@ struct ContactLaw {
     /// Loading stiffness f'(δ) = k + A·a·exp(a·δ) [N/m]; drives the time step.
     double stiffness(double overlap) const { return k + A * a * std::exp(a * overlap); }
     /// Work of loading W(δ) = ∫₀^δ f = k·δ²/2 + A·((exp(a·δ) − 1)/a − δ) [J].
-    double work(double overlap) const {
+    double work(double overlap) const { return workGivenExp(overlap, std::exp(a * overlap)); }
+    /// W(δ) when e = exp(a·δ) is already known (one exponential per contact and step).
+    double workGivenExp(double overlap, double e) const {
         const double x = a * overlap;
-        // (exp(x) − 1)/a − δ = δ·(x/2 + x²/6 + …): use the series where the difference cancels.
-        const double expPart = std::abs(x) < 1e-4 ? overlap * x * (0.5 + x / 6.0)
-                                                  : std::expm1(x) / a - overlap;
+        // (exp(x) − 1)/a − δ = δ·x·(1/2 + x/6 + x²/24 + …): the series where the difference cancels.
+        const double expPart = x < 1e-3 ? overlap * x * (0.5 + x * (1.0 / 6.0 + x / 24.0))
+                                        : (e - 1.0) / a - overlap;
         return 0.5 * k * overlap * overlap + A * expPart;
     }
     /// Residual overlap of plastic unloading from δ_max: δ_p = δ_max − 2·B·W(δ_max)/f(δ_max) [m].
@@ -40,8 +42,9 @@ struct ContactLaw {
 
 /// Normal force of one contact and the stiffness that bounds the time step.
 struct NormalForce {
-    double force = 0.0;      ///< repulsive magnitude along the normal [N]
-    double stiffness = 0.0;  ///< k_eff for the time-step rule [N/m]
+    double force = 0.0;             ///< repulsive magnitude along the normal [N]
+    double stiffness = 0.0;         ///< k_eff for the time-step rule [N/m]
+    double loadingStiffness = 0.0;  ///< f'(δ) at the current overlap, for k_t (§3) [N/m]
 };
 
 /// Paper variant (Eq. 1): F = B'·f(δ) with B' = 1 while the overlap grows (rate ≥ 0), B otherwise.
@@ -51,7 +54,7 @@ inline NormalForce paperNormalForce(const ContactLaw& law, double overlap, doubl
     const double f = law.k * overlap + law.A * (e - 1.0);
     const double stiffness = law.k + law.A * law.a * e;
     const double bPrime = overlapRate >= 0.0 ? 1.0 : law.B;
-    return {bPrime * f, stiffness};
+    return {bPrime * f, stiffness, stiffness};
 }
 
 /// Plastic variant [choice]: load along f while δ ≥ δ_max; below it unload and reload along the line
@@ -64,16 +67,19 @@ inline NormalForce plasticNormalForce(const ContactLaw& law, double overlap, dou
         maxOverlap = 0.0;
         return {};
     }
-    if (overlap >= maxOverlap) maxOverlap = overlap;
-    const double e = std::exp(law.a * maxOverlap);
-    const double fMax = law.k * maxOverlap + law.A * (e - 1.0);
+    const double e = std::exp(law.a * overlap);
     const double loadingStiffness = law.k + law.A * law.a * e;
-    const double unloadWidth = 2.0 * law.B * law.work(maxOverlap) / fMax;  // δ_max − δ_p
-    const double unloadSlope = fMax / unloadWidth;
-    const double force =
-        overlap >= maxOverlap ? fMax
-                              : std::max(0.0, fMax - unloadSlope * (maxOverlap - overlap));
-    return {force, std::max(loadingStiffness, unloadSlope)};
+    if (overlap >= maxOverlap) {  // loading along f; the next step may unload along the line
+        maxOverlap = overlap;
+        const double f = law.k * overlap + law.A * (e - 1.0);
+        const double unloadSlope = f * f / (2.0 * law.B * law.workGivenExp(overlap, e));
+        return {f, std::max(loadingStiffness, unloadSlope), loadingStiffness};
+    }
+    const double eMax = std::exp(law.a * maxOverlap);
+    const double fMax = law.k * maxOverlap + law.A * (eMax - 1.0);
+    const double unloadSlope = fMax * fMax / (2.0 * law.B * law.workGivenExp(maxOverlap, eMax));
+    const double force = std::max(0.0, fMax - unloadSlope * (maxOverlap - overlap));
+    return {force, std::max(law.k + law.A * law.a * eMax, unloadSlope), loadingStiffness};
 }
 
 /// Overlap δ_max at which plastic unloading would have zero force exactly at `overlap` (δ_p(δ_max) =

@@ -1,0 +1,51 @@
+// bench/dense_bed.h — a dense, resting bed of N pellets in a die, built on a jittered lattice.
+#pragma once
+
+#include <cmath>
+
+#include "core/rng.h"
+#include "engine/engine.h"
+#include "scenario/run_config.h"
+
+namespace tabletsim::bench {
+
+/// N pellets (0.71–1.00 mm, ρ = 1530) on a jittered simple-hexagonal lattice at ~0.6 packing in a die
+/// sized for a bed about as high as wide, slightly pressed together, under gravity. The paper's
+/// contact law and the default plastic unloading. Returns model + state ready to step.
+inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1) {
+    RunConfig defaults;
+    Material pellet;
+    pellet.law = ContactLaw{900.0, 60000.0, 0.00032, 0.1};
+    pellet.friction = 0.3;
+    pellet.density = 1530.0;
+    model.materials = {pellet};
+    model.unloading = Unloading::kPlastic;
+    model.timeStep.stiffnessFactor = defaultStiffnessFactor(Unloading::kPlastic);
+    Rng rng(seed);
+    const double spacing = 0.84e-3;  // just below the mean diameter: neighbours touch
+    const double dieR = spacing * std::cbrt(0.5 * n);
+    const double dz = spacing * std::sqrt(2.0 / 3.0), dy = spacing * std::sqrt(3.0) / 2;
+    int placed = 0;
+    for (int layer = 0; placed < n; ++layer)
+        for (int row = 0; row * dy < 2 * dieR && placed < n; ++row)
+            for (int col = 0; col * spacing < 2 * dieR && placed < n; ++col) {
+                const double x = -dieR + col * spacing + (row % 2) * 0.5 * spacing + (layer % 2) * 0.25 * spacing;
+                const double y = -dieR + row * dy + (layer % 2) * 0.3 * spacing;
+                const double r = 0.5 * rng.uniform(0.71e-3, 1.00e-3);
+                if (std::hypot(x, y) > dieR - 0.5e-3) continue;
+                const double z = 0.5e-3 + layer * dz;
+                s.particles.add(placed, Vec3(x, y, z), r, 1530.0, 0);
+                ++placed;
+            }
+    Wall die;
+    die.kind = Wall::Kind::kCylinder;
+    die.name = "die";
+    die.radius = dieR;
+    Wall floor;
+    floor.name = "lower_punch";
+    floor.normal = Vec3::UnitZ();
+    s.walls = {die, floor};
+    resolveModel(model, s.particles, s.walls);
+}
+
+}  // namespace tabletsim::bench
