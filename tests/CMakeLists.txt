@@ -7,18 +7,25 @@ add_executable(unit_tests
   unit/test_collisions.cpp
   unit/test_motion.cpp
   unit/test_neighbors.cpp
-  unit/test_determinism.cpp
 )
 target_link_libraries(unit_tests PRIVATE tabletsim_core GTest::gtest_main)
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-gtest_discover_tests(unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(unit_tests PROPERTIES LABELS unit ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
+
+# Tests that run 2 OpenMP threads take both cores: ctest -j2 must not run two of them at once
+# (busy-waiting threads on an oversubscribed machine slow a test down tenfold).
+set(THREADED_TEST_PROPERTIES PROCESSORS 2 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+add_executable(threaded_tests unit/test_determinism.cpp)
+target_link_libraries(threaded_tests PRIVATE tabletsim_core GTest::gtest_main)
+target_include_directories(threaded_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gtest_discover_tests(threaded_tests PROPERTIES LABELS unit ${THREADED_TEST_PROPERTIES} DISCOVERY_TIMEOUT 60)
 
 add_executable(regression_tests
   regression/test_fill.cpp
 )
 target_link_libraries(regression_tests PRIVATE tabletsim_core GTest::gtest_main)
 target_include_directories(regression_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-gtest_discover_tests(regression_tests PROPERTIES LABELS regression DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(regression_tests PROPERTIES LABELS regression ${THREADED_TEST_PROPERTIES} DISCOVERY_TIMEOUT 60)
 
 # Command-line behaviour: exit codes and messages (docs/cli.md).
 if(TARGET tabletsim)
