@@ -32,9 +32,15 @@ public:
         mLast = now;
         const double elapsed = std::chrono::duration<double>(now - mStart).count();
         const double rate = elapsed > 0 ? static_cast<double>(steps) / elapsed : 0.0;
-        const double eta = t > 0 ? elapsed * (tEnd - t) / t : 0.0;
-        std::fprintf(stderr, "\r%-9s t = %8.5f s  %9.0f steps/s  %s %6.0f s   ", phase.c_str(), t, rate,
-                     phase == "fill" ? "max" : "ETA", eta);
+        if (phase == "fill") {
+            // The fill ends when the bed settles, which cannot be foreseen: no ETA.
+            std::fprintf(stderr, "\r%-9s t = %8.5f s (settling; gives up at %.2f s)  %9.0f steps/s   ",
+                         phase.c_str(), t, tEnd, rate);
+        } else {
+            const double eta = t > 0 ? elapsed * (tEnd - t) / t : 0.0;
+            std::fprintf(stderr, "\r%-9s t = %8.5f of %.4f s  %9.0f steps/s  ETA %6.0f s   ", phase.c_str(),
+                         t, tEnd, rate, eta);
+        }
         std::fflush(stderr);
         mPrinted = true;
     }

@@ -1,0 +1,152 @@
+// tests/io/test_config_and_frames.cpp — config parsing and round trip; VTK frames read back with VTK.
+#include <gtest/gtest.h>
+#include <vtkDataArray.h>
+#include <vtkFieldData.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkXMLPolyDataReader.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "io/config.h"
+#include "io/vtk_writer.h"
+#include "scenario/build.h"
+#include "scenario/free_run.h"
+
+using namespace tabletsim;
+namespace fs = std::filesystem;
+
+namespace {
+
+void expectSameRun(const RunConfig& a, const RunConfig& b) {
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.unloading, b.unloading);
+    ASSERT_EQ(a.materials.size(), b.materials.size());
+    for (size_t i = 0; i < a.materials.size(); ++i) {
+        const MaterialConfig &x = a.materials[i], &y = b.materials[i];
+        EXPECT_EQ(x.name, y.name);
+        EXPECT_EQ(x.k, y.k) << x.name;
+        EXPECT_EQ(x.a, y.a) << x.name;
+        EXPECT_EQ(x.A, y.A) << x.name;
+        EXPECT_EQ(x.B, y.B) << x.name;
+        EXPECT_EQ(x.friction, y.friction) << x.name;
+        EXPECT_EQ(x.density, y.density) << x.name;
+    }
+    EXPECT_EQ(a.particles.count, b.particles.count);
+    EXPECT_EQ(a.particles.distribution, b.particles.distribution);
+    EXPECT_EQ(a.particles.diameterMin, b.particles.diameterMin);
+    EXPECT_EQ(a.particles.diameterMax, b.particles.diameterMax);
+    EXPECT_EQ(a.die.diameter, b.die.diameter);
+    EXPECT_EQ(a.die.depth, b.die.depth);
+    EXPECT_EQ(a.compression.minSeparation, b.compression.minSeparation);
+    EXPECT_EQ(a.compression.halfPeriod, b.compression.halfPeriod);
+    EXPECT_EQ(a.fill.keThreshold, b.fill.keThreshold);
+    EXPECT_EQ(a.output.forceScale, b.output.forceScale);
+}
+
+}  // namespace
+
+// README and docs promise that `tabletsim run` with no config runs examples/paper/tablet.toml.
+TEST(Config, PaperExampleEqualsTheBuiltInDefault) {
+    const RunConfig example = loadConfig(TABLETSIM_SOURCE_DIR "/examples/paper/tablet.toml");
+    expectSameRun(example, RunConfig{});
+}
+
+TEST(Config, ResolvedConfigReproducesTheRun) {
+    const RunConfig original = loadConfig(TABLETSIM_SOURCE_DIR "/examples/free/drop.toml");
+    const std::string text = resolvedConfigToml(original, ResolvedValues{6e-7, 0.1, 8e-5});
+    const RunConfig again = parseConfig(text, "resolved.toml");
+    expectSameRun(original, again);
+    EXPECT_EQ(again.time.maxStep, 6e-7);
+    EXPECT_EQ(again.skin, 8e-5);
+    ASSERT_EQ(again.free.particles.size(), original.free.particles.size());
+    EXPECT_EQ(again.free.particles[0].position, original.free.particles[0].position);
+    EXPECT_EQ(again.free.duration, original.free.duration);
+}
+
+TEST(Config, WallConstantsDefaultToThePellets) {
+    const RunConfig c = parseConfig("[materials.pellet]\nk = 500.0\nB = 0.5\n[materials.wall]\nB = 0.2\n", "t.toml");
+    const MaterialConfig* wall = c.material("wall");
+    ASSERT_NE(wall, nullptr);
+    EXPECT_EQ(wall->k, 500.0);  // inherited
+    EXPECT_EQ(wall->B, 0.2);    // given
+}
+
+TEST(Config, UnknownKeyNamesLineAndKey) {
+    try {
+        parseConfig("name = \"x\"\n[die]\ndiamter = 9e-3\n", "typo.toml");
+        FAIL();
+    } catch (const ConfigProblems& e) {
+        ASSERT_EQ(e.problems().size(), 1u);
+        EXPECT_EQ(e.problems()[0].key, "die.diamter");
+        EXPECT_NE(std::string(e.what()).find("line 3: unknown key die.diamter"), std::string::npos) << e.what();
+    }
+}
+
+// The free drop test: frames read back with VTK's reader match the state that wrote them, and the
+// .pvd index lists every frame with relative paths.
+TEST(Frames, ParticleFramesReadBackWithVtk) {
+    const fs::path dir = fs::temp_directory_path() / "tabletsim_frames_test";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    RunConfig c = loadConfig(TABLETSIM_SOURCE_DIR "/examples/free/drop.toml");
+    c.free.duration = 0.02;
+    c.free.particles.push_back(c.free.particles[0]);
+    c.free.particles[1].position = {2e-3, 0.0, 3e-3};
+    c.free.particles[1].angularVelocity = {0.0, 10.0, 0.0};
+    Model model = buildModel(c);
+    State state = buildFreeState(c);
+    Workspace ws;
+    VtkFrameWriter writer(dir.string(), c.name);
+    IntervalSink every(writer, 0.005);
+    runFree(c, model, state, ws, {&every});
+
+    // The last frame is the final state.
+    const int frames = writer.framesWritten();
+    ASSERT_GE(frames, 5);
+    char name[64];
+    std::snprintf(name, sizeof name, "particles/particles_%06d.vtp", frames - 1);
+    vtkNew<vtkXMLPolyDataReader> reader;
+    reader->SetFileName((dir / name).c_str());
+    reader->Update();
+    vtkPolyData* pd = reader->GetOutput();
+    ASSERT_EQ(pd->GetNumberOfPoints(), 2);
+    for (const char* array : {"id", "radius", "velocity", "angular_velocity", "force", "coordination"})
+        EXPECT_NE(pd->GetPointData()->GetArray(array), nullptr) << array;
+    const std::vector<int> byId = indexById(state.particles);
+    for (int id = 0; id < 2; ++id) {
+        const int i = byId[id];
+        EXPECT_EQ(pd->GetPointData()->GetArray("id")->GetTuple1(id), id);
+        EXPECT_EQ(pd->GetPointData()->GetArray("radius")->GetTuple1(id), state.particles.radius[i]);
+        double x[3];
+        pd->GetPoint(id, x);
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(x[k], state.particles.position(k, i));
+        EXPECT_EQ(pd->GetPointData()->GetArray("angular_velocity")->GetComponent(id, 1),
+                  state.particles.angularVelocity(1, i));
+    }
+    EXPECT_DOUBLE_EQ(pd->GetFieldData()->GetArray("TimeValue")->GetTuple1(0), state.time);
+
+    // Every frame is listed in the .pvd, relative paths, increasing times.
+    std::ifstream in(dir / "particles.pvd");
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string pvd = text.str();
+    const std::regex entry("timestep=\"([^\"]+)\" part=\"0\" file=\"(particles/particles_[0-9]{6}\\.vtp)\"");
+    int listed = 0;
+    double lastT = -1;
+    for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
+        const double t = std::stod((*it)[1]);
+        EXPECT_GE(t, lastT);
+        lastT = t;
+        EXPECT_TRUE(fs::exists(dir / (*it)[2].str())) << (*it)[2];
+        ++listed;
+    }
+    EXPECT_EQ(listed, frames);
+    EXPECT_TRUE(fs::exists(dir / "walls.pvd"));
+    fs::remove_all(dir);
+}
