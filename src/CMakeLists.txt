@@ -24,6 +24,8 @@ if(TABLETSIM_WITH_IO)
     io/vtk_writer.cpp
     io/run_directory.cpp
     io/csv.cpp
+    io/series_writer.cpp
+    io/state_file.cpp
   )
   target_include_directories(tabletsim_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(tabletsim_io

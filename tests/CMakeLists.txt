@@ -7,6 +7,7 @@ add_executable(unit_tests
   unit/test_collisions.cpp
   unit/test_motion.cpp
   unit/test_neighbors.cpp
+  unit/test_bond_law.cpp
 )
 target_link_libraries(unit_tests PRIVATE tabletsim_core GTest::gtest_main)
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

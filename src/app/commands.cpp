@@ -12,6 +12,8 @@
 #include "io/config.h"
 #include "io/csv.h"
 #include "io/run_directory.h"
+#include "io/series_writer.h"
+#include "io/state_file.h"
 #include "io/vtk_writer.h"
 #include "scenario/build.h"
 #include "scenario/die.h"
@@ -82,6 +84,32 @@ nlohmann::json fillSummary(const FillReport& r) {
             {"bed_above_table", r.bedAboveTable}};
 }
 
+nlohmann::json compressionSummary(const CompressionReport& r, double forceScale) {
+    const double toKn = 1.0 / forceScale / 1e3;
+    return {{"h_min_m", r.minSeparation},
+            {"upper_punch_start_m", r.startZ},
+            {"max_upper_force_N", r.maxUpperForce},
+            {"max_upper_force_press_kN", r.maxUpperForce * toKn},
+            {"max_lower_force_N", r.maxLowerForce},
+            {"max_lower_force_press_kN", r.maxLowerForce * toKn},
+            {"max_die_radial_force_N", r.maxDieRadialForce},
+            {"upper_punch_z_at_max_force_m", r.upperZAtMaxForce},
+            {"time_of_max_force_s", r.timeOfMaxForce},
+            {"bonds_at_max", r.bondsAtMax},
+            {"bonds_final", r.bondsFinal},
+            {"bonds_formed", r.bondsFormed},
+            {"bonds_reformed", r.bondsReformed},
+            {"bonds_broken", r.bondsBroken},
+            {"S_t", r.strengthFinal},
+            {"S_t_at_max", r.strengthAtMax},
+            {"release_time_s", r.releaseTime},
+            {"compression_time_s", r.simulatedTime},
+            {"compression_steps", r.steps},
+            {"compression_wall_time_s", r.wallTime},
+            {"compression_dt_min_s", r.minStep},
+            {"compression_dt_max_s", r.maxStep}};
+}
+
 }  // namespace
 
 int checkCommand(const std::string& configPath) {
@@ -132,13 +160,24 @@ int runCommand(const RunOptions& o) {
             vtk = std::make_unique<VtkFrameWriter>(dir, c.name);
             sinks.push_back(vtk.get());
         }
-        const FillReport fill = sim.fill(sinks, std::ref(progress));
+        const FillReport fill =
+            o.fromFill.empty() ? sim.fill(sinks, std::ref(progress)) : sim.adoptFill(readStateFile(o.fromFill));
         progress.done();
+        if (o.fromFill.empty()) writeStateFile(dir + "/fill_state.h5", sim.state(), c.name);
+        summary["fill_from"] = o.fromFill;
         for (const std::string& w : fill.warnings) {
             warnings.push_back(w);
             std::fprintf(stderr, "warning: %s\n", w.c_str());
         }
         summary.update(fillSummary(fill));
+        if (c.compression.enabled) {
+            SeriesWriter series(dir, c.output.forceScale, c.name);
+            const CompressionReport comp = sim.compress(
+                sinks, [&](const SeriesRow& row) { series.add(row); }, std::ref(progress));
+            progress.done();
+            series.finish();
+            summary.update(compressionSummary(comp, c.output.forceScale));
+        }
         summary["steps"] = sim.state().steps;
         summary["simulated_time_s"] = sim.state().time;
         resolved = {sim.model().timeStep.maxStep, sim.model().timeStep.stiffnessFactor, sim.model().skin};
@@ -151,8 +190,13 @@ int runCommand(const RunOptions& o) {
     writeSummary(dir, summary);
     if (!o.quiet) {
         std::printf("run %s finished: %s\n", c.name.c_str(), std::filesystem::absolute(dir).c_str());
-        std::printf("  summary.json, config.resolved.toml%s\n",
+        std::printf("  summary.json, config.resolved.toml%s%s\n",
+                    c.scenario == Scenario::kDie && c.compression.enabled ? ", series.csv, series.h5" : "",
                     c.output.frames ? ", particles.pvd and walls.pvd (open in ParaView)" : "");
+        if (summary.contains("max_upper_force_N"))
+            std::printf("  max upper punch force %.3f N (%.2f kN press-equivalent), %d bonds at the end, S_t = %.4g N\n",
+                        summary["max_upper_force_N"].get<double>(), summary["max_upper_force_press_kN"].get<double>(),
+                        summary["bonds_final"].get<int>(), summary["S_t"].get<double>());
         if (c.scenario == Scenario::kFree) std::printf("  trajectories.csv\n");
     }
     return kExitOk;

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     runCmd->add_flag("--overwrite", run.overwrite, "replace tabletsim's outputs in a non-empty run directory");
     runCmd->add_flag("--quiet", run.quiet, "no progress line");
     runCmd->add_option("--threads", run.threads, "OpenMP threads (results do not depend on it)");
+    runCmd->add_option("--from-fill", run.fromFill, "start from a saved fill (fill_state.h5 of an earlier run)");
 
     std::string checkPath;
     CLI::App* checkCmd = app.add_subcommand("check", "validate a config and list every problem");

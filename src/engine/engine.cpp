@@ -243,6 +243,10 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         for (int c = next.rowStart[i]; c < next.rowStart[i + 1]; ++c)
             next.incoming[fill[next.second[c]]++] = c;
     }
+    // Drop broken bonds from the store and point the pairs at the compacted indices.
+    const std::vector<int> bondMap = s.bonds.compact();
+    for (int& b : next.bond)
+        if (b >= 0) b = bondMap[b];
     s.pairs = std::move(next);
     ws.referencePosition = p.position;
     ws.needsRebuild = false;
@@ -257,7 +261,9 @@ struct ContactResult {
     Vec3 torqueAxis = Vec3::Zero();  ///< n × F_t; torque = R·(n × F_t) [N]
     double normalForce = 0.0;        ///< [N]
     double stepLimit = std::numeric_limits<double>::infinity();  ///< [s]
+    double loadingForce = 0.0;       ///< f(δ), for bond formation [N]
     bool touching = false;
+    bool bondBroke = false;
 };
 
 /// Contact of body 1 with body 2 along unit normal n (from 1 towards 2) at overlap δ: normal law
@@ -278,8 +284,81 @@ struct ContactResult {
     out.torqueAxis = n.cross(ft);
     out.normalForce = normal.force;
     out.stepLimit = contactStepLimit(model.timeStep.stiffnessFactor, mEff, normal.stiffness);
+    out.loadingForce = normal.loadingForce;
     out.touching = true;
     return out;
+}
+
+/// A bonded pair at centre distance r: the bond force of MODEL.md §4 along the normal instead of
+/// the collision, B' as for collisions (paper variant: 1 while |r − R_r| grows, B while it
+/// shrinks) or, with plastic unloading, B' = 1 plus a viscous term −c·ṙ, c = ζ·2·√(m_eff·k_eff).
+/// Friction acts while r < S, capped by μ·|F|. Flags a break (the bond transmits more tension
+/// than F_BMax); the broken pair carries no force in this step.
+[[gnu::always_inline]] inline ContactResult bondedPairForce(const Model& model, const ContactLaw& law,
+                                                            double mu, BondStore& bonds, int b,
+                                                            double touching, double r, const Vec3& n,
+                                                            const Vec3& vRel, double mEff, double dt,
+                                                            ContactHistory& h) {
+    ContactResult out;
+    const BondShape shape = bonds.shape(b);
+    const BondForce bf = bondForce(law, touching, shape, r);
+    const double rRate = -vRel.dot(n);  // dr/dt
+    double applied = bf.force;
+    if (model.unloading == Unloading::kPaper) {
+        const bool movingAwayFromRest = (r - shape.relaxedDistance) * rRate >= 0.0;
+        applied *= movingAwayFromRest ? 1.0 : law.B;
+    }
+    out.stepLimit = contactStepLimit(model.timeStep.stiffnessFactor, mEff, bf.stiffness);
+    out.touching = true;
+    if (bondBreaks(applied, shape.breakForce)) {
+        out.bondBroke = true;
+        bonds.force[b] = 0.0;
+        return out;
+    }
+    double normal = applied;
+    if (model.unloading == Unloading::kPlastic)
+        normal -= model.bond.dampingRatio * 2.0 * std::sqrt(mEff * bf.stiffness) * rRate;
+    Vec3 ft = Vec3::Zero();
+    if (r < touching) {
+        const Vec3 vt = vRel + rRate * n;
+        ft = tangentialForce(h.tangential, n, vt, dt, tangentialStiffness(bf.loadingStiffness), mu, applied);
+    } else {
+        h.tangential.setZero();
+    }
+    bonds.force[b] = applied;
+    out.force = -normal * n + ft;
+    out.torqueAxis = n.cross(ft);
+    out.normalForce = applied;
+    return out;
+}
+
+/// After the parallel pair loop: forms and breaks bonds in contact order (the same for any thread
+/// count), counts re-formings, logs breaks.
+void applyBondEvents(const Model& model, State& s, Workspace& ws) {
+    BondStore& bonds = s.bonds;
+    PairList& pl = s.pairs;
+    const ParticleStore& p = s.particles;
+    for (std::int64_t n : ws.reformedPerThread) bonds.reformed += n;
+    for (const auto& events : ws.brokenPerThread)
+        for (const Workspace::BondEvent& e : events) {
+            const int b = pl.bond[e.pair];
+            const int i = pl.first[e.pair], j = pl.second[e.pair];
+            bonds.alive[b] = 0;
+            ++bonds.broken;
+            bonds.brokenLog.push_back({s.time, bonds.idA[b], bonds.idB[b],
+                                       0.5 * (p.position.col(i) + p.position.col(j)), bonds.breakForce[b]});
+            pl.bond[e.pair] = -1;
+            // The pair goes on as an unbonded contact carrying no force at its current overlap.
+            const double overlap = p.radius[i] + p.radius[j] - (p.position.col(j) - p.position.col(i)).norm();
+            pl.history[e.pair].maxOverlap =
+                overlap > 0.0 ? maxOverlapForZeroForce(model.pairLaw(p.material[i], p.material[j]), overlap) : 0.0;
+        }
+    for (const auto& events : ws.formedPerThread)
+        for (const Workspace::BondEvent& e : events) {
+            const int i = pl.first[e.pair], j = pl.second[e.pair];
+            pl.bond[e.pair] = bonds.add(p.id[i], p.id[j], e.shape, s.time);
+            ++bonds.formed;
+        }
 }
 
 /// Contact of particle i with wall w, or none. Normal n points from the particle to the wall.
@@ -332,12 +411,20 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     const int nThreads = omp_get_max_threads();
     ws.stepLimitPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
     std::vector<double> speedPerThread(nThreads, 0.0);
+    ws.formedPerThread.resize(nThreads);
+    ws.brokenPerThread.resize(nThreads);
+    ws.reformedPerThread.assign(nThreads, 0);
 
 #pragma omp parallel if (n + nPairs > kParallelThreshold)
     {
         const int t = omp_get_thread_num();
         double limit = std::numeric_limits<double>::infinity();
         // 1. Pair forces, each computed once, on the lower-id particle.
+        std::vector<Workspace::BondEvent>& formed = ws.formedPerThread[t];
+        std::vector<Workspace::BondEvent>& broken = ws.brokenPerThread[t];
+        formed.clear();
+        broken.clear();
+        std::int64_t reformed = 0;
 #pragma omp for schedule(static)
         for (int c = 0; c < nPairs; ++c) {
             const int i = pl.first[c], j = pl.second[c];
@@ -345,7 +432,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             const double sumR = p.radius[i] + p.radius[j];
             const double dist2 = d.squaredNorm();
             ContactHistory& h = pl.history[c];
-            if (dist2 >= sumR * sumR || dist2 == 0.0) {
+            const int bond = pl.bond[c];
+            if ((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0) {
                 h = ContactHistory{};
                 ws.pairForce.col(c).setZero();
                 ws.pairTorqueAxis.col(c).setZero();
@@ -359,14 +447,32 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                                p.radius[j] * Vec3(p.angularVelocity.col(j)))
                                   .cross(nrm);
             const int mi = p.material[i], mj = p.material[j];
-            const ContactResult r =
-                contactForce(model, model.pairLaw(mi, mj), model.pairFriction(mi, mj), sumR - dist,
-                             nrm, vRel, effectiveMass(p.mass[i], p.mass[j]), dt, h);
+            const ContactLaw& law = model.pairLaw(mi, mj);
+            const double mEff = effectiveMass(p.mass[i], p.mass[j]);
+            ContactResult r;
+            if (bond >= 0) {
+                r = bondedPairForce(model, law, model.pairFriction(mi, mj), s.bonds, bond, sumR, dist,
+                                    nrm, vRel, mEff, dt, h);
+                if (r.bondBroke) {
+                    broken.push_back({c, {}});
+                } else if (bondReforms(model.bond, s.bonds.formDistance[bond], sumR, dist)) {
+                    // Eq. 4: pressed further, the bond re-forms at the current distance.
+                    s.bonds.setShape(bond, shapeBond(model.bond, p.radius[i], p.radius[j], dist));
+                    ++s.bonds.reformCount[bond];
+                    ++reformed;
+                }
+            } else {
+                r = contactForce(model, law, model.pairFriction(mi, mj), sumR - dist, nrm, vRel, mEff,
+                                 dt, h);
+                if (model.bondsEnabled && bondForms(model.bond, r.loadingForce))
+                    formed.push_back({c, shapeBond(model.bond, p.radius[i], p.radius[j], dist)});
+            }
             ws.pairForce.col(c) = r.force;
             ws.pairTorqueAxis.col(c) = r.torqueAxis;
             ws.pairTouching[c] = 1;
             limit = std::min(limit, r.stepLimit);
         }
+        ws.reformedPerThread[t] = reformed;
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
         double vmax2 = 0.0;
 #pragma omp for schedule(static)
@@ -408,6 +514,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     }
     ws.contactStepLimit = *std::min_element(ws.stepLimitPerThread.begin(), ws.stepLimitPerThread.end());
     s.maxSpeed = std::sqrt(*std::max_element(speedPerThread.begin(), speedPerThread.end()));
+    applyBondEvents(model, s, ws);
 
     // 3. Wall totals, summed in id order so they do not depend on storage order or threads.
     for (int w = 0; w < nWalls; ++w) {

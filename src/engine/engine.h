@@ -5,8 +5,10 @@
 #include <vector>
 
 #include "core/vec.h"
+#include "model/bond_law.h"
 #include "model/contact_law.h"
 #include "model/time_step.h"
+#include "state/bond_store.h"
 #include "state/contact_store.h"
 #include "state/particle_store.h"
 #include "state/walls.h"
@@ -27,6 +29,8 @@ struct Model {
     TimeStepRule timeStep;
     Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< [m/s²]
     double skin = 0.0;                     ///< Verlet skin [m]; resolved from the sizes when ≤ 0
+    bool bondsEnabled = false;             ///< bonds form (MODEL.md §4); off during the die fill
+    BondParams bond;
 
     /// Pair law of two materials (mixed when they differ) and its friction coefficient.
     const ContactLaw& pairLaw(int mi, int mj) const { return pairLaws[mi * materials.size() + mj]; }
@@ -43,6 +47,7 @@ struct State {
     std::vector<Wall> walls;
     std::vector<ContactHistory> wallHistory;  ///< (N x walls) history, index i·W + w
     PairList pairs;
+    BondStore bonds;
     double time = 0.0;  ///< simulated time [s]
     double dt = 0.0;    ///< step to take next [s]
     std::int64_t steps = 0;
@@ -62,6 +67,13 @@ struct Workspace {
     std::vector<int> indexOfId;      ///< storage index of each id, −1 where absent
     std::vector<int> cellStart, cellParticles;
     std::vector<double> stepLimitPerThread;
+    /// Bond events found by each thread during the pair loop, in contact order.
+    struct BondEvent {
+        int pair;
+        BondShape shape;  ///< formation only
+    };
+    std::vector<std::vector<BondEvent>> formedPerThread, brokenPerThread;
+    std::vector<std::int64_t> reformedPerThread;
     double contactStepLimit = 0.0;
     double minRadius = 0.0;
     bool needsRebuild = true;

@@ -301,7 +301,18 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("min_separation", c.compression.minSeparation);
         r.number("half_period", c.compression.halfPeriod);
         r.number("start_gap", c.compression.startGap);
-        r.reportUnknown("[compression] keys are enabled, min_separation, half_period, start_gap");
+        r.number("stop_after_release", c.compression.stopAfterRelease);
+        r.reportUnknown("[compression] keys are enabled, min_separation, half_period, start_gap, stop_after_release");
+    }
+    {
+        TableReader r(top.table("bonds"), "bonds", problems);
+        r.boolean("enabled", c.bonds.enabled);
+        r.number("min_force", c.bonds.minForce);
+        r.number("coefficient", c.bonds.coefficient);
+        r.number("relaxation", c.bonds.relaxation);
+        r.number("reform_limit", c.bonds.reformLimit);
+        r.number("damping_ratio", c.bonds.dampingRatio);
+        r.reportUnknown("[bonds] keys are enabled, min_force, coefficient, relaxation, reform_limit, damping_ratio");
     }
     {
         TableReader r(top.table("time"), "time", problems);
@@ -349,7 +360,7 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         }
         r.reportUnknown("[free] keys are duration, trajectory_interval, particle, plane");
     }
-    top.reportUnknown("top-level keys are name, seed, threads, scenario, unloading, gravity, skin and the tables materials, particles, die, fill, compression, time, output, free (docs/config.md)");
+    top.reportUnknown("top-level keys are name, seed, threads, scenario, unloading, gravity, skin and the tables materials, particles, die, fill, compression, bonds, time, output, free (docs/config.md)");
 
     for (const ConfigProblem& p : validate(c)) problems.push_back(p);
     if (!problems.empty()) throw ConfigProblems(sourceName, problems);
@@ -409,7 +420,10 @@ std::string resolvedConfigToml(const RunConfig& c, const ResolvedValues& r) {
       << d(c.fill.settleTime) << "\nmax_time = " << d(c.fill.maxTime) << "\noverfill = " << d(c.fill.overfill) << "\n";
     o << "\n[compression]\nenabled = " << (c.compression.enabled ? "true" : "false") << "\nmin_separation = "
       << d(c.compression.minSeparation) << "\nhalf_period = " << d(c.compression.halfPeriod)
-      << "\nstart_gap = " << d(c.compression.startGap) << "\n";
+      << "\nstart_gap = " << d(c.compression.startGap) << "\nstop_after_release = " << d(c.compression.stopAfterRelease) << "\n";
+    o << "\n[bonds]\nenabled = " << (c.bonds.enabled ? "true" : "false") << "\nmin_force = " << d(c.bonds.minForce)
+      << "\ncoefficient = " << d(c.bonds.coefficient) << "\nrelaxation = " << d(c.bonds.relaxation)
+      << "\nreform_limit = " << d(c.bonds.reformLimit) << "\ndamping_ratio = " << d(c.bonds.dampingRatio) << "\n";
     o << "\n[time]\nmax_step = " << d(r.maxStep) << "\nstiffness_factor = " << d(r.stiffnessFactor)
       << "\nvelocity_factor = " << d(c.time.velocityFactor) << "\ngrowth_limit = " << d(c.time.growthLimit) << "\n";
     o << "\n[output]\ninterval = " << d(c.output.interval) << "\nseries_interval = " << d(c.output.seriesInterval)

@@ -45,6 +45,7 @@ struct NormalForce {
     double force = 0.0;             ///< repulsive magnitude along the normal [N]
     double stiffness = 0.0;         ///< k_eff for the time-step rule [N/m]
     double loadingStiffness = 0.0;  ///< f'(δ) at the current overlap, for k_t (§3) [N/m]
+    double loadingForce = 0.0;      ///< f(δ) at the current overlap (bond formation, §4) [N]
 };
 
 /// Paper variant (Eq. 1): F = B'·f(δ) with B' = 1 while the overlap grows (rate ≥ 0), B otherwise.
@@ -54,7 +55,7 @@ inline NormalForce paperNormalForce(const ContactLaw& law, double overlap, doubl
     const double f = law.k * overlap + law.A * (e - 1.0);
     const double stiffness = law.k + law.A * law.a * e;
     const double bPrime = overlapRate >= 0.0 ? 1.0 : law.B;
-    return {bPrime * f, stiffness, stiffness};
+    return {bPrime * f, stiffness, stiffness, f};
 }
 
 /// Plastic variant [choice]: load along f while δ ≥ δ_max; below it unload and reload along the line
@@ -73,13 +74,14 @@ inline NormalForce plasticNormalForce(const ContactLaw& law, double overlap, dou
         maxOverlap = overlap;
         const double f = law.k * overlap + law.A * (e - 1.0);
         const double unloadSlope = f * f / (2.0 * law.B * law.workGivenExp(overlap, e));
-        return {f, std::max(loadingStiffness, unloadSlope), loadingStiffness};
+        return {f, std::max(loadingStiffness, unloadSlope), loadingStiffness, f};
     }
     const double eMax = std::exp(law.a * maxOverlap);
     const double fMax = law.k * maxOverlap + law.A * (eMax - 1.0);
     const double unloadSlope = fMax * fMax / (2.0 * law.B * law.workGivenExp(maxOverlap, eMax));
     const double force = std::max(0.0, fMax - unloadSlope * (maxOverlap - overlap));
-    return {force, std::max(law.k + law.A * law.a * eMax, unloadSlope), loadingStiffness};
+    return {force, std::max(law.k + law.A * law.a * eMax, unloadSlope), loadingStiffness,
+            law.k * overlap + law.A * (e - 1.0)};
 }
 
 /// Overlap δ_max at which plastic unloading would have zero force exactly at `overlap` (δ_p(δ_max) =

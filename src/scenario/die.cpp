@@ -241,4 +241,142 @@ FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const Progr
     return report;
 }
 
+FillReport DieSimulation::adoptFill(State state) {
+    if (state.walls.size() != mState.walls.size())
+        throw ConfigError("fill state: has " + std::to_string(state.walls.size()) + " walls, a die run has " +
+                          std::to_string(mState.walls.size()) + "; use a fill_state.h5 written by a die run");
+    for (std::uint8_t m : state.particles.material)
+        if (m >= mConfig.materials.size())
+            throw ConfigError("fill state: particle material " + std::to_string(m) + " is not defined in this config; use the config the fill was made with");
+    // The die geometry comes from this config; the particles, histories and clock from the file.
+    for (size_t w = 0; w < state.walls.size(); ++w) {
+        state.walls[w].material = mState.walls[w].material;
+        state.walls[w].radius = mState.walls[w].radius;
+    }
+    state.walls[kUpperPunch].enabled = false;
+    mState = std::move(state);
+    resolveModel(mModel, mState.particles, mState.walls);
+    initialize(mModel, mState, mWs);
+    FillReport report;
+    report.bed = measureBed(mState, mWs, 0.0, dieRadius());
+    report.particles = report.generated = mState.particles.size();
+    report.simulatedTime = mState.time;
+    report.steps = mState.steps;
+    report.bedTop = report.bed.fillHeight;
+    report.bedAboveTable = report.bedTop > tableZ();
+    return report;
+}
+
+double DieSimulation::strength() const {
+    const int n = mState.particles.size();
+    return n > 0 ? mState.bonds.totalBreakForce() / n : 0.0;
+}
+
+SeriesRow DieSimulation::row() const {
+    SeriesRow r;
+    const auto& walls = mState.walls;
+    r.time = mState.time;
+    r.upperPunchZ = walls[kUpperPunch].point.z();
+    r.upperForce = walls[kUpperPunch].normalForce;
+    r.lowerForce = walls[kLowerPunch].normalForce;
+    r.dieRadialForce = walls[kDieWall].normalForce;
+    r.dieAxialForce = walls[kDieWall].force.z();
+    r.bonds = mState.bonds.aliveCount();
+    r.bondsFormed = mState.bonds.formed;
+    r.bondsReformed = mState.bonds.reformed;
+    r.bondsBroken = mState.bonds.broken;
+    r.strength = strength();
+    r.dt = mState.dt;
+    const EnergySummary e = kineticEnergy(mState, mWs);
+    r.kineticEnergy = e.translational + e.rotational;
+    return r;
+}
+
+CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks, const SeriesFn& onRow,
+                                          const ProgressFn& progress) {
+    const auto wallStart = std::chrono::steady_clock::now();
+    const CompressionConfig& cc = mConfig.compression;
+    CompressionReport report;
+    // Start at the die table, or just above a bed that stands higher: never inside particles.
+    double bedTop = 0.0;
+    for (int i = 0; i < mState.particles.size(); ++i)
+        bedTop = std::max(bedTop, mState.particles.position(2, i) + mState.particles.radius[i]);
+    report.startZ = std::max(tableZ(), bedTop + cc.startGap);
+    report.minSeparation = cc.minSeparation;
+    Wall& upper = mState.walls[kUpperPunch];
+    upper.enabled = true;
+    upper.motion.kind = WallMotion::Kind::kSinusoid;
+    upper.motion.start = report.startZ;
+    upper.motion.turn = cc.minSeparation;
+    upper.motion.t0 = mState.time;
+    upper.motion.halfPeriod = cc.halfPeriod;
+    upper.point = Vec3(0.0, 0.0, report.startZ);
+    mModel.bondsEnabled = mConfig.bonds.enabled;
+    initialize(mModel, mState, mWs);
+
+    const double t0 = mState.time;
+    const double tTurn = t0 + cc.halfPeriod, tEnd = t0 + 2.0 * cc.halfPeriod;
+    const std::int64_t steps0 = mState.steps;
+    const std::string phase = "compress";
+    double nextRow = t0, nextFrame = t0 + mConfig.output.interval;
+    bool turned = false;
+    double lastContact = t0;
+    report.minStep = report.maxStep = mState.dt;
+    auto record = [&] {
+        const SeriesRow r = row();
+        report.series.push_back(r);
+        if (onRow) onRow(r);
+    };
+    record();
+    emit(sinks, phase, "start_of_compression");
+    while (mState.time < tEnd) {
+        if (!turned && mState.time + mState.dt > tTurn) mState.dt = std::max(tTurn - mState.time, 1e-15);
+        report.minStep = std::min(report.minStep, mState.dt);
+        report.maxStep = std::max(report.maxStep, mState.dt);
+        step(mModel, mState, mWs);
+        const Wall& up = mState.walls[kUpperPunch];
+        if (up.normalForce > report.maxUpperForce) {
+            report.maxUpperForce = up.normalForce;
+            report.timeOfMaxForce = mState.time;
+            report.upperZAtMaxForce = up.point.z();
+        }
+        report.maxLowerForce = std::max(report.maxLowerForce, mState.walls[kLowerPunch].normalForce);
+        report.maxDieRadialForce = std::max(report.maxDieRadialForce, mState.walls[kDieWall].normalForce);
+        if (up.contacts > 0) lastContact = mState.time;
+        if (!turned && mState.time >= tTurn) {
+            turned = true;
+            report.bondsAtMax = mState.bonds.aliveCount();
+            report.strengthAtMax = strength();
+            record();
+            emit(sinks, phase, "max_compression");
+        }
+        if (mConfig.output.seriesInterval <= 0.0 || mState.time >= nextRow) {
+            record();
+            while (nextRow <= mState.time) nextRow += std::max(mConfig.output.seriesInterval, 1e-300);
+        }
+        if (mConfig.output.interval > 0.0 && mState.time >= nextFrame) {
+            emit(sinks, phase, "");
+            while (nextFrame <= mState.time) nextFrame += mConfig.output.interval;
+        }
+        if (progress && mState.steps % 2000 == 0) progress(phase, mState.time - t0, tEnd - t0, mState.steps);
+        if (turned && up.contacts == 0 && report.releaseTime < 0.0) report.releaseTime = mState.time;
+        if (turned && up.contacts > 0) report.releaseTime = -1.0;
+        if (turned && cc.stopAfterRelease > 0.0 && up.contacts == 0 &&
+            mState.time - lastContact >= cc.stopAfterRelease)
+            break;
+    }
+    // The punch leaves the die region: it no longer takes part.
+    record();
+    report.bondsFinal = mState.bonds.aliveCount();
+    report.strengthFinal = strength();
+    report.bondsFormed = mState.bonds.formed;
+    report.bondsReformed = mState.bonds.reformed;
+    report.bondsBroken = mState.bonds.broken;
+    report.simulatedTime = mState.time - t0;
+    report.steps = mState.steps - steps0;
+    emit(sinks, phase, "end_of_cycle");
+    report.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    return report;
+}
+
 }  // namespace tabletsim

@@ -138,7 +138,14 @@ std::vector<ConfigProblem> validate(const RunConfig& c) {
         if (c.compression.minSeparation >= c.die.depth)
             ck.fail("compression.min_separation", "compression.min_separation = " + num(c.compression.minSeparation) + " m is not below the die depth (" + num(c.die.depth) + " m): the punch would not enter the die; lower it");
         ck.nonNegative("compression.start_gap", c.compression.startGap, "metres above the bed");
+        ck.nonNegative("compression.stop_after_release", c.compression.stopAfterRelease, "seconds; 0 runs the full cycle");
     }
+    ck.nonNegative("bonds.min_force", c.bonds.minForce, "F_mb in N: pairs pressed harder than this bond");
+    ck.nonNegative("bonds.coefficient", c.bonds.coefficient, "K_b in N/m²: breaking force per contact area");
+    ck.range("bonds.relaxation", c.bonds.relaxation, 0.0, 1.0, "k_rel of Eq. 2");
+    if (!(c.bonds.reformLimit >= 1.0))
+        ck.fail("bonds.reform_limit", "bonds.reform_limit = " + num(c.bonds.reformLimit) + ": expected ≥ 1; B_lim of Eq. 4 (paper: 1.05)");
+    ck.nonNegative("bonds.damping_ratio", c.bonds.dampingRatio, "fraction of critical damping (default 0.1)");
     return ck.problems;
 }
 

@@ -54,6 +54,17 @@ struct CompressionConfig {
     double minSeparation = 3.17e-3; ///< h_min, minimum punch separation = tablet thickness [m]
     double halfPeriod = 0.5;        ///< T_c: time from the start to h_min [s]
     double startGap = 0.05e-3;      ///< a bed standing above the table: punch starts this far above it [m]
+    double stopAfterRelease = 0.05; ///< end the cycle once the punch has left the tablet this long [s]; 0 = full 2·T_c
+};
+
+/// Bond constants (MODEL.md §4); the paper gives only B_lim.
+struct BondConfig {
+    bool enabled = true;
+    double minForce = 0.02;      ///< F_mb [N]
+    double coefficient = 1.0e6;  ///< K_b [N/m²]
+    double relaxation = 0.5;     ///< k_rel [-]
+    double reformLimit = 1.05;   ///< B_lim [-]
+    double dampingRatio = 0.1;   ///< plastic unloading: bond damping, fraction of critical [-]
 };
 
 struct TimeConfig {
@@ -110,6 +121,7 @@ struct RunConfig {
     DieConfig die;
     FillConfig fill;
     CompressionConfig compression;
+    BondConfig bonds;
     TimeConfig time;
     OutputConfig output;
     FreeConfig free;
