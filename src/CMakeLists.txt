@@ -6,6 +6,7 @@ add_library(tabletsim_core STATIC
   scenario/build.cpp
   scenario/die.cpp
   scenario/free_run.cpp
+  scenario/calibration.cpp
   analysis/bed_metrics.cpp
 )
 target_include_directories(tabletsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -8,8 +8,10 @@ add_executable(unit_tests
   unit/test_motion.cpp
   unit/test_neighbors.cpp
   unit/test_bond_law.cpp
+  unit/test_golden_helper.cpp
 )
-target_link_libraries(unit_tests PRIVATE tabletsim_core GTest::gtest_main)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(unit_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
 
@@ -23,8 +25,10 @@ gtest_discover_tests(threaded_tests PROPERTIES LABELS unit ${THREADED_TEST_PROPE
 
 add_executable(regression_tests
   regression/test_fill.cpp
+  regression/test_compaction.cpp
 )
-target_link_libraries(regression_tests PRIVATE tabletsim_core GTest::gtest_main)
+target_link_libraries(regression_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(regression_tests PRIVATE TABLETSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(regression_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(regression_tests PROPERTIES LABELS regression ${THREADED_TEST_PROPERTIES} DISCOVERY_TIMEOUT 60)
 

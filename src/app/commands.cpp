@@ -6,7 +6,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
+#include <map>
+#include <mutex>
+#include <thread>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "core/errors.h"
 #include "io/config.h"
@@ -16,6 +22,8 @@
 #include "io/state_file.h"
 #include "io/vtk_writer.h"
 #include "scenario/build.h"
+#include "scenario/calibration.h"
+#include "analysis/statistics.h"
 #include "scenario/die.h"
 #include "scenario/free_run.h"
 
@@ -110,6 +118,40 @@ nlohmann::json compressionSummary(const CompressionReport& r, double forceScale)
             {"compression_dt_max_s", r.maxStep}};
 }
 
+/// Fill (or adopt a saved fill), compress, write fill_state.h5, series.csv/h5 and frames into dir.
+/// Returns the summary keys of the die case.
+nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const State* fill, ProgressLine& progress,
+                          ResolvedValues& resolved, std::vector<std::string>& warnings) {
+    nlohmann::json summary;
+    DieSimulation sim(c);
+    std::unique_ptr<VtkFrameWriter> vtk;
+    std::vector<FrameSink*> sinks;
+    if (c.output.frames) {
+        vtk = std::make_unique<VtkFrameWriter>(dir, c.name);
+        sinks.push_back(vtk.get());
+    }
+    const FillReport fr = fill ? sim.adoptFill(*fill) : sim.fill(sinks, std::ref(progress));
+    progress.done();
+    if (!fill) writeStateFile(dir + "/fill_state.h5", sim.state(), c.name);
+    for (const std::string& w : fr.warnings) {
+        warnings.push_back(w);
+        std::fprintf(stderr, "warning: %s\n", w.c_str());
+    }
+    summary.update(fillSummary(fr));
+    if (c.compression.enabled) {
+        SeriesWriter series(dir, c.output.forceScale, c.name);
+        const CompressionReport comp =
+            sim.compress(sinks, [&](const SeriesRow& row) { series.add(row); }, std::ref(progress));
+        progress.done();
+        series.finish();
+        summary.update(compressionSummary(comp, c.output.forceScale));
+    }
+    summary["steps"] = sim.state().steps;
+    summary["simulated_time_s"] = sim.state().time;
+    resolved = {sim.model().timeStep.maxStep, sim.model().timeStep.stiffnessFactor, sim.model().skin};
+    return summary;
+}
+
 }  // namespace
 
 int checkCommand(const std::string& configPath) {
@@ -153,34 +195,9 @@ int runCommand(const RunOptions& o) {
         summary["simulated_time_s"] = r.simulatedTime;
         resolved = {model.timeStep.maxStep, model.timeStep.stiffnessFactor, model.skin};
     } else {
-        DieSimulation sim(c);
-        std::unique_ptr<VtkFrameWriter> vtk;
-        std::vector<FrameSink*> sinks;
-        if (c.output.frames) {
-            vtk = std::make_unique<VtkFrameWriter>(dir, c.name);
-            sinks.push_back(vtk.get());
-        }
-        const FillReport fill =
-            o.fromFill.empty() ? sim.fill(sinks, std::ref(progress)) : sim.adoptFill(readStateFile(o.fromFill));
-        progress.done();
-        if (o.fromFill.empty()) writeStateFile(dir + "/fill_state.h5", sim.state(), c.name);
+        const std::unique_ptr<State> fill = o.fromFill.empty() ? nullptr : std::make_unique<State>(readStateFile(o.fromFill));
+        summary.update(runDieCase(c, dir, fill.get(), progress, resolved, warnings));
         summary["fill_from"] = o.fromFill;
-        for (const std::string& w : fill.warnings) {
-            warnings.push_back(w);
-            std::fprintf(stderr, "warning: %s\n", w.c_str());
-        }
-        summary.update(fillSummary(fill));
-        if (c.compression.enabled) {
-            SeriesWriter series(dir, c.output.forceScale, c.name);
-            const CompressionReport comp = sim.compress(
-                sinks, [&](const SeriesRow& row) { series.add(row); }, std::ref(progress));
-            progress.done();
-            series.finish();
-            summary.update(compressionSummary(comp, c.output.forceScale));
-        }
-        summary["steps"] = sim.state().steps;
-        summary["simulated_time_s"] = sim.state().time;
-        resolved = {sim.model().timeStep.maxStep, sim.model().timeStep.stiffnessFactor, sim.model().skin};
     }
     summary["dt_max_s"] = resolved.maxStep;
     summary["stiffness_factor"] = resolved.stiffnessFactor;
@@ -199,6 +216,271 @@ int runCommand(const RunOptions& o) {
                         summary["bonds_final"].get<int>(), summary["S_t"].get<double>());
         if (c.scenario == Scenario::kFree) std::printf("  trajectories.csv\n");
     }
+    return kExitOk;
+}
+
+namespace {
+
+/// Reads a press table: a header naming thickness_mm and max_force_kN, then one tablet (or mean) per row.
+std::vector<PressPoint> readPressTable(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw ConfigError(path + ": cannot open the measured data; give a CSV with columns thickness_mm, max_force_kN");
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> header;
+    {
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) header.push_back(cell);
+    }
+    const auto col = [&](const std::string& name) {
+        const auto it = std::find(header.begin(), header.end(), name);
+        if (it == header.end())
+            throw ConfigError(path + ": no column " + name + " in the header \"" + line + "\"; the CSV needs thickness_mm and max_force_kN");
+        return static_cast<size_t>(it - header.begin());
+    };
+    const size_t ct = col("thickness_mm"), cf = col("max_force_kN");
+    std::vector<PressPoint> points;
+    int row = 1;
+    while (std::getline(in, line)) {
+        ++row;
+        if (line.empty()) continue;
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) cells.push_back(cell);
+        try {
+            points.push_back({1e-3 * std::stod(cells.at(ct)), 1e3 * std::stod(cells.at(cf))});
+        } catch (const std::exception&) {
+            throw ConfigError(path + " line " + std::to_string(row) + ": \"" + line + "\" has no numbers in thickness_mm, max_force_kN");
+        }
+    }
+    if (points.size() < 2) throw ConfigError(path + ": fewer than 2 measured tablets; the fit needs at least 2 thicknesses");
+    return points;
+}
+
+}  // namespace
+
+int calibrateCommand(const CalibrateOptions& o) {
+    RunConfig c = loadConfig(o.configPath);
+    const std::vector<PressPoint> measured = readPressTable(o.measuredPath);
+    const std::string dir = o.outDir.empty() ? "runs/" + c.name + "_calibration" : o.outDir;
+    prepareRunDirectory(dir, true);
+    ProgressLine progress(o.quiet);
+    State fill;
+    if (o.fromFill.empty()) {
+        DieSimulation sim(c);
+        sim.fill({}, std::ref(progress));
+        progress.done();
+        fill = sim.state();
+        writeStateFile(dir + "/fill_state.h5", fill, c.name);
+    } else {
+        fill = readStateFile(o.fromFill);
+    }
+    const int parallel = std::max(1, omp_get_num_procs());
+    std::ofstream csv(dir + "/calibration.csv");
+    csv << "a_per_m,exp_share,k_N_per_m,A_N,logrms";
+    for (const PressPoint& p : measured) csv << ",F_" << 1e3 * p.thickness << "mm_kN";
+    csv << ",wall_time_s\n";
+    auto report = [&](const CalibrationCandidate& cand) {
+        csv << cand.a << "," << cand.expShare << "," << cand.law.k << "," << cand.law.A << "," << cand.logRms;
+        for (double f : cand.force) csv << "," << f / 1e3;
+        csv << "," << cand.wallTime << "\n";
+        csv.flush();
+        if (!o.quiet) {
+            std::fprintf(stderr, "a = %6.0f /m, share = %5.2f: k = %8.2f N/m, A = %.3e N, log-rms %.3f;", cand.a,
+                         cand.expShare, cand.law.k, cand.law.A, cand.logRms);
+            for (double f : cand.force) std::fprintf(stderr, " %.2f", f / 1e3);
+            std::fprintf(stderr, " kN (%.0f s)\n", cand.wallTime);
+        }
+    };
+    const CalibrationResult r = calibrateContactLaw(c, fill, measured, CalibrationGrid{}, parallel, report);
+    const CalibrationCandidate& best = r.candidates[r.best];
+    nlohmann::json j = {{"measured_thickness_m", nlohmann::json::array()}, {"measured_force_N", nlohmann::json::array()},
+                        {"k", best.law.k}, {"a", best.law.a}, {"A", best.law.A}, {"B", best.law.B},
+                        {"log_rms", best.logRms}, {"simulated_force_N", best.force}};
+    for (const PressPoint& p : measured) {
+        j["measured_thickness_m"].push_back(p.thickness);
+        j["measured_force_N"].push_back(p.force);
+    }
+    writeFileAtomically(dir + "/calibration.json", j.dump(2) + "\n");
+    std::printf("best fit (log-rms %.3f): [materials.pellet] k = %.6g  a = %.6g  A = %.6g\n", best.logRms, best.law.k,
+                best.law.a, best.law.A);
+    std::printf("  %s/calibration.csv, calibration.json\n", std::filesystem::absolute(dir).c_str());
+    return kExitOk;
+}
+
+namespace {
+
+/// A CSV as rows of named columns (reference tables of the paper).
+std::vector<std::map<std::string, double>> readTable(const std::string& path) {
+    std::vector<std::map<std::string, double>> rows;
+    if (path.empty()) return rows;
+    std::ifstream in(path);
+    if (!in) throw ConfigError(path + ": cannot open the reference table; fix series.paper_table / series.measured_table");
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::string> header;
+    std::stringstream hs(line);
+    for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
+    while (std::getline(in, line)) {
+        std::stringstream ss(line);
+        std::map<std::string, double> row;
+        size_t k = 0;
+        for (std::string cell; std::getline(ss, cell, ',') && k < header.size(); ++k) row[header[k]] = std::stod(cell);
+        if (!row.empty()) rows.push_back(row);
+    }
+    return rows;
+}
+
+const std::map<std::string, double>* rowAt(const std::vector<std::map<std::string, double>>& rows, double thicknessMm) {
+    for (const auto& r : rows)
+        if (r.count("thickness_mm") && std::abs(r.at("thickness_mm") - thicknessMm) < 1e-6) return &r;
+    return nullptr;
+}
+
+std::string pm(double mean, double sd, int digits) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f ± %.*f", digits, mean, digits, sd);
+    return buf;
+}
+
+}  // namespace
+
+int seriesCommand(const RunOptions& o) {
+    const RunConfig base = loadConfig(o.configPath);
+    if (base.series.seeds.empty() || base.series.thicknesses.empty())
+        throw ConfigError(o.configPath + ": [series] needs seeds = [...] and thicknesses = [...]; see examples/paper/series.toml");
+    const std::string dir = o.outDir.empty() ? "runs/" + base.name : o.outDir;
+    prepareRunDirectory(dir, o.overwrite);
+    const auto start = std::chrono::steady_clock::now();
+    const int workers = std::max(1, omp_get_num_procs());
+    std::mutex lock;
+    auto runParallel = [&](size_t count, const std::function<void(size_t)>& job) {
+        size_t next = 0;
+        std::vector<std::thread> threads;
+        std::exception_ptr failure;
+        for (int w = 0; w < workers; ++w)
+            threads.emplace_back([&] {
+                omp_set_num_threads(1);  // one run per core; results do not depend on threads
+                for (;;) {
+                    size_t j;
+                    {
+                        std::lock_guard<std::mutex> g(lock);
+                        if (next >= count || failure) return;
+                        j = next++;
+                    }
+                    try {
+                        job(j);
+                    } catch (...) {
+                        std::lock_guard<std::mutex> g(lock);
+                        if (!failure) failure = std::current_exception();
+                    }
+                }
+            });
+        for (auto& t : threads) t.join();
+        if (failure) std::rethrow_exception(failure);
+    };
+    auto say = [&](const std::string& text) {
+        if (o.quiet) return;
+        std::lock_guard<std::mutex> g(lock);
+        std::fprintf(stderr, "%s\n", text.c_str());
+    };
+    // 1. One fill per packing.
+    std::vector<State> fills(base.series.seeds.size());
+    runParallel(fills.size(), [&](size_t k) {
+        RunConfig c = base;
+        c.seed = base.series.seeds[k];
+        c.compression.enabled = false;
+        DieSimulation sim(c);
+        const FillReport r = sim.fill({});
+        fills[k] = sim.state();
+        writeStateFile(dir + "/fill_seed" + std::to_string(c.seed) + ".h5", fills[k], c.name);
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "fill seed %llu: %d particles, height %.3f mm, packing %.3f, %.0f s",
+                      static_cast<unsigned long long>(c.seed), r.particles, 1e3 * r.bed.fillHeight,
+                      r.bed.packingFraction, r.wallTime);
+        say(buf);
+    });
+    // 2. Every tablet from its packing's fill.
+    struct Job {
+        size_t seed;
+        double h;
+    };
+    std::vector<Job> jobs;
+    for (size_t k = 0; k < fills.size(); ++k)
+        for (double h : base.series.thicknesses) jobs.push_back({k, h});
+    std::vector<nlohmann::json> results(jobs.size());
+    runParallel(jobs.size(), [&](size_t j) {
+        RunConfig c = base;
+        c.seed = base.series.seeds[jobs[j].seed];
+        c.compression.minSeparation = jobs[j].h;
+        char sub[64];
+        std::snprintf(sub, sizeof sub, "seed%llu_h%.2fmm", static_cast<unsigned long long>(c.seed), 1e3 * jobs[j].h);
+        c.name = base.name + "_" + sub;
+        const std::string runDir = dir + "/" + sub;
+        prepareRunDirectory(runDir, true);
+        ProgressLine quiet(true);
+        ResolvedValues resolved;
+        std::vector<std::string> warnings;
+        nlohmann::json summary = {{"name", c.name}, {"seed", c.seed}, {"threads", 1}};
+        summary.update(runDieCase(c, runDir, &fills[jobs[j].seed], quiet, resolved, warnings));
+        summary["warnings"] = warnings;
+        writeFileAtomically(runDir + "/config.resolved.toml", resolvedConfigToml(c, resolved));
+        writeSummary(runDir, summary);
+        results[j] = summary;
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "%s: max force %.2f kN, %d bonds, S_t %.4g N, %.0f s", sub,
+                      summary["max_upper_force_press_kN"].get<double>(), summary["bonds_final"].get<int>(),
+                      summary["S_t"].get<double>(), summary["compression_wall_time_s"].get<double>());
+        say(buf);
+    });
+    // 3. The table: per thickness, mean ± sd over packings; S_t scaled so the series mean is 10.
+    std::vector<double> allStrength;
+    for (const auto& r : results) allStrength.push_back(r["S_t"].get<double>());
+    const std::vector<double> scaled = scaledToMean10(allStrength);
+    const auto paper = readTable(base.series.paperTable);
+    const auto measured = readTable(base.series.measuredTable);
+    std::ofstream csv(dir + "/series_table.csv");
+    csv << "thickness_mm,n,max_force_kN,max_force_sd_kN,bonds,bonds_sd,S_t_N,S_t_sd_N,S_t_rel,S_t_rel_sd\n";
+    std::ostringstream md;
+    md << "# " << base.name << ": " << base.series.seeds.size() << " packings × " << base.series.thicknesses.size()
+       << " thicknesses\n\nMean ± sd over packings. Force: max upper punch force, press-equivalent "
+       << "(simulated / force_scale = " << base.output.forceScale << "). S_t (rel.): scaled so the series mean is 10.\n\n"
+       << "| thickness mm | max F kN | bonds | S_t N | S_t (rel.) | paper max F | paper bonds | paper S_t (rel.) | measured max F kN | measured strength (rel.) |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|\n";
+    std::vector<double> thicknesses = base.series.thicknesses;
+    std::sort(thicknesses.rbegin(), thicknesses.rend());
+    for (double h : thicknesses) {
+        std::vector<double> force, bonds, strength, rel;
+        for (size_t j = 0; j < jobs.size(); ++j) {
+            if (jobs[j].h != h) continue;
+            force.push_back(results[j]["max_upper_force_press_kN"].get<double>());
+            bonds.push_back(results[j]["bonds_final"].get<double>());
+            strength.push_back(results[j]["S_t"].get<double>());
+            rel.push_back(scaled[j]);
+        }
+        const MeanSd f = meanSd(force), b = meanSd(bonds), st = meanSd(strength), sr = meanSd(rel);
+        csv << 1e3 * h << "," << f.n << "," << f.mean << "," << f.sd << "," << b.mean << "," << b.sd << "," << st.mean
+            << "," << st.sd << "," << sr.mean << "," << sr.sd << "\n";
+        char hText[16];
+        std::snprintf(hText, sizeof hText, "%.2f", 1e3 * h);
+        md << "| " << hText << " | " << pm(f.mean, f.sd, 2) << " | " << pm(b.mean, b.sd, 0)
+           << " | " << pm(st.mean, st.sd, 4) << " | " << pm(sr.mean, sr.sd, 1) << " | ";
+        if (const auto* p = rowAt(paper, 1e3 * h))
+            md << pm(p->at("max_force_rel"), p->at("max_force_rel_sd"), 2) << " | " << pm(p->at("bonds"), p->at("bonds_sd"), 0)
+               << " | " << pm(p->at("strength_rel"), p->at("strength_rel_sd"), 1) << " | ";
+        else
+            md << " | | | ";
+        if (const auto* m = rowAt(measured, 1e3 * h))
+            md << pm(m->at("max_force_kN"), m->at("max_force_sd_kN"), 2) << " | " << pm(m->at("strength_rel"), m->at("strength_rel_sd"), 1) << " |\n";
+        else
+            md << " | |\n";
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    md << "\nWall time of the series: " << std::lround(wall) << " s with " << workers << " runs at a time.\n";
+    writeFileAtomically(dir + "/series_table.md", md.str());
+    if (!o.quiet) std::printf("%s\n  %s/series_table.md, series_table.csv\n", md.str().c_str(), std::filesystem::absolute(dir).c_str());
     return kExitOk;
 }
 

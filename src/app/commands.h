@@ -15,6 +15,18 @@ struct RunOptions {
 };
 
 int runCommand(const RunOptions& options);
+
+struct CalibrateOptions {
+    std::string configPath;
+    std::string measuredPath;  ///< CSV with thickness_mm and max_force_kN columns
+    std::string fromFill;
+    std::string outDir;
+    bool quiet = false;
+};
+int calibrateCommand(const CalibrateOptions& options);
+
+/// packings × thicknesses of the config's [series]; series_table.csv/md in the series directory.
+int seriesCommand(const RunOptions& options);
 int checkCommand(const std::string& configPath);
 
 }  // namespace tabletsim

@@ -19,6 +19,21 @@ int main(int argc, char** argv) {
     runCmd->add_option("--threads", run.threads, "OpenMP threads (results do not depend on it)");
     runCmd->add_option("--from-fill", run.fromFill, "start from a saved fill (fill_state.h5 of an earlier run)");
 
+    RunOptions ser;
+    CLI::App* serCmd = app.add_subcommand("series", "packings × thicknesses, table like the paper's Table III");
+    serCmd->add_option("config", ser.configPath, "TOML config with a [series] table")->required();
+    serCmd->add_option("--out", ser.outDir, "series directory (default: runs/<name>/)");
+    serCmd->add_flag("--overwrite", ser.overwrite, "replace tabletsim's outputs in a non-empty directory");
+    serCmd->add_flag("--quiet", ser.quiet, "no progress lines");
+
+    CalibrateOptions cal;
+    CLI::App* calCmd = app.add_subcommand("calibrate", "fit Eq. 1 (k, a, A) to measured max force vs thickness");
+    calCmd->add_option("config", cal.configPath, "TOML config of the case (die, particles, fill)")->required();
+    calCmd->add_option("--measured", cal.measuredPath, "CSV with columns thickness_mm, max_force_kN")->required();
+    calCmd->add_option("--from-fill", cal.fromFill, "fill_state.h5 to compress (default: fill first)");
+    calCmd->add_option("--out", cal.outDir, "output directory (default: runs/<name>_calibration/)");
+    calCmd->add_flag("--quiet", cal.quiet, "no progress lines");
+
     std::string checkPath;
     CLI::App* checkCmd = app.add_subcommand("check", "validate a config and list every problem");
     checkCmd->add_option("config", checkPath, "TOML config")->required();
@@ -32,6 +47,8 @@ int main(int argc, char** argv) {
     try {
         if (*runCmd) return runCommand(run);
         if (*checkCmd) return checkCommand(checkPath);
+        if (*calCmd) return calibrateCommand(cal);
+        if (*serCmd) return seriesCommand(ser);
     } catch (const ConfigError& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return kExitConfig;

@@ -302,7 +302,8 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("half_period", c.compression.halfPeriod);
         r.number("start_gap", c.compression.startGap);
         r.number("stop_after_release", c.compression.stopAfterRelease);
-        r.reportUnknown("[compression] keys are enabled, min_separation, half_period, start_gap, stop_after_release");
+        r.boolean("unload", c.compression.unload);
+        r.reportUnknown("[compression] keys are enabled, min_separation, half_period, start_gap, stop_after_release, unload");
     }
     {
         TableReader r(top.table("bonds"), "bonds", problems);
@@ -329,6 +330,25 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("force_scale", c.output.forceScale);
         r.boolean("frames", c.output.frames);
         r.reportUnknown("[output] keys are interval, series_interval, force_scale, frames");
+    }
+    if (const toml::table* seriesTable = top.table("series")) {
+        TableReader r(seriesTable, "series", problems);
+        if (const toml::array* seeds = r.array("seeds"))
+            for (const toml::node& n : *seeds) {
+                if (n.is_integer() && *n.value<std::int64_t>() >= 0) c.series.seeds.push_back(static_cast<std::uint64_t>(*n.value<std::int64_t>()));
+                else problems.push_back({"series.seeds", "series.seeds: expected non-negative integers, e.g. [1, 2, 3, 4]"});
+            }
+        if (const toml::array* hs = r.array("thicknesses"))
+            for (const toml::node& n : *hs) {
+                auto v = n.value<double>();
+                if (v && *v > 0.0) c.series.thicknesses.push_back(*v);
+                else problems.push_back({"series.thicknesses", "series.thicknesses: expected positive numbers in metres, e.g. [3.50e-3, 3.17e-3]"});
+            }
+        r.string("paper_table", c.series.paperTable);
+        r.string("measured_table", c.series.measuredTable);
+        for (std::string* path : {&c.series.paperTable, &c.series.measuredTable})
+            if (!path->empty() && (*path)[0] != '/') *path = directoryOf(sourceName) + *path;
+        r.reportUnknown("[series] keys are seeds, thicknesses, paper_table, measured_table");
     }
     if (const toml::table* freeTable = top.table("free")) {
         TableReader r(freeTable, "free", problems);
@@ -360,7 +380,7 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         }
         r.reportUnknown("[free] keys are duration, trajectory_interval, particle, plane");
     }
-    top.reportUnknown("top-level keys are name, seed, threads, scenario, unloading, gravity, skin and the tables materials, particles, die, fill, compression, bonds, time, output, free (docs/config.md)");
+    top.reportUnknown("top-level keys are name, seed, threads, scenario, unloading, gravity, skin and the tables materials, particles, die, fill, compression, bonds, time, output, free, series (docs/config.md)");
 
     for (const ConfigProblem& p : validate(c)) problems.push_back(p);
     if (!problems.empty()) throw ConfigProblems(sourceName, problems);
@@ -420,7 +440,8 @@ std::string resolvedConfigToml(const RunConfig& c, const ResolvedValues& r) {
       << d(c.fill.settleTime) << "\nmax_time = " << d(c.fill.maxTime) << "\noverfill = " << d(c.fill.overfill) << "\n";
     o << "\n[compression]\nenabled = " << (c.compression.enabled ? "true" : "false") << "\nmin_separation = "
       << d(c.compression.minSeparation) << "\nhalf_period = " << d(c.compression.halfPeriod)
-      << "\nstart_gap = " << d(c.compression.startGap) << "\nstop_after_release = " << d(c.compression.stopAfterRelease) << "\n";
+      << "\nstart_gap = " << d(c.compression.startGap) << "\nstop_after_release = " << d(c.compression.stopAfterRelease)
+      << "\nunload = " << (c.compression.unload ? "true" : "false") << "\n";
     o << "\n[bonds]\nenabled = " << (c.bonds.enabled ? "true" : "false") << "\nmin_force = " << d(c.bonds.minForce)
       << "\ncoefficient = " << d(c.bonds.coefficient) << "\nrelaxation = " << d(c.bonds.relaxation)
       << "\nreform_limit = " << d(c.bonds.reformLimit) << "\ndamping_ratio = " << d(c.bonds.dampingRatio) << "\n";

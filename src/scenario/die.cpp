@@ -349,6 +349,7 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks, 
             report.strengthAtMax = strength();
             record();
             emit(sinks, phase, "max_compression");
+            if (!cc.unload) break;
         }
         if (mConfig.output.seriesInterval <= 0.0 || mState.time >= nextRow) {
             record();

@@ -11,11 +11,14 @@
 namespace tabletsim {
 
 /// Constants of one material; `pellet` is the particles', `wall` the die's and punches'.
+/// Defaults: Eq. 1 calibrated to the paper's measured forces (Table I) with `tabletsim calibrate`
+/// (docs/calibration.md); the printed constants (k = 900, a = 60000, A = 0.00032) are in
+/// examples/paper/as_printed/.
 struct MaterialConfig {
     std::string name = "pellet";
-    double k = 900.0;        ///< Eq. 1 linear stiffness [N/m]
-    double a = 60000.0;      ///< Eq. 1 exponential rate [1/m]
-    double A = 0.00032;      ///< Eq. 1 exponential magnitude [N]
+    double k = 20.7;         ///< Eq. 1 linear stiffness [N/m]
+    double a = 20000.0;      ///< Eq. 1 exponential rate [1/m]
+    double A = 0.003105;     ///< Eq. 1 exponential magnitude [N]
     double B = 0.1;          ///< elasticity [-], 0 ≤ B ≤ 1
     double friction = 0.3;   ///< μ [-]
     double density = 1530.0; ///< ρ [kg/m³]
@@ -55,6 +58,7 @@ struct CompressionConfig {
     double halfPeriod = 0.5;        ///< T_c: time from the start to h_min [s]
     double startGap = 0.05e-3;      ///< a bed standing above the table: punch starts this far above it [m]
     double stopAfterRelease = 0.05; ///< end the cycle once the punch has left the tablet this long [s]; 0 = full 2·T_c
+    bool unload = true;             ///< false: end at maximum compression (calibration runs)
 };
 
 /// Bond constants (MODEL.md §4); the paper gives only B_lim.
@@ -104,6 +108,14 @@ struct FreeConfig {
     std::vector<FreePlane> planes;
 };
 
+/// The paper's series: packings (seeds) × thicknesses, each packing filled once.
+struct SeriesConfig {
+    std::vector<std::uint64_t> seeds;   ///< one packing per seed
+    std::vector<double> thicknesses;    ///< h_min of each tablet [m]
+    std::string paperTable;             ///< optional CSV shaped like table3_simulated.csv
+    std::string measuredTable;          ///< optional CSV shaped like table1_measured.csv
+};
+
 enum class Scenario { kDie, kFree };
 
 /// The whole input of a run: read from TOML by io::loadConfig, checked by validate().
@@ -116,7 +128,7 @@ struct RunConfig {
     double gravity = 9.81;                   ///< magnitude, along −z [m/s²]
     double skin = 0.0;                       ///< Verlet skin [m]; 0 = 0.1 × largest diameter
     std::vector<MaterialConfig> materials{MaterialConfig{},
-                                          MaterialConfig{"wall", 900.0, 60000.0, 0.00032, 0.1, 0.3, 7800.0}};
+                                          MaterialConfig{"wall", 20.7, 20000.0, 0.003105, 0.1, 0.3, 7800.0}};
     ParticlesConfig particles;
     DieConfig die;
     FillConfig fill;
@@ -125,6 +137,7 @@ struct RunConfig {
     TimeConfig time;
     OutputConfig output;
     FreeConfig free;
+    SeriesConfig series;
     std::string sourcePath;                  ///< file the config came from, for messages
 
     const MaterialConfig* material(const std::string& n) const {

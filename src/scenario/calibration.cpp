@@ -1,0 +1,114 @@
+// scenario/calibration.cpp — fit the Eq. 1 constants (k, a, A) to a press's max force vs tablet thickness.
+#include "scenario/calibration.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "scenario/die.h"
+
+namespace tabletsim {
+
+double forceAtPosition(const std::vector<double>& z, const std::vector<double>& force, double at) {
+    for (size_t k = 1; k < z.size(); ++k) {
+        if (z[k] <= at && z[k - 1] >= at) {
+            const double span = z[k - 1] - z[k];
+            const double w = span > 0 ? (z[k - 1] - at) / span : 1.0;
+            return force[k - 1] + w * (force[k] - force[k - 1]);
+        }
+    }
+    return z.empty() ? 0.0 : force.back();
+}
+
+namespace {
+
+CalibrationCandidate tryLaw(const RunConfig& base, const State& fill, const std::vector<PressPoint>& measured,
+                            double a, double share, double k0) {
+    const auto start = std::chrono::steady_clock::now();
+    RunConfig c = base;
+    double hMin = measured.front().thickness;
+    for (const PressPoint& p : measured) hMin = std::min(hMin, p.thickness);
+    c.compression.minSeparation = hMin;
+    c.compression.unload = false;
+    c.output.seriesInterval = 2e-4;
+    const double A0 = share * k0 / a;
+    for (MaterialConfig& m : c.materials) {
+        m.k = k0;
+        m.a = a;
+        m.A = A0;
+    }
+    DieSimulation sim(c);
+    sim.adoptFill(fill);
+    const CompressionReport r = sim.compress({});
+    std::vector<double> z, f;
+    for (const SeriesRow& row : r.series) {
+        z.push_back(row.upperPunchZ);
+        f.push_back(row.upperForce / c.output.forceScale);
+    }
+    CalibrationCandidate cand;
+    cand.a = a;
+    cand.expShare = share;
+    double logSum = 0.0;
+    std::vector<double> raw;
+    for (const PressPoint& p : measured) {
+        const double fi = std::max(forceAtPosition(z, f, p.thickness), 1e-300);
+        raw.push_back(fi);
+        logSum += std::log(p.force / fi);
+    }
+    cand.scale = std::exp(logSum / static_cast<double>(measured.size()));
+    double sq = 0.0;
+    for (size_t i = 0; i < measured.size(); ++i) {
+        cand.force.push_back(cand.scale * raw[i]);
+        sq += std::pow(std::log(cand.scale * raw[i] / measured[i].force), 2);
+    }
+    cand.logRms = std::sqrt(sq / static_cast<double>(measured.size()));
+    const MaterialConfig* pellet = base.material("pellet");
+    cand.law = ContactLaw{cand.scale * k0, a, cand.scale * A0, pellet ? pellet->B : 0.1};
+    cand.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return cand;
+}
+
+}  // namespace
+
+CalibrationResult calibrateContactLaw(const RunConfig& base, const State& fill,
+                                      const std::vector<PressPoint>& measured, const CalibrationGrid& grid,
+                                      int parallel, const std::function<void(const CalibrationCandidate&)>& onDone) {
+    struct Job {
+        double a, share;
+    };
+    std::vector<Job> jobs;
+    for (double a : grid.a)
+        for (double s : grid.expShare) jobs.push_back({a, s});
+    CalibrationResult result;
+    result.candidates.resize(jobs.size());
+    std::mutex lock;
+    size_t next = 0;
+    auto worker = [&] {
+        omp_set_num_threads(1);  // one candidate per core; results do not depend on threads
+        for (;;) {
+            size_t j;
+            {
+                std::lock_guard<std::mutex> g(lock);
+                if (next >= jobs.size()) return;
+                j = next++;
+            }
+            CalibrationCandidate cand = tryLaw(base, fill, measured, jobs[j].a, jobs[j].share, grid.baseStiffness);
+            std::lock_guard<std::mutex> g(lock);
+            result.candidates[j] = cand;
+            if (onDone) onDone(cand);
+        }
+    };
+    std::vector<std::thread> threads;
+    for (int t = 0; t < std::max(1, parallel); ++t) threads.emplace_back(worker);
+    for (std::thread& t : threads) t.join();
+    for (size_t j = 0; j < result.candidates.size(); ++j)
+        if (result.best < 0 || result.candidates[j].logRms < result.candidates[result.best].logRms)
+            result.best = static_cast<int>(j);
+    return result;
+}
+
+}  // namespace tabletsim

@@ -1,0 +1,94 @@
+// tests/regression/test_compaction.cpp — a small fill + compaction cycle against a golden file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scenario/calibration.h"
+#include "scenario/die.h"
+#include "support/golden.h"
+
+using namespace tabletsim;
+using namespace tabletsim::testing;
+
+namespace {
+
+/// 150 pellets in a 5 mm die pressed to 3.0 mm in a 0.1 s cycle (5× the paper's punch speed), with
+/// its own constants, so the golden values do not move when the defaults do.
+RunConfig smallCase() {
+    RunConfig c;
+    c.name = "golden_small";
+    c.seed = 7;
+    c.particles.count = 150;
+    c.die.diameter = 5e-3;
+    c.die.depth = 5.5e-3;
+    c.compression.minSeparation = 3.0e-3;
+    c.compression.halfPeriod = 0.05;
+    for (MaterialConfig& m : c.materials) {
+        m.k = 230.0;
+        m.a = 20000.0;
+        m.A = 0.002;
+    }
+    c.bonds.minForce = 0.015;
+    c.bonds.coefficient = 1e6;
+    c.bonds.relaxation = 0.5;
+    c.output.seriesInterval = 1e-4;
+    return c;
+}
+
+}  // namespace
+
+// Tolerances are stored in the golden file: on this machine the run is bitwise reproducible; they
+// allow for other compilers and flags, where a granular run diverges like a slightly different
+// packing (forces 5 %, bonds and S_t 3 %, the loading curve 5 % + 1 mN).
+TEST(Compaction, SmallCycleMatchesGolden) {
+    DieSimulation sim(smallCase());
+    sim.fill({});
+    const CompressionReport r = sim.compress({});
+    ASSERT_GT(r.maxUpperForce, 0.0);
+    ASSERT_GT(r.bondsAtMax, 0);
+    std::vector<double> z, f;
+    for (const SeriesRow& row : r.series) {
+        if (row.time > r.timeOfMaxForce) break;  // the loading branch only
+        z.push_back(row.upperPunchZ);
+        f.push_back(row.upperForce);
+    }
+    std::vector<double> curve;
+    for (double at : {3.8e-3, 3.5e-3, 3.3e-3, 3.1e-3, 3.0e-3}) curve.push_back(forceAtPosition(z, f, at));
+    const std::vector<GoldenQuantity> quantities = {
+        {"max_upper_force_N", {r.maxUpperForce}, 0.05, 0.0},
+        {"max_lower_force_N", {r.maxLowerForce}, 0.05, 0.0},
+        {"bonds_at_max", {static_cast<double>(r.bondsAtMax)}, 0.03, 0.0},
+        {"bonds_final", {static_cast<double>(r.bondsFinal)}, 0.03, 0.0},
+        {"S_t_final_N", {r.strengthFinal}, 0.03, 0.0},
+        {"loading_force_at_3.8_3.5_3.3_3.1_3.0_mm_N", curve, 0.05, 1e-3},
+    };
+    const auto problems = compareGolden(TABLETSIM_SOURCE_DIR "/tests/golden/compaction_small.json", quantities);
+    for (const std::string& p : problems) ADD_FAILURE() << p;
+    std::printf("small cycle: max force %.4f N, bonds %d at max, %d final, S_t %.4g N, %lld steps, %.1f s\n",
+                r.maxUpperForce, r.bondsAtMax, r.bondsFinal, r.strengthFinal, static_cast<long long>(r.steps), r.wallTime);
+}
+
+// Physics sanity: along the loading stroke the punch force and the bond count only rise.
+TEST(Compaction, ForceAndBondsRiseAsThePunchDescends) {
+    RunConfig c = smallCase();
+    c.compression.unload = false;
+    DieSimulation sim(c);
+    sim.fill({});
+    const CompressionReport r = sim.compress({});
+    double lastForce = 0.0;
+    int lastBonds = 0;
+    for (double at : {3.6e-3, 3.4e-3, 3.2e-3, 3.05e-3}) {
+        std::vector<double> z, f, b;
+        for (const SeriesRow& row : r.series) {
+            z.push_back(row.upperPunchZ);
+            f.push_back(row.upperForce);
+            b.push_back(row.bonds);
+        }
+        const double force = forceAtPosition(z, f, at);
+        const double bonds = forceAtPosition(z, b, at);
+        EXPECT_GT(force, lastForce) << "at " << at;
+        EXPECT_GE(bonds, lastBonds) << "at " << at;
+        lastForce = force;
+        lastBonds = static_cast<int>(bonds);
+    }
+}
