@@ -12,7 +12,7 @@ namespace tabletsim {
 
 /// Bond constants. The paper gives B_lim only; F_mb, K_b and k_rel are inputs (docs/model.md).
 struct BondParams {
-    double minForce = 0.02;      ///< F_mb: a touching pair bonds when f(S − r) exceeds it [N]
+    double minForce = 0.003;     ///< F_mb: a touching pair bonds when f(S − r) exceeds it [N]
     double coefficient = 1.0e6;  ///< K_b: breaking force per contact area, F_BMax = K_b·A_s [N/m²]
     double relaxation = 0.5;     ///< k_rel of Eq. 2, in [0, 1] [-]
     double reformLimit = 1.05;   ///< B_lim of Eq. 4, ≥ 1 [-]

@@ -64,7 +64,7 @@ struct CompressionConfig {
 /// Bond constants (MODEL.md §4); the paper gives only B_lim.
 struct BondConfig {
     bool enabled = true;
-    double minForce = 0.02;      ///< F_mb [N]
+    double minForce = 0.003;     ///< F_mb [N] (gives ~2500 bonds at 3.17 mm, docs/calibration.md)
     double coefficient = 1.0e6;  ///< K_b [N/m²]
     double relaxation = 0.5;     ///< k_rel [-]
     double reformLimit = 1.05;   ///< B_lim [-]

@@ -92,3 +92,35 @@ TEST(Compaction, ForceAndBondsRiseAsThePunchDescends) {
         lastBonds = static_cast<int>(bonds);
     }
 }
+
+// Physics sanity on the paper case (616 pellets, default calibrated law): on the stroke to
+// 3.17 mm the punch force and the bond count rise through the paper's four thicknesses, and the
+// calibrated force stays within 15 % of the measured Table I at each (9.1, 9.6, 12.9, 14.8 kN).
+TEST(Compaction, PaperCaseForceAndBondsRiseThroughTheFourThicknesses) {
+    RunConfig c;  // the paper's tablet
+    c.compression.unload = false;
+    c.output.seriesInterval = 2e-4;
+    DieSimulation sim(c);
+    sim.fill({});
+    const CompressionReport r = sim.compress({});
+    std::vector<double> z, f, b;
+    for (const SeriesRow& row : r.series) {
+        z.push_back(row.upperPunchZ);
+        f.push_back(row.upperForce);
+        b.push_back(row.bonds);
+    }
+    const double thickness[] = {3.50e-3, 3.39e-3, 3.25e-3, 3.17e-3};
+    const double measuredKn[] = {9.1, 9.6, 12.9, 14.8};
+    double lastForce = 0.0, lastBonds = 0.0;
+    for (int k = 0; k < 4; ++k) {
+        const double force = forceAtPosition(z, f, thickness[k]);
+        const double bonds = forceAtPosition(z, b, thickness[k]);
+        EXPECT_GT(force, lastForce) << thickness[k];
+        EXPECT_GT(bonds, lastBonds) << thickness[k];
+        EXPECT_NEAR(force / c.output.forceScale / 1e3, measuredKn[k], 0.15 * measuredKn[k]) << thickness[k];
+        std::printf("h = %.2f mm: %.2f kN press-equivalent, %.0f bonds\n", 1e3 * thickness[k],
+                    force / c.output.forceScale / 1e3, bonds);
+        lastForce = force;
+        lastBonds = bonds;
+    }
+}
