@@ -59,7 +59,7 @@ endif()
 
 if(TARGET tabletsim_io)
   find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-  add_executable(io_tests io/test_config_and_frames.cpp)
+  add_executable(io_tests io/test_config_and_frames.cpp io/test_state_file.cpp)
   target_link_libraries(io_tests PRIVATE tabletsim_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML GTest::gtest_main)
   target_include_directories(io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(io_tests PRIVATE TABLETSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -47,6 +47,10 @@ void expectSameRun(const RunConfig& a, const RunConfig& b) {
     EXPECT_EQ(a.compression.halfPeriod, b.compression.halfPeriod);
     EXPECT_EQ(a.fill.keThreshold, b.fill.keThreshold);
     EXPECT_EQ(a.output.forceScale, b.output.forceScale);
+    EXPECT_EQ(a.bonds.minForce, b.bonds.minForce);
+    EXPECT_EQ(a.bonds.coefficient, b.bonds.coefficient);
+    EXPECT_EQ(a.bonds.relaxation, b.bonds.relaxation);
+    EXPECT_EQ(a.bonds.reformLimit, b.bonds.reformLimit);
 }
 
 }  // namespace
