@@ -221,39 +221,46 @@ int runCommand(const RunOptions& o) {
 
 namespace {
 
-/// Reads a press table: a header naming thickness_mm and max_force_kN, then one tablet (or mean) per row.
-std::vector<PressPoint> readPressTable(const std::string& path) {
+/// A CSV as rows of named columns (reference tables of the paper).
+std::vector<std::map<std::string, double>> readTable(const std::string& path) {
+    std::vector<std::map<std::string, double>> rows;
+    if (path.empty()) return rows;
     std::ifstream in(path);
-    if (!in) throw ConfigError(path + ": cannot open the measured data; give a CSV with columns thickness_mm, max_force_kN");
+    if (!in) throw ConfigError(path + ": cannot open the table; check the path");
     std::string line;
     std::getline(in, line);
     std::vector<std::string> header;
-    {
-        std::stringstream ss(line);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) header.push_back(cell);
-    }
-    const auto col = [&](const std::string& name) {
-        const auto it = std::find(header.begin(), header.end(), name);
-        if (it == header.end())
-            throw ConfigError(path + ": no column " + name + " in the header \"" + line + "\"; the CSV needs thickness_mm and max_force_kN");
-        return static_cast<size_t>(it - header.begin());
-    };
-    const size_t ct = col("thickness_mm"), cf = col("max_force_kN");
-    std::vector<PressPoint> points;
-    int row = 1;
+    std::stringstream hs(line);
+    for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
     while (std::getline(in, line)) {
-        ++row;
-        if (line.empty()) continue;
-        std::vector<std::string> cells;
         std::stringstream ss(line);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) cells.push_back(cell);
-        try {
-            points.push_back({1e-3 * std::stod(cells.at(ct)), 1e3 * std::stod(cells.at(cf))});
-        } catch (const std::exception&) {
-            throw ConfigError(path + " line " + std::to_string(row) + ": \"" + line + "\" has no numbers in thickness_mm, max_force_kN");
+        std::map<std::string, double> row;
+        size_t k = 0;
+        for (std::string cell; std::getline(ss, cell, ',') && k < header.size(); ++k) {
+            try {
+                row[header[k]] = std::stod(cell);
+            } catch (const std::exception&) {
+                throw ConfigError(path + ": \"" + cell + "\" in column " + header[k] + " is not a number");
+            }
         }
+        if (!row.empty()) rows.push_back(row);
+    }
+    return rows;
+}
+
+const std::map<std::string, double>* rowAt(const std::vector<std::map<std::string, double>>& rows, double thicknessMm) {
+    for (const auto& r : rows)
+        if (r.count("thickness_mm") && std::abs(r.at("thickness_mm") - thicknessMm) < 1e-6) return &r;
+    return nullptr;
+}
+
+/// Reads a press table: columns thickness_mm and max_force_kN, one tablet (or mean) per row.
+std::vector<PressPoint> readPressTable(const std::string& path) {
+    std::vector<PressPoint> points;
+    for (const auto& row : readTable(path)) {
+        if (!row.count("thickness_mm") || !row.count("max_force_kN"))
+            throw ConfigError(path + ": needs columns thickness_mm and max_force_kN (e.g. examples/paper/table1_measured.csv)");
+        points.push_back({1e-3 * row.at("thickness_mm"), 1e3 * row.at("max_force_kN")});
     }
     if (points.size() < 2) throw ConfigError(path + ": fewer than 2 measured tablets; the fit needs at least 2 thicknesses");
     return points;
@@ -311,33 +318,6 @@ int calibrateCommand(const CalibrateOptions& o) {
 }
 
 namespace {
-
-/// A CSV as rows of named columns (reference tables of the paper).
-std::vector<std::map<std::string, double>> readTable(const std::string& path) {
-    std::vector<std::map<std::string, double>> rows;
-    if (path.empty()) return rows;
-    std::ifstream in(path);
-    if (!in) throw ConfigError(path + ": cannot open the reference table; fix series.paper_table / series.measured_table");
-    std::string line;
-    std::getline(in, line);
-    std::vector<std::string> header;
-    std::stringstream hs(line);
-    for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
-    while (std::getline(in, line)) {
-        std::stringstream ss(line);
-        std::map<std::string, double> row;
-        size_t k = 0;
-        for (std::string cell; std::getline(ss, cell, ',') && k < header.size(); ++k) row[header[k]] = std::stod(cell);
-        if (!row.empty()) rows.push_back(row);
-    }
-    return rows;
-}
-
-const std::map<std::string, double>* rowAt(const std::vector<std::map<std::string, double>>& rows, double thicknessMm) {
-    for (const auto& r : rows)
-        if (r.count("thickness_mm") && std::abs(r.at("thickness_mm") - thicknessMm) < 1e-6) return &r;
-    return nullptr;
-}
 
 std::string pm(double mean, double sd, int digits) {
     char buf[64];
