@@ -118,6 +118,19 @@ nlohmann::json compressionSummary(const CompressionReport& r, double forceScale)
             {"compression_dt_max_s", r.maxStep}};
 }
 
+/// broken_bonds.csv: one row per bond that broke (time, ids, midpoint, F_BMax).
+void writeBrokenBonds(const std::string& path, const std::vector<BrokenBond>& log) {
+    std::ostringstream o;
+    o << "t,id_a,id_b,x,y,z,F_BMax_N\n";
+    char line[256];
+    for (const BrokenBond& b : log) {
+        std::snprintf(line, sizeof line, "%.10g,%d,%d,%.10g,%.10g,%.10g,%.10g\n", b.time, b.idA, b.idB,
+                      b.position.x(), b.position.y(), b.position.z(), b.breakForce);
+        o << line;
+    }
+    writeFileAtomically(path, o.str());
+}
+
 /// Fill (or adopt a saved fill), compress, write fill_state.h5, series.csv/h5 and frames into dir.
 /// Returns the summary keys of the die case.
 nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const State* fill, ProgressLine& progress,
@@ -144,6 +157,7 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
             sim.compress(sinks, [&](const SeriesRow& row) { series.add(row); }, std::ref(progress));
         progress.done();
         series.finish();
+        writeBrokenBonds(dir + "/broken_bonds.csv", sim.state().bonds.brokenLog);
         summary.update(compressionSummary(comp, c.output.forceScale));
     }
     summary["steps"] = sim.state().steps;

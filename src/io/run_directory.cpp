@@ -36,7 +36,7 @@ void prepareRunDirectory(const std::string& dir, bool overwrite) {
             // Only our own outputs are removed; anything else in the directory stays.
             for (const char* name : {"particles", "walls", "bonds", "fields"}) fs::remove_all(fs::path(dir) / name, ec);
             for (const char* name : {"particles.pvd", "walls.pvd", "bonds.pvd", "summary.json", "config.resolved.toml",
-                                     "series.csv", "series.h5", "trajectories.csv", "fill_state.h5", "checkpoint.h5"})
+                                     "series.csv", "series.h5", "trajectories.csv", "fill_state.h5", "checkpoint.h5", "broken_bonds.csv"})
                 fs::remove(fs::path(dir) / name, ec);
         }
     }

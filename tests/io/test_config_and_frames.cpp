@@ -13,6 +13,8 @@
 #include <sstream>
 
 #include "io/config.h"
+#include "io/csv.h"
+#include "scenario/die.h"
 #include "io/vtk_writer.h"
 #include "scenario/build.h"
 #include "scenario/free_run.h"
@@ -92,6 +94,24 @@ TEST(Config, UnknownKeyNamesLineAndKey) {
     }
 }
 
+TEST(Config, DiameterFileIsReadAndUsedInOrder) {
+    const fs::path dir = fs::temp_directory_path() / "tabletsim_diameters";
+    fs::create_directories(dir);
+    std::ofstream(dir / "sizes.csv") << "diameter_m\n0.8e-3\n# a comment\n0.9e-3\n0.75e-3\n";
+    std::ofstream(dir / "c.toml") << "[particles]\ncount = 3\nsize_distribution = \"file\"\ndiameter_file = \"sizes.csv\"\n";
+    const RunConfig c = loadConfig((dir / "c.toml").string());
+    ASSERT_EQ(c.particles.diameterList.size(), 3u);
+    Rng rng(1);
+    const std::vector<double> d = drawDiameters(c.particles, 3, rng);
+    EXPECT_EQ(d, (std::vector<double>{0.8e-3, 0.9e-3, 0.75e-3}));  // the list itself when counts agree
+    const std::vector<double> sample = drawDiameters(c.particles, 50, rng);
+    for (double x : sample) EXPECT_TRUE(x == 0.8e-3 || x == 0.9e-3 || x == 0.75e-3);
+    std::ofstream(dir / "bad.csv") << "0.8e-3\nabc\n";
+    std::ofstream(dir / "b.toml") << "[particles]\nsize_distribution = \"file\"\ndiameter_file = \"bad.csv\"\n";
+    EXPECT_THROW(loadConfig((dir / "b.toml").string()), ConfigError);
+    fs::remove_all(dir);
+}
+
 // The free drop test: frames read back with VTK's reader match the state that wrote them, and the
 // .pvd index lists every frame with relative paths.
 TEST(Frames, ParticleFramesReadBackWithVtk) {
@@ -153,4 +173,35 @@ TEST(Frames, ParticleFramesReadBackWithVtk) {
     EXPECT_EQ(listed, frames);
     EXPECT_TRUE(fs::exists(dir / "walls.pvd"));
     fs::remove_all(dir);
+}
+
+// trajectories.csv: header, one row per particle per instant in id order, and the final state exact.
+TEST(Frames, TrajectoriesCsvHoldsEveryInstant) {
+    const fs::path path = fs::temp_directory_path() / "tabletsim_traj.csv";
+    RunConfig c = loadConfig(TABLETSIM_SOURCE_DIR "/examples/free/drop.toml");
+    c.free.duration = 0.01;
+    c.free.trajectoryInterval = 0.001;
+    Model model = buildModel(c);
+    State state = buildFreeState(c);
+    Workspace ws;
+    TrajectoryCsvWriter writer(path.string());
+    runFree(c, model, state, ws, {&writer});
+    std::ifstream in(path);
+    std::string line, last;
+    std::getline(in, line);
+    EXPECT_EQ(line, "t,id,x,y,z,vx,vy,vz,wx,wy,wz");
+    int rows = 0;
+    while (std::getline(in, line)) {
+        ++rows;
+        last = line;
+    }
+    EXPECT_GE(rows, 11);  // t = 0, every 1 ms, and the end
+    EXPECT_LE(rows, 12);
+    std::stringstream ss(last);
+    std::vector<double> v;
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+    EXPECT_EQ(v[0], state.time);
+    EXPECT_EQ(v[4], state.particles.position(2, 0));
+    EXPECT_EQ(v[7], state.particles.velocity(2, 0));
+    std::filesystem::remove(path);
 }

@@ -76,12 +76,19 @@ TEST(DieFill, BedAboveTheTableWarnsWithNumbers) {
     c.die.diameter = 5e-3;
     c.die.depth = 2.0e-3;
     c.compression.minSeparation = 1.5e-3;
+    c.compression.halfPeriod = 0.004;  // a quick stroke: only its start is checked
     DieSimulation sim(c);
     const FillReport r = sim.fill({});
     ASSERT_TRUE(r.bedAboveTable);
     ASSERT_EQ(r.warnings.size(), 1u);
     EXPECT_NE(r.warnings[0].find("above the die table"), std::string::npos) << r.warnings[0];
     EXPECT_NE(r.warnings[0].find("die.depth = 2 mm"), std::string::npos) << r.warnings[0];
+    // The compaction then starts the upper punch just above the bed, never inside particles.
+    const CompressionReport cr = sim.compress({});
+    EXPECT_DOUBLE_EQ(cr.startZ, r.bedTop + c.compression.startGap);
+    ASSERT_FALSE(cr.series.empty());
+    EXPECT_EQ(cr.series.front().upperForce, 0.0);
+    EXPECT_GT(cr.startZ, c.die.depth);
 }
 
 // Generation that cannot fit the particles fails with a message naming the keys to change.
