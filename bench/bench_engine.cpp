@@ -1,4 +1,5 @@
-// bench/bench_engine.cpp — particle-steps per second of the engine on a dense bed (Google Benchmark).
+// bench/bench_engine.cpp — particle-steps per second of the engine on a dense bed (Google
+// Benchmark).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 

@@ -9,8 +9,8 @@
 
 namespace tabletsim::bench {
 
-/// N pellets (0.71–1.00 mm, ρ = 1530) on a jittered simple-hexagonal lattice at ~0.6 packing in a die
-/// sized for a bed about as high as wide, slightly pressed together, under gravity. The paper's
+/// N pellets (0.71–1.00 mm, ρ = 1530) on a jittered simple-hexagonal lattice at ~0.6 packing in a
+/// die sized for a bed about as high as wide, slightly pressed together, under gravity. The paper's
 /// contact law and the default plastic unloading. Returns model + state ready to step.
 inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1) {
     RunConfig defaults;
@@ -29,7 +29,8 @@ inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1) 
     for (int layer = 0; placed < n; ++layer)
         for (int row = 0; row * dy < 2 * dieR && placed < n; ++row)
             for (int col = 0; col * spacing < 2 * dieR && placed < n; ++col) {
-                const double x = -dieR + col * spacing + (row % 2) * 0.5 * spacing + (layer % 2) * 0.25 * spacing;
+                const double x = -dieR + col * spacing + (row % 2) * 0.5 * spacing +
+                                 (layer % 2) * 0.25 * spacing;
                 const double y = -dieR + row * dy + (layer % 2) * 0.3 * spacing;
                 const double r = 0.5 * rng.uniform(0.71e-3, 1.00e-3);
                 if (std::hypot(x, y) > dieR - 0.5e-3) continue;

@@ -15,7 +15,8 @@ double solidFraction(const ParticleStore& p, double radius, double zLo, double z
     const double cell = 2.0 * rMax;
     auto key = [](long ix, long iy, long iz) {
         return (static_cast<std::uint64_t>(ix + 100000) << 40) ^
-               (static_cast<std::uint64_t>(iy + 100000) << 20) ^ static_cast<std::uint64_t>(iz + 100000);
+               (static_cast<std::uint64_t>(iy + 100000) << 20) ^
+               static_cast<std::uint64_t>(iz + 100000);
     };
     std::unordered_map<std::uint64_t, std::vector<int>> cells;
     for (int i = 0; i < p.size(); ++i) {
@@ -35,7 +36,8 @@ double solidFraction(const ParticleStore& p, double radius, double zLo, double z
                 const double x = -radius + (ix + 0.5) * 2.0 * radius / n;
                 if (x * x + y * y >= radius * radius) continue;
                 ++total;
-                const long cx = std::lround(std::floor(x / cell)), cy = std::lround(std::floor(y / cell)),
+                const long cx = std::lround(std::floor(x / cell)),
+                           cy = std::lround(std::floor(y / cell)),
                            cz = std::lround(std::floor(z / cell));
                 bool hit = false;
                 for (long dz = -1; dz <= 1 && !hit; ++dz)

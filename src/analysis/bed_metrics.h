@@ -7,9 +7,10 @@ namespace tabletsim {
 
 /// Bed geometry measures (definitions in docs/model.md "Die fill").
 struct BedMetrics {
-    double fillHeight = 0.0;            ///< top of the highest particle above the lower punch [m]
-    double packingFraction = 0.0;       ///< sphere volume / (die area × fill height) [-]
-    double corePackingFraction = 0.0;   ///< solid fraction of the core (≥ 2 d from wall, punch, top) [-]
+    double fillHeight = 0.0;       ///< top of the highest particle above the lower punch [m]
+    double packingFraction = 0.0;  ///< sphere volume / (die area × fill height) [-]
+    double corePackingFraction =
+        0.0;  ///< solid fraction of the core (≥ 2 d from wall, punch, top) [-]
     double meanCoordination = 0.0;      ///< particle–particle contacts per particle [-]
     double meanWallCoordination = 0.0;  ///< wall contacts per particle [-]
     double sphereVolume = 0.0;          ///< Σ 4/3·π·R³ [m³]
@@ -23,6 +24,7 @@ BedMetrics measureBed(const State& state, const Workspace& ws, double floorZ, do
 
 /// Solid fraction (union of spheres) inside the cylinder r < radius, zLo < z < zHi, by sampling
 /// a regular grid of spacing h [m].
-double solidFraction(const ParticleStore& particles, double radius, double zLo, double zHi, double h);
+double solidFraction(const ParticleStore& particles, double radius, double zLo, double zHi,
+                     double h);
 
 }  // namespace tabletsim

@@ -1,4 +1,5 @@
-// analysis/statistics.h — mean and sample standard deviation, and the paper's "scaled to a mean of 10".
+// analysis/statistics.h — mean and sample standard deviation, and the paper's "scaled to a mean of
+// 10".
 #pragma once
 
 #include <cmath>

@@ -3,17 +3,18 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <algorithm>
-#include <map>
-#include <mutex>
-#include <thread>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
+#include "analysis/statistics.h"
 #include "core/errors.h"
 #include "io/config.h"
 #include "io/csv.h"
@@ -23,7 +24,6 @@
 #include "io/vtk_writer.h"
 #include "scenario/build.h"
 #include "scenario/calibration.h"
-#include "analysis/statistics.h"
 #include "scenario/die.h"
 #include "scenario/free_run.h"
 
@@ -33,7 +33,7 @@ namespace {
 
 /// One progress line on stderr, at most once a second: phase, simulated time, steps/s, ETA.
 class ProgressLine {
-public:
+  public:
     explicit ProgressLine(bool quiet) : mQuiet(quiet), mStart(std::chrono::steady_clock::now()) {}
     void operator()(const std::string& phase, double t, double tEnd, std::int64_t steps) {
         if (mQuiet) return;
@@ -44,12 +44,13 @@ public:
         const double rate = elapsed > 0 ? static_cast<double>(steps) / elapsed : 0.0;
         if (phase == "fill") {
             // The fill ends when the bed settles, which cannot be foreseen: no ETA.
-            std::fprintf(stderr, "\r%-9s t = %8.5f s (settling; gives up at %.2f s)  %9.0f steps/s   ",
+            std::fprintf(stderr,
+                         "\r%-9s t = %8.5f s (settling; gives up at %.2f s)  %9.0f steps/s   ",
                          phase.c_str(), t, tEnd, rate);
         } else {
             const double eta = t > 0 ? elapsed * (tEnd - t) / t : 0.0;
-            std::fprintf(stderr, "\r%-9s t = %8.5f of %.4f s  %9.0f steps/s  ETA %6.0f s   ", phase.c_str(),
-                         t, tEnd, rate, eta);
+            std::fprintf(stderr, "\r%-9s t = %8.5f of %.4f s  %9.0f steps/s  ETA %6.0f s   ",
+                         phase.c_str(), t, tEnd, rate, eta);
         }
         std::fflush(stderr);
         mPrinted = true;
@@ -59,7 +60,7 @@ public:
         mPrinted = false;
     }
 
-private:
+  private:
     bool mQuiet;
     bool mPrinted = false;
     std::chrono::steady_clock::time_point mStart, mLast{};
@@ -124,8 +125,8 @@ void writeBrokenBonds(const std::string& path, const std::vector<BrokenBond>& lo
     o << "t,id_a,id_b,x,y,z,F_BMax_N\n";
     char line[256];
     for (const BrokenBond& b : log) {
-        std::snprintf(line, sizeof line, "%.10g,%d,%d,%.10g,%.10g,%.10g,%.10g\n", b.time, b.idA, b.idB,
-                      b.position.x(), b.position.y(), b.position.z(), b.breakForce);
+        std::snprintf(line, sizeof line, "%.10g,%d,%d,%.10g,%.10g,%.10g,%.10g\n", b.time, b.idA,
+                      b.idB, b.position.x(), b.position.y(), b.position.z(), b.breakForce);
         o << line;
     }
     writeFileAtomically(path, o.str());
@@ -133,8 +134,9 @@ void writeBrokenBonds(const std::string& path, const std::vector<BrokenBond>& lo
 
 /// Fill (or adopt a saved fill), compress, write fill_state.h5, series.csv/h5 and frames into dir.
 /// Returns the summary keys of the die case.
-nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const State* fill, ProgressLine& progress,
-                          ResolvedValues& resolved, std::vector<std::string>& warnings) {
+nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const State* fill,
+                          ProgressLine& progress, ResolvedValues& resolved,
+                          std::vector<std::string>& warnings) {
     nlohmann::json summary;
     DieSimulation sim(c);
     std::unique_ptr<VtkFrameWriter> vtk;
@@ -153,8 +155,8 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
     summary.update(fillSummary(fr));
     if (c.compression.enabled) {
         SeriesWriter series(dir, c.output.forceScale, c.name);
-        const CompressionReport comp =
-            sim.compress(sinks, [&](const SeriesRow& row) { series.add(row); }, std::ref(progress));
+        const CompressionReport comp = sim.compress(
+            sinks, [&](const SeriesRow& row) { series.add(row); }, std::ref(progress));
         progress.done();
         series.finish();
         writeBrokenBonds(dir + "/broken_bonds.csv", sim.state().bonds.brokenLog);
@@ -162,7 +164,8 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
     }
     summary["steps"] = sim.state().steps;
     summary["simulated_time_s"] = sim.state().time;
-    resolved = {sim.model().timeStep.maxStep, sim.model().timeStep.stiffnessFactor, sim.model().skin};
+    resolved = {sim.model().timeStep.maxStep, sim.model().timeStep.stiffnessFactor,
+                sim.model().skin};
     return summary;
 }
 
@@ -184,9 +187,12 @@ int runCommand(const RunOptions& o) {
     prepareRunDirectory(dir, o.overwrite);
     const auto wallStart = std::chrono::steady_clock::now();
     ProgressLine progress(o.quiet);
-    nlohmann::json summary = {{"name", c.name}, {"seed", c.seed}, {"threads", omp_get_max_threads()},
-                              {"scenario", c.scenario == Scenario::kDie ? "die" : "free"},
-                              {"unloading", c.unloading == Unloading::kPaper ? "paper" : "plastic"}};
+    nlohmann::json summary = {
+        {"name", c.name},
+        {"seed", c.seed},
+        {"threads", omp_get_max_threads()},
+        {"scenario", c.scenario == Scenario::kDie ? "die" : "free"},
+        {"unloading", c.unloading == Unloading::kPaper ? "paper" : "plastic"}};
     ResolvedValues resolved;
     std::vector<std::string> warnings;
 
@@ -209,25 +215,32 @@ int runCommand(const RunOptions& o) {
         summary["simulated_time_s"] = r.simulatedTime;
         resolved = {model.timeStep.maxStep, model.timeStep.stiffnessFactor, model.skin};
     } else {
-        const std::unique_ptr<State> fill = o.fromFill.empty() ? nullptr : std::make_unique<State>(readStateFile(o.fromFill));
+        const std::unique_ptr<State> fill =
+            o.fromFill.empty() ? nullptr : std::make_unique<State>(readStateFile(o.fromFill));
         summary.update(runDieCase(c, dir, fill.get(), progress, resolved, warnings));
         summary["fill_from"] = o.fromFill;
     }
     summary["dt_max_s"] = resolved.maxStep;
     summary["stiffness_factor"] = resolved.stiffnessFactor;
-    summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    summary["wall_time_s"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
     summary["warnings"] = warnings;
     writeFileAtomically(dir + "/config.resolved.toml", resolvedConfigToml(c, resolved));
     writeSummary(dir, summary);
     if (!o.quiet) {
-        std::printf("run %s finished: %s\n", c.name.c_str(), std::filesystem::absolute(dir).c_str());
-        std::printf("  summary.json, config.resolved.toml%s%s\n",
-                    c.scenario == Scenario::kDie && c.compression.enabled ? ", series.csv, series.h5" : "",
-                    c.output.frames ? ", particles.pvd and walls.pvd (open in ParaView)" : "");
+        std::printf("run %s finished: %s\n", c.name.c_str(),
+                    std::filesystem::absolute(dir).c_str());
+        std::printf(
+            "  summary.json, config.resolved.toml%s%s\n",
+            c.scenario == Scenario::kDie && c.compression.enabled ? ", series.csv, series.h5" : "",
+            c.output.frames ? ", particles.pvd and walls.pvd (open in ParaView)" : "");
         if (summary.contains("max_upper_force_N"))
-            std::printf("  max upper punch force %.3f N (%.2f kN press-equivalent), %d bonds at the end, S_t = %.4g N\n",
-                        summary["max_upper_force_N"].get<double>(), summary["max_upper_force_press_kN"].get<double>(),
-                        summary["bonds_final"].get<int>(), summary["S_t"].get<double>());
+            std::printf(
+                "  max upper punch force %.3f N (%.2f kN press-equivalent), %d bonds at the end, "
+                "S_t = %.4g N\n",
+                summary["max_upper_force_N"].get<double>(),
+                summary["max_upper_force_press_kN"].get<double>(),
+                summary["bonds_final"].get<int>(), summary["S_t"].get<double>());
         if (c.scenario == Scenario::kFree) std::printf("  trajectories.csv\n");
     }
     return kExitOk;
@@ -254,7 +267,8 @@ std::vector<std::map<std::string, double>> readTable(const std::string& path) {
             try {
                 row[header[k]] = std::stod(cell);
             } catch (const std::exception&) {
-                throw ConfigError(path + ": \"" + cell + "\" in column " + header[k] + " is not a number");
+                throw ConfigError(path + ": \"" + cell + "\" in column " + header[k] +
+                                  " is not a number");
             }
         }
         if (!row.empty()) rows.push_back(row);
@@ -262,9 +276,11 @@ std::vector<std::map<std::string, double>> readTable(const std::string& path) {
     return rows;
 }
 
-const std::map<std::string, double>* rowAt(const std::vector<std::map<std::string, double>>& rows, double thicknessMm) {
+const std::map<std::string, double>* rowAt(const std::vector<std::map<std::string, double>>& rows,
+                                           double thicknessMm) {
     for (const auto& r : rows)
-        if (r.count("thickness_mm") && std::abs(r.at("thickness_mm") - thicknessMm) < 1e-6) return &r;
+        if (r.count("thickness_mm") && std::abs(r.at("thickness_mm") - thicknessMm) < 1e-6)
+            return &r;
     return nullptr;
 }
 
@@ -273,10 +289,14 @@ std::vector<PressPoint> readPressTable(const std::string& path) {
     std::vector<PressPoint> points;
     for (const auto& row : readTable(path)) {
         if (!row.count("thickness_mm") || !row.count("max_force_kN"))
-            throw ConfigError(path + ": needs columns thickness_mm and max_force_kN (e.g. examples/paper/table1_measured.csv)");
+            throw ConfigError(path +
+                              ": needs columns thickness_mm and max_force_kN (e.g. "
+                              "examples/paper/table1_measured.csv)");
         points.push_back({1e-3 * row.at("thickness_mm"), 1e3 * row.at("max_force_kN")});
     }
-    if (points.size() < 2) throw ConfigError(path + ": fewer than 2 measured tablets; the fit needs at least 2 thicknesses");
+    if (points.size() < 2)
+        throw ConfigError(path +
+                          ": fewer than 2 measured tablets; the fit needs at least 2 thicknesses");
     return points;
 }
 
@@ -304,29 +324,37 @@ int calibrateCommand(const CalibrateOptions& o) {
     for (const PressPoint& p : measured) csv << ",F_" << 1e3 * p.thickness << "mm_kN";
     csv << ",wall_time_s\n";
     auto report = [&](const CalibrationCandidate& cand) {
-        csv << cand.a << "," << cand.expShare << "," << cand.law.k << "," << cand.law.A << "," << cand.logRms;
+        csv << cand.a << "," << cand.expShare << "," << cand.law.k << "," << cand.law.A << ","
+            << cand.logRms;
         for (double f : cand.force) csv << "," << f / 1e3;
         csv << "," << cand.wallTime << "\n";
         csv.flush();
         if (!o.quiet) {
-            std::fprintf(stderr, "a = %6.0f /m, share = %5.2f: k = %8.2f N/m, A = %.3e N, log-rms %.3f;", cand.a,
-                         cand.expShare, cand.law.k, cand.law.A, cand.logRms);
+            std::fprintf(stderr,
+                         "a = %6.0f /m, share = %5.2f: k = %8.2f N/m, A = %.3e N, log-rms %.3f;",
+                         cand.a, cand.expShare, cand.law.k, cand.law.A, cand.logRms);
             for (double f : cand.force) std::fprintf(stderr, " %.2f", f / 1e3);
             std::fprintf(stderr, " kN (%.0f s)\n", cand.wallTime);
         }
     };
-    const CalibrationResult r = calibrateContactLaw(c, fill, measured, CalibrationGrid{}, parallel, report);
+    const CalibrationResult r =
+        calibrateContactLaw(c, fill, measured, CalibrationGrid{}, parallel, report);
     const CalibrationCandidate& best = r.candidates[r.best];
-    nlohmann::json j = {{"measured_thickness_m", nlohmann::json::array()}, {"measured_force_N", nlohmann::json::array()},
-                        {"k", best.law.k}, {"a", best.law.a}, {"A", best.law.A}, {"B", best.law.B},
-                        {"log_rms", best.logRms}, {"simulated_force_N", best.force}};
+    nlohmann::json j = {{"measured_thickness_m", nlohmann::json::array()},
+                        {"measured_force_N", nlohmann::json::array()},
+                        {"k", best.law.k},
+                        {"a", best.law.a},
+                        {"A", best.law.A},
+                        {"B", best.law.B},
+                        {"log_rms", best.logRms},
+                        {"simulated_force_N", best.force}};
     for (const PressPoint& p : measured) {
         j["measured_thickness_m"].push_back(p.thickness);
         j["measured_force_N"].push_back(p.force);
     }
     writeFileAtomically(dir + "/calibration.json", j.dump(2) + "\n");
-    std::printf("best fit (log-rms %.3f): [materials.pellet] k = %.6g  a = %.6g  A = %.6g\n", best.logRms, best.law.k,
-                best.law.a, best.law.A);
+    std::printf("best fit (log-rms %.3f): [materials.pellet] k = %.6g  a = %.6g  A = %.6g\n",
+                best.logRms, best.law.k, best.law.a, best.law.A);
     std::printf("  %s/calibration.csv, calibration.json\n", std::filesystem::absolute(dir).c_str());
     return kExitOk;
 }
@@ -344,7 +372,9 @@ std::string pm(double mean, double sd, int digits) {
 int seriesCommand(const RunOptions& o) {
     const RunConfig base = loadConfig(o.configPath);
     if (base.series.seeds.empty() || base.series.thicknesses.empty())
-        throw ConfigError(o.configPath + ": [series] needs seeds = [...] and thicknesses = [...]; see examples/paper/series.toml");
+        throw ConfigError(o.configPath +
+                          ": [series] needs seeds = [...] and thicknesses = [...]; see "
+                          "examples/paper/series.toml");
     const std::string dir = o.outDir.empty() ? "runs/" + base.name : o.outDir;
     prepareRunDirectory(dir, o.overwrite);
     const auto start = std::chrono::steady_clock::now();
@@ -391,7 +421,8 @@ int seriesCommand(const RunOptions& o) {
         fills[k] = sim.state();
         writeStateFile(dir + "/fill_seed" + std::to_string(c.seed) + ".h5", fills[k], c.name);
         char buf[200];
-        std::snprintf(buf, sizeof buf, "fill seed %llu: %d particles, height %.3f mm, packing %.3f, %.0f s",
+        std::snprintf(buf, sizeof buf,
+                      "fill seed %llu: %d particles, height %.3f mm, packing %.3f, %.0f s",
                       static_cast<unsigned long long>(c.seed), r.particles, 1e3 * r.bed.fillHeight,
                       r.bed.packingFraction, r.wallTime);
         say(buf);
@@ -410,7 +441,8 @@ int seriesCommand(const RunOptions& o) {
         c.seed = base.series.seeds[jobs[j].seed];
         c.compression.minSeparation = jobs[j].h;
         char sub[64];
-        std::snprintf(sub, sizeof sub, "seed%llu_h%.2fmm", static_cast<unsigned long long>(c.seed), 1e3 * jobs[j].h);
+        std::snprintf(sub, sizeof sub, "seed%llu_h%.2fmm", static_cast<unsigned long long>(c.seed),
+                      1e3 * jobs[j].h);
         c.name = base.name + "_" + sub;
         const std::string runDir = dir + "/" + sub;
         prepareRunDirectory(runDir, true);
@@ -425,8 +457,9 @@ int seriesCommand(const RunOptions& o) {
         results[j] = summary;
         char buf[200];
         std::snprintf(buf, sizeof buf, "%s: max force %.2f kN, %d bonds, S_t %.4g N, %.0f s", sub,
-                      summary["max_upper_force_press_kN"].get<double>(), summary["bonds_final"].get<int>(),
-                      summary["S_t"].get<double>(), summary["compression_wall_time_s"].get<double>());
+                      summary["max_upper_force_press_kN"].get<double>(),
+                      summary["bonds_final"].get<int>(), summary["S_t"].get<double>(),
+                      summary["compression_wall_time_s"].get<double>());
         say(buf);
     });
     // 3. The table: per thickness, mean ± sd over packings; S_t scaled so the series mean is 10.
@@ -436,12 +469,16 @@ int seriesCommand(const RunOptions& o) {
     const auto paper = readTable(base.series.paperTable);
     const auto measured = readTable(base.series.measuredTable);
     std::ofstream csv(dir + "/series_table.csv");
-    csv << "thickness_mm,n,max_force_kN,max_force_sd_kN,bonds,bonds_sd,S_t_N,S_t_sd_N,S_t_rel,S_t_rel_sd\n";
+    csv << "thickness_mm,n,max_force_kN,max_force_sd_kN,bonds,bonds_sd,S_t_N,S_t_sd_N,S_t_rel,S_t_"
+           "rel_sd\n";
     std::ostringstream md;
-    md << "# " << base.name << ": " << base.series.seeds.size() << " packings × " << base.series.thicknesses.size()
+    md << "# " << base.name << ": " << base.series.seeds.size() << " packings × "
+       << base.series.thicknesses.size()
        << " thicknesses\n\nMean ± sd over packings. Force: max upper punch force, press-equivalent "
-       << "(simulated / force_scale = " << base.output.forceScale << "). S_t (rel.): scaled so the series mean is 10.\n\n"
-       << "| thickness mm | max F kN | bonds | S_t N | S_t (rel.) | paper max F | paper bonds | paper S_t (rel.) | measured max F kN | measured strength (rel.) |\n"
+       << "(simulated / force_scale = " << base.output.forceScale
+       << "). S_t (rel.): scaled so the series mean is 10.\n\n"
+       << "| thickness mm | max F kN | bonds | S_t N | S_t (rel.) | paper max F | paper bonds | "
+          "paper S_t (rel.) | measured max F kN | measured strength (rel.) |\n"
        << "|---|---|---|---|---|---|---|---|---|---|\n";
     std::vector<double> thicknesses = base.series.thicknesses;
     std::sort(thicknesses.rbegin(), thicknesses.rend());
@@ -455,26 +492,32 @@ int seriesCommand(const RunOptions& o) {
             rel.push_back(scaled[j]);
         }
         const MeanSd f = meanSd(force), b = meanSd(bonds), st = meanSd(strength), sr = meanSd(rel);
-        csv << 1e3 * h << "," << f.n << "," << f.mean << "," << f.sd << "," << b.mean << "," << b.sd << "," << st.mean
-            << "," << st.sd << "," << sr.mean << "," << sr.sd << "\n";
+        csv << 1e3 * h << "," << f.n << "," << f.mean << "," << f.sd << "," << b.mean << "," << b.sd
+            << "," << st.mean << "," << st.sd << "," << sr.mean << "," << sr.sd << "\n";
         char hText[16];
         std::snprintf(hText, sizeof hText, "%.2f", 1e3 * h);
-        md << "| " << hText << " | " << pm(f.mean, f.sd, 2) << " | " << pm(b.mean, b.sd, 0)
-           << " | " << pm(st.mean, st.sd, 4) << " | " << pm(sr.mean, sr.sd, 1) << " | ";
+        md << "| " << hText << " | " << pm(f.mean, f.sd, 2) << " | " << pm(b.mean, b.sd, 0) << " | "
+           << pm(st.mean, st.sd, 4) << " | " << pm(sr.mean, sr.sd, 1) << " | ";
         if (const auto* p = rowAt(paper, 1e3 * h))
-            md << pm(p->at("max_force_rel"), p->at("max_force_rel_sd"), 2) << " | " << pm(p->at("bonds"), p->at("bonds_sd"), 0)
-               << " | " << pm(p->at("strength_rel"), p->at("strength_rel_sd"), 1) << " | ";
+            md << pm(p->at("max_force_rel"), p->at("max_force_rel_sd"), 2) << " | "
+               << pm(p->at("bonds"), p->at("bonds_sd"), 0) << " | "
+               << pm(p->at("strength_rel"), p->at("strength_rel_sd"), 1) << " | ";
         else
             md << " | | | ";
         if (const auto* m = rowAt(measured, 1e3 * h))
-            md << pm(m->at("max_force_kN"), m->at("max_force_sd_kN"), 2) << " | " << pm(m->at("strength_rel"), m->at("strength_rel_sd"), 1) << " |\n";
+            md << pm(m->at("max_force_kN"), m->at("max_force_sd_kN"), 2) << " | "
+               << pm(m->at("strength_rel"), m->at("strength_rel_sd"), 1) << " |\n";
         else
             md << " | |\n";
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    md << "\nWall time of the series: " << std::lround(wall) << " s with " << workers << " runs at a time.\n";
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    md << "\nWall time of the series: " << std::lround(wall) << " s with " << workers
+       << " runs at a time.\n";
     writeFileAtomically(dir + "/series_table.md", md.str());
-    if (!o.quiet) std::printf("%s\n  %s/series_table.md, series_table.csv\n", md.str().c_str(), std::filesystem::absolute(dir).c_str());
+    if (!o.quiet)
+        std::printf("%s\n  %s/series_table.md, series_table.csv\n", md.str().c_str(),
+                    std::filesystem::absolute(dir).c_str());
     return kExitOk;
 }
 

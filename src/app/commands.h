@@ -10,8 +10,8 @@ struct RunOptions {
     std::string outDir;      ///< empty: runs/<name>/
     bool overwrite = false;
     bool quiet = false;
-    int threads = -1;        ///< −1: from the config
-    std::string fromFill;    ///< fill_state.h5 to start the compaction from (skips the fill)
+    int threads = -1;      ///< −1: from the config
+    std::string fromFill;  ///< fill_state.h5 to start the compaction from (skips the fill)
 };
 
 int runCommand(const RunOptions& options);

@@ -11,26 +11,36 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
 
     RunOptions run;
-    CLI::App* runCmd = app.add_subcommand("run", "fill the die and compress (default: the paper's 3.17 mm tablet)");
+    CLI::App* runCmd = app.add_subcommand(
+        "run", "fill the die and compress (default: the paper's 3.17 mm tablet)");
     runCmd->add_option("config", run.configPath, "TOML config (default: built-in paper tablet)");
     runCmd->add_option("--out", run.outDir, "run directory (default: runs/<name>/)");
-    runCmd->add_flag("--overwrite", run.overwrite, "replace tabletsim's outputs in a non-empty run directory");
+    runCmd->add_flag("--overwrite", run.overwrite,
+                     "replace tabletsim's outputs in a non-empty run directory");
     runCmd->add_flag("--quiet", run.quiet, "no progress line");
     runCmd->add_option("--threads", run.threads, "OpenMP threads (results do not depend on it)");
-    runCmd->add_option("--from-fill", run.fromFill, "start from a saved fill (fill_state.h5 of an earlier run)");
+    runCmd->add_option("--from-fill", run.fromFill,
+                       "start from a saved fill (fill_state.h5 of an earlier run)");
 
     RunOptions ser;
-    CLI::App* serCmd = app.add_subcommand("series", "packings × thicknesses, table like the paper's Table III");
+    CLI::App* serCmd =
+        app.add_subcommand("series", "packings × thicknesses, table like the paper's Table III");
     serCmd->add_option("config", ser.configPath, "TOML config with a [series] table")->required();
     serCmd->add_option("--out", ser.outDir, "series directory (default: runs/<name>/)");
-    serCmd->add_flag("--overwrite", ser.overwrite, "replace tabletsim's outputs in a non-empty directory");
+    serCmd->add_flag("--overwrite", ser.overwrite,
+                     "replace tabletsim's outputs in a non-empty directory");
     serCmd->add_flag("--quiet", ser.quiet, "no progress lines");
 
     CalibrateOptions cal;
-    CLI::App* calCmd = app.add_subcommand("calibrate", "fit Eq. 1 (k, a, A) to measured max force vs thickness");
-    calCmd->add_option("config", cal.configPath, "TOML config of the case (die, particles, fill)")->required();
-    calCmd->add_option("--measured", cal.measuredPath, "CSV with columns thickness_mm, max_force_kN")->required();
-    calCmd->add_option("--from-fill", cal.fromFill, "fill_state.h5 to compress (default: fill first)");
+    CLI::App* calCmd =
+        app.add_subcommand("calibrate", "fit Eq. 1 (k, a, A) to measured max force vs thickness");
+    calCmd->add_option("config", cal.configPath, "TOML config of the case (die, particles, fill)")
+        ->required();
+    calCmd
+        ->add_option("--measured", cal.measuredPath, "CSV with columns thickness_mm, max_force_kN")
+        ->required();
+    calCmd->add_option("--from-fill", cal.fromFill,
+                       "fill_state.h5 to compress (default: fill first)");
     calCmd->add_option("--out", cal.outDir, "output directory (default: runs/<name>_calibration/)");
     calCmd->add_flag("--quiet", cal.quiet, "no progress lines");
 

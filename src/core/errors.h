@@ -6,27 +6,29 @@
 
 namespace tabletsim {
 
-/// Base of every tabletsim error; the message names the place, the value, what was expected and a fix.
+/// Base of every tabletsim error; the message names the place, the value, what was expected and a
+/// fix.
 class Error : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 /// Bad configuration or setup (exit code 2).
 class ConfigError : public Error {
-public:
+  public:
     using Error::Error;
 };
 
 /// A file could not be read or written (exit code 3).
 class IoError : public Error {
-public:
+  public:
     using Error::Error;
 };
 
-/// The model was asked for something it cannot do, e.g. placing particles that do not fit (exit code 2).
+/// The model was asked for something it cannot do, e.g. placing particles that do not fit (exit
+/// code 2).
 class ModelError : public Error {
-public:
+  public:
     using Error::Error;
 };
 

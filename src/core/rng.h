@@ -9,7 +9,7 @@ namespace tabletsim {
 /// Deterministic generator: the same seed gives the same sequence on every platform and compiler
 /// (std:: distributions do not guarantee that). Its whole state can be saved and restored.
 class Rng {
-public:
+  public:
     explicit Rng(std::uint64_t seed = 1) { reseed(seed); }
 
     void reseed(std::uint64_t seed) {
@@ -37,7 +37,7 @@ public:
     const std::array<std::uint64_t, 4>& state() const { return mState; }
     void setState(const std::array<std::uint64_t, 4>& s) { mState = s; }
 
-private:
+  private:
     static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
     static std::uint64_t splitmix64(std::uint64_t& x) {
         std::uint64_t z = (x += 0x9e3779b97f4a7c15ULL);

@@ -14,7 +14,9 @@ using ParticleId = std::int32_t;    ///< stable particle id, independent of stor
 constexpr double kPi = 3.14159265358979323846;
 
 /// Volume of a sphere of radius r [m^3].
-inline double sphereVolume(double r) { return 4.0 / 3.0 * kPi * r * r * r; }
+inline double sphereVolume(double r) {
+    return 4.0 / 3.0 * kPi * r * r * r;
+}
 
 /// Key of an unordered particle pair: (lower id << 32) | higher id.
 inline std::uint64_t pairKey(ParticleId a, ParticleId b) {

@@ -49,7 +49,8 @@ void resolveModel(Model& model, const ParticleStore& particles, const std::vecto
     // The lightest particle of each material bounds its pairs and wall contacts.
     std::vector<double> lightest(nMat, std::numeric_limits<double>::infinity());
     for (int i = 0; i < particles.size(); ++i)
-        lightest[particles.material[i]] = std::min(lightest[particles.material[i]], particles.mass[i]);
+        lightest[particles.material[i]] =
+            std::min(lightest[particles.material[i]], particles.mass[i]);
     for (int p = 0; p < nMat; ++p) {
         if (!std::isfinite(lightest[p])) continue;
         for (int q = 0; q < nMat; ++q) {
@@ -59,8 +60,9 @@ void resolveModel(Model& model, const ParticleStore& particles, const std::vecto
                                                      firstTouchStiffness(model.pairLaw(p, q))));
         }
         for (const Wall& w : walls) {
-            limit = std::min(limit, contactStepLimit(model.timeStep.stiffnessFactor, lightest[p],
-                                                     firstTouchStiffness(model.pairLaw(w.material, p))));
+            limit = std::min(limit,
+                             contactStepLimit(model.timeStep.stiffnessFactor, lightest[p],
+                                              firstTouchStiffness(model.pairLaw(w.material, p))));
         }
     }
     model.timeStep.maxStep = limit;
@@ -164,7 +166,8 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
     std::vector<int> oldRowOfId(ws.indexOfId.size(), -1);
     for (size_t r = 0; r < old.rowOwnerId.size(); ++r) {
         const ParticleId owner = old.rowOwnerId[r];
-        if (owner >= 0 && static_cast<size_t>(owner) < oldRowOfId.size()) oldRowOfId[owner] = int(r);
+        if (owner >= 0 && static_cast<size_t>(owner) < oldRowOfId.size())
+            oldRowOfId[owner] = int(r);
     }
     // Calls visit(j) for the old bonded partners of i that the grid search does not reach.
     auto forEachDistantBond = [&](int i, auto&& visit) {
@@ -261,7 +264,7 @@ struct ContactResult {
     Vec3 torqueAxis = Vec3::Zero();  ///< n × F_t; torque = R·(n × F_t) [N]
     double normalForce = 0.0;        ///< [N]
     double stepLimit = std::numeric_limits<double>::infinity();  ///< [s]
-    double loadingForce = 0.0;       ///< f(δ), for bond formation [N]
+    double loadingForce = 0.0;                                   ///< f(δ), for bond formation [N]
     bool touching = false;
     bool bondBroke = false;
 };
@@ -269,9 +272,10 @@ struct ContactResult {
 /// Contact of body 1 with body 2 along unit normal n (from 1 towards 2) at overlap δ: normal law
 /// (paper or plastic variant) and Cundall–Strack friction. vRel: velocity of body 1 relative to
 /// body 2 at the contact point [m/s]. Updates the contact's history.
-[[gnu::always_inline]] inline ContactResult contactForce(const Model& model, const ContactLaw& law, double mu,
-                                  double overlap, const Vec3& n, const Vec3& vRel, double mEff,
-                                  double dt, ContactHistory& h) {
+[[gnu::always_inline]] inline ContactResult contactForce(const Model& model, const ContactLaw& law,
+                                                         double mu, double overlap, const Vec3& n,
+                                                         const Vec3& vRel, double mEff, double dt,
+                                                         ContactHistory& h) {
     ContactResult out;
     const double overlapRate = vRel.dot(n);  // > 0 while the bodies approach
     const NormalForce normal = model.unloading == Unloading::kPaper
@@ -294,11 +298,9 @@ struct ContactResult {
 /// shrinks) or, with plastic unloading, B' = 1 plus a viscous term −c·ṙ, c = ζ·2·√(m_eff·k_eff).
 /// Friction acts while r < S, capped by μ·|F|. Flags a break (the bond transmits more tension
 /// than F_BMax); the broken pair carries no force in this step.
-[[gnu::always_inline]] inline ContactResult bondedPairForce(const Model& model, const ContactLaw& law,
-                                                            double mu, BondStore& bonds, int b,
-                                                            double touching, double r, const Vec3& n,
-                                                            const Vec3& vRel, double mEff, double dt,
-                                                            ContactHistory& h) {
+[[gnu::always_inline]] inline ContactResult bondedPairForce(
+    const Model& model, const ContactLaw& law, double mu, BondStore& bonds, int b, double touching,
+    double r, const Vec3& n, const Vec3& vRel, double mEff, double dt, ContactHistory& h) {
     ContactResult out;
     const BondShape shape = bonds.shape(b);
     const BondForce bf = bondForce(law, touching, shape, r);
@@ -321,7 +323,8 @@ struct ContactResult {
     Vec3 ft = Vec3::Zero();
     if (r < touching) {
         const Vec3 vt = vRel + rRate * n;
-        ft = tangentialForce(h.tangential, n, vt, dt, tangentialStiffness(bf.loadingStiffness), mu, applied);
+        ft = tangentialForce(h.tangential, n, vt, dt, tangentialStiffness(bf.loadingStiffness), mu,
+                             applied);
     } else {
         h.tangential.setZero();
     }
@@ -346,12 +349,16 @@ void applyBondEvents(const Model& model, State& s, Workspace& ws) {
             bonds.alive[b] = 0;
             ++bonds.broken;
             bonds.brokenLog.push_back({s.time, bonds.idA[b], bonds.idB[b],
-                                       0.5 * (p.position.col(i) + p.position.col(j)), bonds.breakForce[b]});
+                                       0.5 * (p.position.col(i) + p.position.col(j)),
+                                       bonds.breakForce[b]});
             pl.bond[e.pair] = -1;
             // The pair goes on as an unbonded contact carrying no force at its current overlap.
-            const double overlap = p.radius[i] + p.radius[j] - (p.position.col(j) - p.position.col(i)).norm();
+            const double overlap =
+                p.radius[i] + p.radius[j] - (p.position.col(j) - p.position.col(i)).norm();
             pl.history[e.pair].maxOverlap =
-                overlap > 0.0 ? maxOverlapForZeroForce(model.pairLaw(p.material[i], p.material[j]), overlap) : 0.0;
+                overlap > 0.0
+                    ? maxOverlapForZeroForce(model.pairLaw(p.material[i], p.material[j]), overlap)
+                    : 0.0;
         }
     for (const auto& events : ws.formedPerThread)
         for (const Workspace::BondEvent& e : events) {
@@ -374,7 +381,8 @@ inline ContactResult wallContact(const Model& model, const Wall& w, const Partic
         overlap = r - gap;
         n = -w.normal;
     } else {
-        if (x.z() < w.zMin || x.z() > w.zMax) overlap = -1.0;
+        if (x.z() < w.zMin || x.z() > w.zMax)
+            overlap = -1.0;
         else {
             Vec3 radial = x - w.point;
             radial.z() = 0.0;
@@ -451,8 +459,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             const double mEff = effectiveMass(p.mass[i], p.mass[j]);
             ContactResult r;
             if (bond >= 0) {
-                r = bondedPairForce(model, law, model.pairFriction(mi, mj), s.bonds, bond, sumR, dist,
-                                    nrm, vRel, mEff, dt, h);
+                r = bondedPairForce(model, law, model.pairFriction(mi, mj), s.bonds, bond, sumR,
+                                    dist, nrm, vRel, mEff, dt, h);
                 if (r.bondBroke) {
                     broken.push_back({c, {}});
                 } else if (bondReforms(model.bond, s.bonds.formDistance[bond], sumR, dist)) {
@@ -462,8 +470,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     ++reformed;
                 }
             } else {
-                r = contactForce(model, law, model.pairFriction(mi, mj), sumR - dist, nrm, vRel, mEff,
-                                 dt, h);
+                r = contactForce(model, law, model.pairFriction(mi, mj), sumR - dist, nrm, vRel,
+                                 mEff, dt, h);
                 if (model.bondsEnabled && bondForms(model.bond, r.loadingForce))
                     formed.push_back({c, shapeBond(model.bond, p.radius[i], p.radius[j], dist)});
             }
@@ -493,8 +501,9 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             }
             Vec3 torque = p.radius[i] * axisSum;
             for (int w = 0; w < nWalls; ++w) {
-                const ContactResult r = wallContact(model, s.walls[w], p, i, dt,
-                                                    s.wallHistory[static_cast<size_t>(i) * nWalls + w]);
+                const ContactResult r =
+                    wallContact(model, s.walls[w], p, i, dt,
+                                s.wallHistory[static_cast<size_t>(i) * nWalls + w]);
                 f += r.force;
                 torque += p.radius[i] * r.torqueAxis;
                 ws.wallForceOnParticle[w].col(i) = -r.force;
@@ -512,7 +521,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         ws.stepLimitPerThread[t] = limit;
         speedPerThread[t] = vmax2;
     }
-    ws.contactStepLimit = *std::min_element(ws.stepLimitPerThread.begin(), ws.stepLimitPerThread.end());
+    ws.contactStepLimit =
+        *std::min_element(ws.stepLimitPerThread.begin(), ws.stepLimitPerThread.end());
     s.maxSpeed = std::sqrt(*std::max_element(speedPerThread.begin(), speedPerThread.end()));
     applyBondEvents(model, s, ws);
 
@@ -557,13 +567,15 @@ void step(const Model& model, State& s, Workspace& ws) {
     const double dt = s.dt;
     const double half = 0.5 * dt;
     double maxDisplacement2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : maxDisplacement2) if (n > kParallelThreshold)
+#pragma omp parallel for schedule(static) \
+    reduction(max                         \
+              : maxDisplacement2) if (n > kParallelThreshold)
     for (int i = 0; i < n; ++i) {
         p.velocity.col(i) += half * p.force.col(i) / p.mass[i];
         p.angularVelocity.col(i) += half * p.torque.col(i) / p.inertia[i];
         p.position.col(i) += dt * p.velocity.col(i);
-        maxDisplacement2 =
-            std::max(maxDisplacement2, (p.position.col(i) - ws.referencePosition.col(i)).squaredNorm());
+        maxDisplacement2 = std::max(
+            maxDisplacement2, (p.position.col(i) - ws.referencePosition.col(i)).squaredNorm());
     }
     s.time += dt;
     moveWalls(s.walls, s.time, dt);

@@ -1,4 +1,5 @@
-// engine/engine.h — immutable Model, mutable State and the step loop (velocity Verlet, adaptive Δt).
+// engine/engine.h — immutable Model, mutable State and the step loop (velocity Verlet, adaptive
+// Δt).
 #pragma once
 
 #include <cstdint>
@@ -57,14 +58,14 @@ struct State {
 
 /// Per-step scratch and caches owned by the engine; never needed to continue a run.
 struct Workspace {
-    Matrix3X referencePosition;      ///< positions at the last neighbor build [m]
-    Matrix3X pairForce;              ///< (3 x pairs) force on `first` [N]
-    Matrix3X pairTorqueAxis;         ///< (3 x pairs) n × F_t; torque on a side = R·(n × F_t) [N]
-    std::vector<std::uint8_t> pairTouching;  ///< 1 where the pair is in contact
+    Matrix3X referencePosition;  ///< positions at the last neighbor build [m]
+    Matrix3X pairForce;          ///< (3 x pairs) force on `first` [N]
+    Matrix3X pairTorqueAxis;     ///< (3 x pairs) n × F_t; torque on a side = R·(n × F_t) [N]
+    std::vector<std::uint8_t> pairTouching;     ///< 1 where the pair is in contact
     std::vector<Matrix3X> wallForceOnParticle;  ///< per wall (3 x N) [N]
     std::vector<double> wallNormalOnParticle;   ///< (N x walls) [N]
-    std::vector<int> coordination;   ///< particle–particle contacts per particle
-    std::vector<int> indexOfId;      ///< storage index of each id, −1 where absent
+    std::vector<int> coordination;              ///< particle–particle contacts per particle
+    std::vector<int> indexOfId;                 ///< storage index of each id, −1 where absent
     std::vector<int> cellStart, cellParticles;
     std::vector<double> stepLimitPerThread;
     /// Bond events found by each thread during the pair loop, in contact order.
@@ -85,8 +86,9 @@ struct EnergySummary {
     double rotational = 0.0;     ///< Σ ½·I·ω² [J]
 };
 
-/// Fills the pair-law tables; resolves Δt_max (when ≤ 0) so that it satisfies the stiffness rule at first touch for the
-/// lightest pair (MODEL.md §6), and the skin (when ≤ 0) as 0.1 × the largest diameter.
+/// Fills the pair-law tables; resolves Δt_max (when ≤ 0) so that it satisfies the stiffness rule at
+/// first touch for the lightest pair (MODEL.md §6), and the skin (when ≤ 0) as 0.1 × the largest
+/// diameter.
 void resolveModel(Model& model, const ParticleStore& particles, const std::vector<Wall>& walls);
 
 /// Builds caches, evaluates forces at the current state without advancing history and picks Δt.

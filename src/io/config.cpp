@@ -1,12 +1,13 @@
 // io/config.cpp — TOML → RunConfig: unknown keys and bad values rejected with key, value and a fix.
 #include "io/config.h"
 
+#include <toml++/toml.h>
+
 #include <fstream>
 #include <iomanip>
 #include <map>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "core/errors.h"
 
@@ -19,17 +20,22 @@ namespace {
 std::string describe(const toml::node& n) {
     std::ostringstream os;
     n.visit([&](auto&& v) {
-        if constexpr (toml::is_string<decltype(v)>) os << '"' << v.get() << '"';
-        else if constexpr (toml::is_number<decltype(v)> || toml::is_boolean<decltype(v)>) os << v.get();
-        else if constexpr (toml::is_array<decltype(v)>) os << "an array";
-        else if constexpr (toml::is_table<decltype(v)>) os << "a table";
-        else os << "a date/time";
+        if constexpr (toml::is_string<decltype(v)>)
+            os << '"' << v.get() << '"';
+        else if constexpr (toml::is_number<decltype(v)> || toml::is_boolean<decltype(v)>)
+            os << v.get();
+        else if constexpr (toml::is_array<decltype(v)>)
+            os << "an array";
+        else if constexpr (toml::is_table<decltype(v)>)
+            os << "a table";
+        else
+            os << "a date/time";
     });
     return os.str();
 }
 
 class TableReader {
-public:
+  public:
     TableReader(const toml::table* table, std::string prefix, std::vector<ConfigProblem>& problems)
         : mTable(table), mPrefix(std::move(prefix)), mProblems(problems) {}
 
@@ -38,32 +44,42 @@ public:
     void number(const std::string& key, double& out) {
         const toml::node* n = node(key);
         if (!n) return;
-        if (auto v = n->value<double>()) out = *v;
-        else wrongType(key, *n, "a number");
+        if (auto v = n->value<double>())
+            out = *v;
+        else
+            wrongType(key, *n, "a number");
     }
     void integer(const std::string& key, int& out) {
         const toml::node* n = node(key);
         if (!n) return;
-        if (n->is_integer()) out = static_cast<int>(*n->value<std::int64_t>());
-        else wrongType(key, *n, "an integer");
+        if (n->is_integer())
+            out = static_cast<int>(*n->value<std::int64_t>());
+        else
+            wrongType(key, *n, "an integer");
     }
     void unsignedInteger(const std::string& key, std::uint64_t& out) {
         const toml::node* n = node(key);
         if (!n) return;
-        if (n->is_integer() && *n->value<std::int64_t>() >= 0) out = static_cast<std::uint64_t>(*n->value<std::int64_t>());
-        else wrongType(key, *n, "a non-negative integer");
+        if (n->is_integer() && *n->value<std::int64_t>() >= 0)
+            out = static_cast<std::uint64_t>(*n->value<std::int64_t>());
+        else
+            wrongType(key, *n, "a non-negative integer");
     }
     void boolean(const std::string& key, bool& out) {
         const toml::node* n = node(key);
         if (!n) return;
-        if (auto v = n->value<bool>()) out = *v;
-        else wrongType(key, *n, "true or false");
+        if (auto v = n->value<bool>())
+            out = *v;
+        else
+            wrongType(key, *n, "true or false");
     }
     void string(const std::string& key, std::string& out) {
         const toml::node* n = node(key);
         if (!n) return;
-        if (auto v = n->value<std::string>()) out = *v;
-        else wrongType(key, *n, "a string");
+        if (auto v = n->value<std::string>())
+            out = *v;
+        else
+            wrongType(key, *n, "a string");
     }
     void vector3(const std::string& key, std::array<double, 3>& out) {
         const toml::node* n = node(key);
@@ -81,15 +97,18 @@ public:
         std::string text;
         const toml::node* n = node(key);
         if (!n) return;
-        if (auto v = n->value<std::string>()) text = *v;
-        else return wrongType(key, *n, "a string");
+        if (auto v = n->value<std::string>())
+            text = *v;
+        else
+            return wrongType(key, *n, "a string");
         auto it = options.find(text);
         if (it != options.end()) {
             out = it->second;
             return;
         }
         std::string allowed;
-        for (const auto& [name, value] : options) allowed += (allowed.empty() ? "\"" : ", \"") + name + "\"";
+        for (const auto& [name, value] : options)
+            allowed += (allowed.empty() ? "\"" : ", \"") + name + "\"";
         mProblems.push_back({full(key), where(key) + full(key) + " = \"" + text +
                                             "\": expected one of " + allowed});
     }
@@ -116,9 +135,11 @@ public:
             mProblems.push_back({full(key), where(key) + "unknown key " + full(key) + "; " + hint});
         }
     }
-    std::string full(const std::string& key) const { return mPrefix.empty() ? key : mPrefix + "." + key; }
+    std::string full(const std::string& key) const {
+        return mPrefix.empty() ? key : mPrefix + "." + key;
+    }
 
-private:
+  private:
     const toml::node* node(const std::string& key) {
         mUsed.insert(key);
         if (!mTable) return nullptr;
@@ -133,7 +154,8 @@ private:
         return os.str();
     }
     void wrongType(const std::string& key, const toml::node& n, const std::string& expected) {
-        mProblems.push_back({full(key), where(key) + full(key) + " = " + describe(n) + ": expected " + expected});
+        mProblems.push_back(
+            {full(key), where(key) + full(key) + " = " + describe(n) + ": expected " + expected});
     }
     const toml::table* mTable;
     std::string mPrefix;
@@ -151,12 +173,15 @@ void readMaterial(TableReader& r, MaterialConfig& m) {
     r.reportUnknown("material keys are k, a, A, B, friction, density (docs/config.md)");
 }
 
-std::vector<double> readDiameterFile(const std::string& path, std::vector<ConfigProblem>& problems) {
+std::vector<double> readDiameterFile(const std::string& path,
+                                     std::vector<ConfigProblem>& problems) {
     std::vector<double> out;
     std::ifstream in(path);
     if (!in) {
-        problems.push_back({"particles.diameter_file", "particles.diameter_file = \"" + path +
-                                                         "\": cannot open the file; check the path (relative paths are relative to the config file)"});
+        problems.push_back(
+            {"particles.diameter_file", "particles.diameter_file = \"" + path +
+                                            "\": cannot open the file; check the path (relative "
+                                            "paths are relative to the config file)"});
         return out;
     }
     std::string line;
@@ -172,9 +197,10 @@ std::vector<double> readDiameterFile(const std::string& path, std::vector<Config
             out.push_back(d);
         } catch (const std::exception&) {
             if (out.empty() && lineNo == 1) continue;  // a header row
-            problems.push_back({"particles.diameter_file", "particles.diameter_file = \"" + path + "\" line " +
-                                                             std::to_string(lineNo) + ": \"" + cell +
-                                                             "\" is not a number; one diameter in metres per row"});
+            problems.push_back({"particles.diameter_file",
+                                "particles.diameter_file = \"" + path + "\" line " +
+                                    std::to_string(lineNo) + ": \"" + cell +
+                                    "\" is not a number; one diameter in metres per row"});
             break;
         }
     }
@@ -194,8 +220,8 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         root = toml::parse(text, sourceName);
     } catch (const toml::parse_error& e) {
         std::ostringstream os;
-        os << sourceName << ": line " << e.source().begin.line << ", column " << e.source().begin.column
-           << ": " << e.description() << "; fix the TOML syntax there";
+        os << sourceName << ": line " << e.source().begin.line << ", column "
+           << e.source().begin.column << ": " << e.description() << "; fix the TOML syntax there";
         throw ConfigError(os.str());
     }
     RunConfig c;
@@ -205,9 +231,11 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
     top.string("name", c.name);
     top.unsignedInteger("seed", c.seed);
     top.integer("threads", c.threads);
-    top.choice("scenario", c.scenario, std::map<std::string, Scenario>{{"die", Scenario::kDie}, {"free", Scenario::kFree}});
+    top.choice("scenario", c.scenario,
+               std::map<std::string, Scenario>{{"die", Scenario::kDie}, {"free", Scenario::kFree}});
     top.choice("unloading", c.unloading,
-               std::map<std::string, Unloading>{{"paper", Unloading::kPaper}, {"plastic", Unloading::kPlastic}});
+               std::map<std::string, Unloading>{{"paper", Unloading::kPaper},
+                                                {"plastic", Unloading::kPlastic}});
     top.number("gravity", c.gravity);
     top.number("skin", c.skin);
 
@@ -226,7 +254,9 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
             }
             TableReader r(v.as_table(), "materials." + name, problems);
             if (!v.is_table()) {
-                problems.push_back({"materials." + name, "materials." + name + ": expected a table of k, a, A, B, friction, density"});
+                problems.push_back(
+                    {"materials." + name,
+                     "materials." + name + ": expected a table of k, a, A, B, friction, density"});
                 continue;
             }
             readMaterial(r, *target);
@@ -260,21 +290,28 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         TableReader r(top.table("particles"), "particles", problems);
         r.integer("count", c.particles.count);
         r.choice("fill_mode", c.particles.fillMode,
-                 std::map<std::string, FillMode>{{"count", FillMode::kCount}, {"volume", FillMode::kVolume}});
+                 std::map<std::string, FillMode>{{"count", FillMode::kCount},
+                                                 {"volume", FillMode::kVolume}});
         r.choice("size_distribution", c.particles.distribution,
-                 std::map<std::string, SizeDistribution>{{"uniform", SizeDistribution::kUniform},
-                                                         {"monodisperse", SizeDistribution::kMonodisperse},
-                                                         {"file", SizeDistribution::kFile}});
+                 std::map<std::string, SizeDistribution>{
+                     {"uniform", SizeDistribution::kUniform},
+                     {"monodisperse", SizeDistribution::kMonodisperse},
+                     {"file", SizeDistribution::kFile}});
         r.number("diameter_min", c.particles.diameterMin);
         r.number("diameter_max", c.particles.diameterMax);
         r.number("diameter", c.particles.diameter);
         r.string("diameter_file", c.particles.diameterFile);
-        r.reportUnknown("[particles] keys are count, fill_mode, size_distribution, diameter_min, diameter_max, diameter, diameter_file");
+        r.reportUnknown(
+            "[particles] keys are count, fill_mode, size_distribution, diameter_min, diameter_max, "
+            "diameter, diameter_file");
         if (c.particles.distribution == SizeDistribution::kFile) {
             std::string path = c.particles.diameterFile;
             if (!path.empty() && path[0] != '/') path = directoryOf(sourceName) + path;
             if (c.particles.diameterFile.empty())
-                problems.push_back({"particles.diameter_file", "particles.size_distribution = \"file\" needs particles.diameter_file, a CSV with one diameter in metres per row"});
+                problems.push_back(
+                    {"particles.diameter_file",
+                     "particles.size_distribution = \"file\" needs particles.diameter_file, a CSV "
+                     "with one diameter in metres per row"});
             else
                 c.particles.diameterList = readDiameterFile(path, problems);
         }
@@ -293,7 +330,9 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("settle_time", c.fill.settleTime);
         r.number("max_time", c.fill.maxTime);
         r.number("overfill", c.fill.overfill);
-        r.reportUnknown("[fill] keys are region_height, generation_fraction, ke_threshold, settle_time, max_time, overfill");
+        r.reportUnknown(
+            "[fill] keys are region_height, generation_fraction, ke_threshold, settle_time, "
+            "max_time, overfill");
     }
     {
         TableReader r(top.table("compression"), "compression", problems);
@@ -303,7 +342,9 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("start_gap", c.compression.startGap);
         r.number("stop_after_release", c.compression.stopAfterRelease);
         r.boolean("unload", c.compression.unload);
-        r.reportUnknown("[compression] keys are enabled, min_separation, half_period, start_gap, stop_after_release, unload");
+        r.reportUnknown(
+            "[compression] keys are enabled, min_separation, half_period, start_gap, "
+            "stop_after_release, unload");
     }
     {
         TableReader r(top.table("bonds"), "bonds", problems);
@@ -313,7 +354,9 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("relaxation", c.bonds.relaxation);
         r.number("reform_limit", c.bonds.reformLimit);
         r.number("damping_ratio", c.bonds.dampingRatio);
-        r.reportUnknown("[bonds] keys are enabled, min_force, coefficient, relaxation, reform_limit, damping_ratio");
+        r.reportUnknown(
+            "[bonds] keys are enabled, min_force, coefficient, relaxation, reform_limit, "
+            "damping_ratio");
     }
     {
         TableReader r(top.table("time"), "time", problems);
@@ -321,7 +364,8 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("stiffness_factor", c.time.stiffnessFactor);
         r.number("velocity_factor", c.time.velocityFactor);
         r.number("growth_limit", c.time.growthLimit);
-        r.reportUnknown("[time] keys are max_step, stiffness_factor, velocity_factor, growth_limit");
+        r.reportUnknown(
+            "[time] keys are max_step, stiffness_factor, velocity_factor, growth_limit");
     }
     {
         TableReader r(top.table("output"), "output", problems);
@@ -335,14 +379,22 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         TableReader r(seriesTable, "series", problems);
         if (const toml::array* seeds = r.array("seeds"))
             for (const toml::node& n : *seeds) {
-                if (n.is_integer() && *n.value<std::int64_t>() >= 0) c.series.seeds.push_back(static_cast<std::uint64_t>(*n.value<std::int64_t>()));
-                else problems.push_back({"series.seeds", "series.seeds: expected non-negative integers, e.g. [1, 2, 3, 4]"});
+                if (n.is_integer() && *n.value<std::int64_t>() >= 0)
+                    c.series.seeds.push_back(static_cast<std::uint64_t>(*n.value<std::int64_t>()));
+                else
+                    problems.push_back(
+                        {"series.seeds",
+                         "series.seeds: expected non-negative integers, e.g. [1, 2, 3, 4]"});
             }
         if (const toml::array* hs = r.array("thicknesses"))
             for (const toml::node& n : *hs) {
                 auto v = n.value<double>();
-                if (v && *v > 0.0) c.series.thicknesses.push_back(*v);
-                else problems.push_back({"series.thicknesses", "series.thicknesses: expected positive numbers in metres, e.g. [3.50e-3, 3.17e-3]"});
+                if (v && *v > 0.0)
+                    c.series.thicknesses.push_back(*v);
+                else
+                    problems.push_back({"series.thicknesses",
+                                        "series.thicknesses: expected positive numbers in metres, "
+                                        "e.g. [3.50e-3, 3.17e-3]"});
             }
         r.string("paper_table", c.series.paperTable);
         r.string("measured_table", c.series.measuredTable);
@@ -357,20 +409,23 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         if (const toml::array* ps = r.array("particle")) {
             for (size_t i = 0; i < ps->size(); ++i) {
                 FreeParticle fp;
-                TableReader pr((*ps)[i].as_table(), "free.particle[" + std::to_string(i) + "]", problems);
+                TableReader pr((*ps)[i].as_table(), "free.particle[" + std::to_string(i) + "]",
+                               problems);
                 pr.vector3("position", fp.position);
                 pr.vector3("velocity", fp.velocity);
                 pr.vector3("angular_velocity", fp.angularVelocity);
                 pr.number("radius", fp.radius);
                 pr.string("material", fp.material);
-                pr.reportUnknown("particle keys are position, velocity, angular_velocity, radius, material");
+                pr.reportUnknown(
+                    "particle keys are position, velocity, angular_velocity, radius, material");
                 c.free.particles.push_back(fp);
             }
         }
         if (const toml::array* planes = r.array("plane")) {
             for (size_t i = 0; i < planes->size(); ++i) {
                 FreePlane pl;
-                TableReader pr((*planes)[i].as_table(), "free.plane[" + std::to_string(i) + "]", problems);
+                TableReader pr((*planes)[i].as_table(), "free.plane[" + std::to_string(i) + "]",
+                               problems);
                 pr.vector3("point", pl.point);
                 pr.vector3("normal", pl.normal);
                 pr.string("material", pl.material);
@@ -380,7 +435,10 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         }
         r.reportUnknown("[free] keys are duration, trajectory_interval, particle, plane");
     }
-    top.reportUnknown("top-level keys are name, seed, threads, scenario, unloading, gravity, skin and the tables materials, particles, die, fill, compression, bonds, time, output, free, series (docs/config.md)");
+    top.reportUnknown(
+        "top-level keys are name, seed, threads, scenario, unloading, gravity, skin and the tables "
+        "materials, particles, die, fill, compression, bonds, time, output, free, series "
+        "(docs/config.md)");
 
     for (const ConfigProblem& p : validate(c)) problems.push_back(p);
     if (!problems.empty()) throw ConfigProblems(sourceName, problems);
@@ -405,7 +463,9 @@ ConfigProblems::ConfigProblems(const std::string& source, std::vector<ConfigProb
       mProblems(std::move(problems)) {}
 
 namespace {
-std::string q(const std::string& s) { return "\"" + s + "\""; }
+std::string q(const std::string& s) {
+    return "\"" + s + "\"";
+}
 std::string d(double v) {
     std::ostringstream os;
     os << std::setprecision(17) << v;
@@ -413,7 +473,9 @@ std::string d(double v) {
     if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
     return s;
 }
-std::string v3(const std::array<double, 3>& a) { return "[" + d(a[0]) + ", " + d(a[1]) + ", " + d(a[2]) + "]"; }
+std::string v3(const std::array<double, 3>& a) {
+    return "[" + d(a[0]) + ", " + d(a[1]) + ", " + d(a[2]) + "]";
+}
 }  // namespace
 
 std::string resolvedConfigToml(const RunConfig& c, const ResolvedValues& r) {
@@ -424,35 +486,47 @@ std::string resolvedConfigToml(const RunConfig& c, const ResolvedValues& r) {
     o << "unloading = " << q(c.unloading == Unloading::kPaper ? "paper" : "plastic") << "\n";
     o << "gravity = " << d(c.gravity) << "\nskin = " << d(r.skin) << "\n";
     for (const MaterialConfig& m : c.materials) {
-        o << "\n[materials." << m.name << "]\nk = " << d(m.k) << "\na = " << d(m.a) << "\nA = " << d(m.A)
-          << "\nB = " << d(m.B) << "\nfriction = " << d(m.friction) << "\ndensity = " << d(m.density) << "\n";
+        o << "\n[materials." << m.name << "]\nk = " << d(m.k) << "\na = " << d(m.a)
+          << "\nA = " << d(m.A) << "\nB = " << d(m.B) << "\nfriction = " << d(m.friction)
+          << "\ndensity = " << d(m.density) << "\n";
     }
     const char* dist[] = {"uniform", "monodisperse", "file"};
-    o << "\n[particles]\ncount = " << c.particles.count << "\nfill_mode = "
-      << q(c.particles.fillMode == FillMode::kCount ? "count" : "volume")
+    o << "\n[particles]\ncount = " << c.particles.count
+      << "\nfill_mode = " << q(c.particles.fillMode == FillMode::kCount ? "count" : "volume")
       << "\nsize_distribution = " << q(dist[static_cast<int>(c.particles.distribution)])
-      << "\ndiameter_min = " << d(c.particles.diameterMin) << "\ndiameter_max = " << d(c.particles.diameterMax)
+      << "\ndiameter_min = " << d(c.particles.diameterMin)
+      << "\ndiameter_max = " << d(c.particles.diameterMax)
       << "\ndiameter = " << d(c.particles.diameter) << "\n";
-    if (!c.particles.diameterFile.empty()) o << "diameter_file = " << q(c.particles.diameterFile) << "\n";
+    if (!c.particles.diameterFile.empty())
+        o << "diameter_file = " << q(c.particles.diameterFile) << "\n";
     o << "\n[die]\ndiameter = " << d(c.die.diameter) << "\ndepth = " << d(c.die.depth) << "\n";
-    o << "\n[fill]\nregion_height = " << d(c.fill.regionHeight) << "\ngeneration_fraction = "
-      << d(c.fill.generationFraction) << "\nke_threshold = " << d(c.fill.keThreshold) << "\nsettle_time = "
-      << d(c.fill.settleTime) << "\nmax_time = " << d(c.fill.maxTime) << "\noverfill = " << d(c.fill.overfill) << "\n";
-    o << "\n[compression]\nenabled = " << (c.compression.enabled ? "true" : "false") << "\nmin_separation = "
-      << d(c.compression.minSeparation) << "\nhalf_period = " << d(c.compression.halfPeriod)
-      << "\nstart_gap = " << d(c.compression.startGap) << "\nstop_after_release = " << d(c.compression.stopAfterRelease)
+    o << "\n[fill]\nregion_height = " << d(c.fill.regionHeight)
+      << "\ngeneration_fraction = " << d(c.fill.generationFraction)
+      << "\nke_threshold = " << d(c.fill.keThreshold) << "\nsettle_time = " << d(c.fill.settleTime)
+      << "\nmax_time = " << d(c.fill.maxTime) << "\noverfill = " << d(c.fill.overfill) << "\n";
+    o << "\n[compression]\nenabled = " << (c.compression.enabled ? "true" : "false")
+      << "\nmin_separation = " << d(c.compression.minSeparation)
+      << "\nhalf_period = " << d(c.compression.halfPeriod)
+      << "\nstart_gap = " << d(c.compression.startGap)
+      << "\nstop_after_release = " << d(c.compression.stopAfterRelease)
       << "\nunload = " << (c.compression.unload ? "true" : "false") << "\n";
-    o << "\n[bonds]\nenabled = " << (c.bonds.enabled ? "true" : "false") << "\nmin_force = " << d(c.bonds.minForce)
-      << "\ncoefficient = " << d(c.bonds.coefficient) << "\nrelaxation = " << d(c.bonds.relaxation)
-      << "\nreform_limit = " << d(c.bonds.reformLimit) << "\ndamping_ratio = " << d(c.bonds.dampingRatio) << "\n";
+    o << "\n[bonds]\nenabled = " << (c.bonds.enabled ? "true" : "false")
+      << "\nmin_force = " << d(c.bonds.minForce) << "\ncoefficient = " << d(c.bonds.coefficient)
+      << "\nrelaxation = " << d(c.bonds.relaxation) << "\nreform_limit = " << d(c.bonds.reformLimit)
+      << "\ndamping_ratio = " << d(c.bonds.dampingRatio) << "\n";
     o << "\n[time]\nmax_step = " << d(r.maxStep) << "\nstiffness_factor = " << d(r.stiffnessFactor)
-      << "\nvelocity_factor = " << d(c.time.velocityFactor) << "\ngrowth_limit = " << d(c.time.growthLimit) << "\n";
-    o << "\n[output]\ninterval = " << d(c.output.interval) << "\nseries_interval = " << d(c.output.seriesInterval)
-      << "\nforce_scale = " << d(c.output.forceScale) << "\nframes = " << (c.output.frames ? "true" : "false") << "\n";
+      << "\nvelocity_factor = " << d(c.time.velocityFactor)
+      << "\ngrowth_limit = " << d(c.time.growthLimit) << "\n";
+    o << "\n[output]\ninterval = " << d(c.output.interval)
+      << "\nseries_interval = " << d(c.output.seriesInterval)
+      << "\nforce_scale = " << d(c.output.forceScale)
+      << "\nframes = " << (c.output.frames ? "true" : "false") << "\n";
     if (c.scenario == Scenario::kFree) {
-        o << "\n[free]\nduration = " << d(c.free.duration) << "\ntrajectory_interval = " << d(c.free.trajectoryInterval) << "\n";
+        o << "\n[free]\nduration = " << d(c.free.duration)
+          << "\ntrajectory_interval = " << d(c.free.trajectoryInterval) << "\n";
         for (const FreeParticle& p : c.free.particles)
-            o << "\n[[free.particle]]\nposition = " << v3(p.position) << "\nvelocity = " << v3(p.velocity)
+            o << "\n[[free.particle]]\nposition = " << v3(p.position)
+              << "\nvelocity = " << v3(p.velocity)
               << "\nangular_velocity = " << v3(p.angularVelocity) << "\nradius = " << d(p.radius)
               << "\nmaterial = " << q(p.material) << "\n";
         for (const FreePlane& p : c.free.planes)

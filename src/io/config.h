@@ -11,11 +11,11 @@ namespace tabletsim {
 
 /// Every problem of one config file at once (unknown keys, wrong types, out-of-range values).
 class ConfigProblems : public ConfigError {
-public:
+  public:
     ConfigProblems(const std::string& source, std::vector<ConfigProblem> problems);
     const std::vector<ConfigProblem>& problems() const { return mProblems; }
 
-private:
+  private:
     std::vector<ConfigProblem> mProblems;
 };
 

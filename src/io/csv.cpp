@@ -20,10 +20,11 @@ void TrajectoryCsvWriter::write(const Frame& frame) {
     char line[512];
     for (int i : order) {
         if (i < 0) continue;
-        std::snprintf(line, sizeof line, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                      frame.state.time, p.id[i], p.position(0, i), p.position(1, i), p.position(2, i),
-                      p.velocity(0, i), p.velocity(1, i), p.velocity(2, i), p.angularVelocity(0, i),
-                      p.angularVelocity(1, i), p.angularVelocity(2, i));
+        std::snprintf(line, sizeof line,
+                      "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                      frame.state.time, p.id[i], p.position(0, i), p.position(1, i),
+                      p.position(2, i), p.velocity(0, i), p.velocity(1, i), p.velocity(2, i),
+                      p.angularVelocity(0, i), p.angularVelocity(1, i), p.angularVelocity(2, i));
         mOut << line;
     }
 }
@@ -32,7 +33,8 @@ void TrajectoryCsvWriter::finish() {
     mOut.close();
     std::error_code ec;
     std::filesystem::rename(mTmpPath, mPath, ec);
-    if (ec) throw IoError(mPath + ": cannot move the finished file into place (" + ec.message() + ")");
+    if (ec)
+        throw IoError(mPath + ": cannot move the finished file into place (" + ec.message() + ")");
 }
 
 }  // namespace tabletsim

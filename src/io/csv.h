@@ -10,12 +10,12 @@ namespace tabletsim {
 
 /// Columns: t, id, x, y, z, vx, vy, vz, wx, wy, wz (SI units). Rows in id order.
 class TrajectoryCsvWriter : public FrameSink {
-public:
+  public:
     explicit TrajectoryCsvWriter(const std::string& path);
     void write(const Frame& frame) override;
     void finish() override;
 
-private:
+  private:
     std::string mPath, mTmpPath;
     std::ofstream mOut;
 };

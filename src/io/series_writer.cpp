@@ -26,13 +26,19 @@ const std::vector<Column>& columns() {
         {"lower_force", "N", [](const SeriesRow& r, double) { return r.lowerForce; }},
         {"die_radial_force", "N", [](const SeriesRow& r, double) { return r.dieRadialForce; }},
         {"die_axial_force", "N", [](const SeriesRow& r, double) { return r.dieAxialForce; }},
-        {"upper_force_press", "kN", [](const SeriesRow& r, double s) { return r.upperForce / s / 1e3; }},
-        {"lower_force_press", "kN", [](const SeriesRow& r, double s) { return r.lowerForce / s / 1e3; }},
-        {"die_radial_force_press", "kN", [](const SeriesRow& r, double s) { return r.dieRadialForce / s / 1e3; }},
+        {"upper_force_press", "kN",
+         [](const SeriesRow& r, double s) { return r.upperForce / s / 1e3; }},
+        {"lower_force_press", "kN",
+         [](const SeriesRow& r, double s) { return r.lowerForce / s / 1e3; }},
+        {"die_radial_force_press", "kN",
+         [](const SeriesRow& r, double s) { return r.dieRadialForce / s / 1e3; }},
         {"bonds", "-", [](const SeriesRow& r, double) { return static_cast<double>(r.bonds); }},
-        {"bonds_formed", "-", [](const SeriesRow& r, double) { return static_cast<double>(r.bondsFormed); }},
-        {"bonds_reformed", "-", [](const SeriesRow& r, double) { return static_cast<double>(r.bondsReformed); }},
-        {"bonds_broken", "-", [](const SeriesRow& r, double) { return static_cast<double>(r.bondsBroken); }},
+        {"bonds_formed", "-",
+         [](const SeriesRow& r, double) { return static_cast<double>(r.bondsFormed); }},
+        {"bonds_reformed", "-",
+         [](const SeriesRow& r, double) { return static_cast<double>(r.bondsReformed); }},
+        {"bonds_broken", "-",
+         [](const SeriesRow& r, double) { return static_cast<double>(r.bondsBroken); }},
         {"S_t", "N", [](const SeriesRow& r, double) { return r.strength; }},
         {"dt", "s", [](const SeriesRow& r, double) { return r.dt; }},
         {"kinetic_energy", "J", [](const SeriesRow& r, double) { return r.kineticEnergy; }},
@@ -69,15 +75,18 @@ void SeriesWriter::add(const SeriesRow& row) {
 void SeriesWriter::finish() {
     const std::string path = mDir + "/series.h5", tmp = path + ".tmp";
     const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (file < 0) throw IoError(path + ": HDF5 cannot create the file; check permissions and disk space");
+    if (file < 0)
+        throw IoError(path + ": HDF5 cannot create the file; check permissions and disk space");
     const hsize_t n = mRows.size();
     std::vector<double> values(n);
     bool ok = true;
     for (const Column& c : columns()) {
         for (hsize_t k = 0; k < n; ++k) values[k] = c.get(mRows[k], mForceScale);
         const hid_t space = H5Screate_simple(1, &n, nullptr);
-        const hid_t set = H5Dcreate2(file, c.name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-        ok = ok && set >= 0 && H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0;
+        const hid_t set =
+            H5Dcreate2(file, c.name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        ok = ok && set >= 0 &&
+             H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0;
         // Unit as a string attribute on each column.
         const hid_t strType = H5Tcopy(H5T_C_S1);
         H5Tset_size(strType, std::char_traits<char>::length(c.unit) + 1);
@@ -100,7 +109,8 @@ void SeriesWriter::finish() {
         H5Sclose(space);
         H5Tclose(strType);
         const hid_t dspace = H5Screate(H5S_SCALAR);
-        const hid_t fattr = H5Acreate2(file, "force_scale", H5T_IEEE_F64LE, dspace, H5P_DEFAULT, H5P_DEFAULT);
+        const hid_t fattr =
+            H5Acreate2(file, "force_scale", H5T_IEEE_F64LE, dspace, H5P_DEFAULT, H5P_DEFAULT);
         ok = ok && fattr >= 0 && H5Awrite(fattr, H5T_NATIVE_DOUBLE, &mForceScale) >= 0;
         H5Aclose(fattr);
         H5Sclose(dspace);
@@ -109,7 +119,8 @@ void SeriesWriter::finish() {
     if (!ok) throw IoError(path + ": HDF5 write failed; check disk space");
     std::error_code ec;
     std::filesystem::rename(tmp, path, ec);
-    if (ec) throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
+    if (ec)
+        throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
 }
 
 std::vector<std::pair<std::string, std::vector<double>>> readSeriesH5(const std::string& path) {

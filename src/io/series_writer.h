@@ -12,13 +12,13 @@ namespace tabletsim {
 /// Streams rows to series.csv (flushed per row, so an interrupted run keeps what it had) and
 /// writes series.h5 at the end. Columns in docs/outputs.md; forces both in N and press kN.
 class SeriesWriter {
-public:
+  public:
     SeriesWriter(const std::string& runDirectory, double forceScale, const std::string& runName);
     void add(const SeriesRow& row);
     /// Writes series.h5 from the rows added, atomically. Throws IoError.
     void finish();
 
-private:
+  private:
     std::string mDir, mRunName;
     double mForceScale;
     std::ofstream mCsv;

@@ -1,4 +1,5 @@
-// io/state_file.cpp — a State as HDF5 (fill_state.h5): particles, contact and wall histories, bonds, walls, clock.
+// io/state_file.cpp — a State as HDF5 (fill_state.h5): particles, contact and wall histories,
+// bonds, walls, clock.
 #include "io/state_file.h"
 
 #include <hdf5.h>
@@ -16,7 +17,7 @@ constexpr int kFormatVersion = 1;
 
 /// Minimal RAII + helpers over the HDF5 C API for 1-D/2-D datasets of doubles and integers.
 class H5File {
-public:
+  public:
     H5File(hid_t id, std::string path) : mId(id), mPath(std::move(path)) {}
     ~H5File() {
         if (mId >= 0) H5Fclose(mId);
@@ -26,17 +27,20 @@ public:
     hid_t id() const { return mId; }
 
     template <class T>
-    void write(const char* name, const T* data, hsize_t rows, hsize_t cols, hid_t fileType, hid_t memType) {
+    void write(const char* name, const T* data, hsize_t rows, hsize_t cols, hid_t fileType,
+               hid_t memType) {
         const hsize_t dims[2] = {rows, cols};
         const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
         const hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
         H5Pset_create_intermediate_group(lcpl, 1);
         const hid_t set = H5Dcreate2(mId, name, fileType, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
         H5Pclose(lcpl);
-        const bool ok = set >= 0 && (rows * cols == 0 || H5Dwrite(set, memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
+        const bool ok = set >= 0 && (rows * cols == 0 || H5Dwrite(set, memType, H5S_ALL, H5S_ALL,
+                                                                  H5P_DEFAULT, data) >= 0);
         if (set >= 0) H5Dclose(set);
         H5Sclose(space);
-        if (!ok) throw IoError(mPath + ": HDF5 could not write dataset " + name + "; check disk space");
+        if (!ok)
+            throw IoError(mPath + ": HDF5 could not write dataset " + name + "; check disk space");
     }
     void writeDoubles(const char* name, const double* d, hsize_t rows, hsize_t cols = 1) {
         write(name, d, rows, cols, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
@@ -62,24 +66,34 @@ public:
         H5Sclose(space);
         if (count < 0 || static_cast<hsize_t>(count) != expectedCount) {
             H5Dclose(set);
-            throw IoError(mPath + ": dataset " + name + " has " + std::to_string(count) + " values, expected " +
-                          std::to_string(expectedCount) + "; the file is truncated or not a tabletsim state");
+            throw IoError(mPath + ": dataset " + name + " has " + std::to_string(count) +
+                          " values, expected " + std::to_string(expectedCount) +
+                          "; the file is truncated or not a tabletsim state");
         }
         std::vector<T> out(expectedCount);
-        const bool ok = expectedCount == 0 || H5Dread(set, memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) >= 0;
+        const bool ok = expectedCount == 0 ||
+                        H5Dread(set, memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) >= 0;
         H5Dclose(set);
-        if (!ok) throw IoError(mPath + ": dataset " + name + " cannot be read; the file is damaged");
+        if (!ok)
+            throw IoError(mPath + ": dataset " + name + " cannot be read; the file is damaged");
         return out;
     }
-    std::vector<double> doubles(const char* name, hsize_t n) const { return read<double>(name, n, H5T_NATIVE_DOUBLE); }
-    std::vector<std::int64_t> ints(const char* name, hsize_t n) const { return read<std::int64_t>(name, n, H5T_NATIVE_INT64); }
+    std::vector<double> doubles(const char* name, hsize_t n) const {
+        return read<double>(name, n, H5T_NATIVE_DOUBLE);
+    }
+    std::vector<std::int64_t> ints(const char* name, hsize_t n) const {
+        return read<std::int64_t>(name, n, H5T_NATIVE_INT64);
+    }
 
-private:
+  private:
     hid_t open(const char* name) const {
         if (H5Lexists(mId, name, H5P_DEFAULT) <= 0)
-            throw IoError(mPath + ": dataset " + std::string(name) + " is missing; the file is truncated or not a tabletsim state");
+            throw IoError(mPath + ": dataset " + std::string(name) +
+                          " is missing; the file is truncated or not a tabletsim state");
         const hid_t set = H5Dopen2(mId, name, H5P_DEFAULT);
-        if (set < 0) throw IoError(mPath + ": dataset " + std::string(name) + " cannot be opened; the file is damaged");
+        if (set < 0)
+            throw IoError(mPath + ": dataset " + std::string(name) +
+                          " cannot be opened; the file is damaged");
         return set;
     }
     hid_t mId;
@@ -92,7 +106,8 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
     const std::string tmp = path + ".tmp";
     {
         H5File f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), path);
-        if (f.id() < 0) throw IoError(path + ": HDF5 cannot create the file; check permissions and disk space");
+        if (f.id() < 0)
+            throw IoError(path + ": HDF5 cannot create the file; check permissions and disk space");
         const ParticleStore& p = s.particles;
         const hsize_t n = p.size();
         // Particles in id order, so a file does not depend on storage order.
@@ -133,11 +148,13 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
         std::vector<double> wallData;
         std::vector<std::int64_t> wallInts;
         for (const Wall& w : s.walls) {
-            for (double v : {w.point.x(), w.point.y(), w.point.z(), w.normal.x(), w.normal.y(), w.normal.z(), w.radius,
-                             w.zMin, w.zMax, w.motion.start, w.motion.turn, w.motion.t0, w.motion.halfPeriod})
+            for (double v : {w.point.x(), w.point.y(), w.point.z(), w.normal.x(), w.normal.y(),
+                             w.normal.z(), w.radius, w.zMin, w.zMax, w.motion.start, w.motion.turn,
+                             w.motion.t0, w.motion.halfPeriod})
                 wallData.push_back(v);
-            for (std::int64_t v : {static_cast<std::int64_t>(w.kind), static_cast<std::int64_t>(w.motion.kind),
-                                   static_cast<std::int64_t>(w.material), static_cast<std::int64_t>(w.enabled)})
+            for (std::int64_t v :
+                 {static_cast<std::int64_t>(w.kind), static_cast<std::int64_t>(w.motion.kind),
+                  static_cast<std::int64_t>(w.material), static_cast<std::int64_t>(w.enabled)})
                 wallInts.push_back(v);
         }
         f.writeDoubles("walls/geometry", wallData.data(), nw, 13);
@@ -146,7 +163,8 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
         for (int i : order)
             for (hsize_t w = 0; w < nw; ++w) {
                 const ContactHistory& h = s.wallHistory[static_cast<size_t>(i) * nw + w];
-                wh.insert(wh.end(), {h.tangential.x(), h.tangential.y(), h.tangential.z(), h.maxOverlap});
+                wh.insert(wh.end(),
+                          {h.tangential.x(), h.tangential.y(), h.tangential.z(), h.maxOverlap});
             }
         f.writeDoubles("walls/history", wh.data(), n * nw, 4);
 
@@ -157,7 +175,8 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
             const ContactHistory& h = s.pairs.history[c];
             if (h.maxOverlap == 0.0 && h.tangential.isZero()) continue;
             pairIds.insert(pairIds.end(), {p.id[s.pairs.first[c]], p.id[s.pairs.second[c]]});
-            pairHist.insert(pairHist.end(), {h.tangential.x(), h.tangential.y(), h.tangential.z(), h.maxOverlap});
+            pairHist.insert(pairHist.end(),
+                            {h.tangential.x(), h.tangential.y(), h.tangential.z(), h.maxOverlap});
         }
         f.writeInts("pairs/ids", pairIds.data(), pairIds.size() / 2, 2);
         f.writeDoubles("pairs/history", pairHist.data(), pairIds.size() / 2, 4);
@@ -166,13 +185,14 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
         std::vector<double> bondData;
         for (int k : b.byKey()) {
             bondInts.insert(bondInts.end(), {b.idA[k], b.idB[k], b.reformCount[k]});
-            bondData.insert(bondData.end(), {b.formDistance[k], b.relaxedDistance[k], b.area[k], b.breakForce[k],
-                                             b.formTime[k], b.force[k]});
+            bondData.insert(bondData.end(), {b.formDistance[k], b.relaxedDistance[k], b.area[k],
+                                             b.breakForce[k], b.formTime[k], b.force[k]});
         }
         const hsize_t nb = bondInts.size() / 3;
         f.writeInts("bonds/ids", bondInts.data(), nb, 3);
         f.writeDoubles("bonds/data", bondData.data(), nb, 6);
-        const std::int64_t counters[] = {s.steps, s.neighborBuilds, b.formed, b.reformed, b.broken, kFormatVersion};
+        const std::int64_t counters[] = {s.steps,    s.neighborBuilds, b.formed,
+                                         b.reformed, b.broken,         kFormatVersion};
         f.writeInts("clock/counters", counters, 6);
         const double clock[] = {s.time, s.dt, s.maxSpeed};
         f.writeDoubles("clock/time", clock, 3);
@@ -182,17 +202,22 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
     }
     std::error_code ec;
     std::filesystem::rename(tmp, path, ec);
-    if (ec) throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
+    if (ec)
+        throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
 }
 
 State readStateFile(const std::string& path) {
-    if (!std::filesystem::exists(path)) throw IoError(path + ": no such state file; check the path");
+    if (!std::filesystem::exists(path))
+        throw IoError(path + ": no such state file; check the path");
     H5E_BEGIN_TRY {
-        if (H5Fis_hdf5(path.c_str()) <= 0) throw IoError(path + ": not an HDF5 file (truncated or not a tabletsim state)");
+        if (H5Fis_hdf5(path.c_str()) <= 0)
+            throw IoError(path + ": not an HDF5 file (truncated or not a tabletsim state)");
     }
     H5E_END_TRY;
     hid_t id;
-    H5E_BEGIN_TRY { id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT); }
+    H5E_BEGIN_TRY {
+        id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    }
     H5E_END_TRY;
     if (id < 0) throw IoError(path + ": HDF5 cannot open the file; it is damaged");
     const H5File f(id, path);
@@ -200,19 +225,23 @@ State readStateFile(const std::string& path) {
     H5E_BEGIN_TRY {
         const std::vector<std::int64_t> counters = f.ints("clock/counters", 6);
         if (counters[5] != kFormatVersion)
-            throw IoError(path + ": state format " + std::to_string(counters[5]) + ", this tabletsim reads " +
-                          std::to_string(kFormatVersion));
+            throw IoError(path + ": state format " + std::to_string(counters[5]) +
+                          ", this tabletsim reads " + std::to_string(kFormatVersion));
         const hsize_t n = f.rows("particles/id");
-        const std::vector<std::int64_t> ids = f.ints("particles/id", n), mats = f.ints("particles/material", n);
-        const std::vector<double> radius = f.doubles("particles/radius", n), mass = f.doubles("particles/mass", n),
+        const std::vector<std::int64_t> ids = f.ints("particles/id", n),
+                                        mats = f.ints("particles/material", n);
+        const std::vector<double> radius = f.doubles("particles/radius", n),
+                                  mass = f.doubles("particles/mass", n),
                                   inertia = f.doubles("particles/inertia", n);
-        const std::vector<double> pos = f.doubles("particles/position", 3 * n), vel = f.doubles("particles/velocity", 3 * n),
+        const std::vector<double> pos = f.doubles("particles/position", 3 * n),
+                                  vel = f.doubles("particles/velocity", 3 * n),
                                   omega = f.doubles("particles/angular_velocity", 3 * n),
-                                  force = f.doubles("particles/force", 3 * n), torque = f.doubles("particles/torque", 3 * n);
+                                  force = f.doubles("particles/force", 3 * n),
+                                  torque = f.doubles("particles/torque", 3 * n);
         ParticleStore& p = s.particles;
         for (hsize_t i = 0; i < n; ++i) {
-            p.add(static_cast<ParticleId>(ids[i]), Vec3(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]), radius[i], 1.0,
-                  static_cast<std::uint8_t>(mats[i]));
+            p.add(static_cast<ParticleId>(ids[i]), Vec3(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]),
+                  radius[i], 1.0, static_cast<std::uint8_t>(mats[i]));
             p.mass[i] = mass[i];
             p.inertia[i] = inertia[i];
             p.velocity.col(i) = Vec3(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]);
@@ -248,8 +277,8 @@ State readStateFile(const std::string& path) {
         for (hsize_t k = 0; k < n * nw; ++k)
             s.wallHistory[k] = {Vec3(wh[4 * k], wh[4 * k + 1], wh[4 * k + 2]), wh[4 * k + 3]};
 
-        // Pair histories and bonds go into a one-row-per-owner pair list; the engine's next neighbor
-        // build carries them over by id.
+        // Pair histories and bonds go into a one-row-per-owner pair list; the engine's next
+        // neighbor build carries them over by id.
         const hsize_t np = f.rows("pairs/ids");
         const std::vector<std::int64_t> pairIds = f.ints("pairs/ids", 2 * np);
         const std::vector<double> pairHist = f.doubles("pairs/history", 4 * np);
@@ -264,13 +293,16 @@ State readStateFile(const std::string& path) {
         };
         std::vector<Entry> entries;
         for (hsize_t k = 0; k < np; ++k)
-            entries.push_back({static_cast<ParticleId>(pairIds[2 * k]), static_cast<ParticleId>(pairIds[2 * k + 1]),
-                               {Vec3(pairHist[4 * k], pairHist[4 * k + 1], pairHist[4 * k + 2]), pairHist[4 * k + 3]},
+            entries.push_back({static_cast<ParticleId>(pairIds[2 * k]),
+                               static_cast<ParticleId>(pairIds[2 * k + 1]),
+                               {Vec3(pairHist[4 * k], pairHist[4 * k + 1], pairHist[4 * k + 2]),
+                                pairHist[4 * k + 3]},
                                -1});
         for (hsize_t k = 0; k < nb; ++k) {
             const double* d = &bondData[6 * k];
-            const int bi = b.add(static_cast<ParticleId>(bondInts[3 * k]), static_cast<ParticleId>(bondInts[3 * k + 1]),
-                                 {d[0], d[1], d[2], d[3]}, d[4]);
+            const int bi =
+                b.add(static_cast<ParticleId>(bondInts[3 * k]),
+                      static_cast<ParticleId>(bondInts[3 * k + 1]), {d[0], d[1], d[2], d[3]}, d[4]);
             b.reformCount[bi] = static_cast<int>(bondInts[3 * k + 2]);
             b.force[bi] = d[5];
             bool found = false;
@@ -289,7 +321,8 @@ State readStateFile(const std::string& path) {
         pl.rowStart = {0};
         for (const Entry& e : entries) {
             if (pl.rowOwnerId.empty() || pl.rowOwnerId.back() != e.a) {
-                if (!pl.rowOwnerId.empty()) pl.rowStart.push_back(static_cast<int>(pl.secondId.size()));
+                if (!pl.rowOwnerId.empty())
+                    pl.rowStart.push_back(static_cast<int>(pl.secondId.size()));
                 pl.rowOwnerId.push_back(e.a);
             }
             pl.secondId.push_back(e.b);

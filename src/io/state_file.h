@@ -1,4 +1,5 @@
-// io/state_file.h — a State as HDF5 (fill_state.h5): particles, contact and wall histories, bonds, walls, clock.
+// io/state_file.h — a State as HDF5 (fill_state.h5): particles, contact and wall histories, bonds,
+// walls, clock.
 #pragma once
 
 #include <string>

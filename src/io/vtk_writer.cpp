@@ -1,4 +1,5 @@
-// io/vtk_writer.cpp — particle and wall frames as VTK PolyData (.vtp) with .pvd time-series indexes.
+// io/vtk_writer.cpp — particle and wall frames as VTK PolyData (.vtp) with .pvd time-series
+// indexes.
 #include "io/vtk_writer.h"
 
 #include <vtkCellArray.h>
@@ -36,10 +37,12 @@ void PvdIndex::add(double time, const std::string& relativeFile) {
 
 void PvdIndex::write() const {
     std::ostringstream o;
-    o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+    o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
+         "byte_order=\"LittleEndian\">\n"
       << "  <Collection>\n";
     for (const auto& [t, file] : mEntries)
-        o << "    <DataSet timestep=\"" << std::setprecision(17) << t << "\" part=\"0\" file=\"" << file << "\"/>\n";
+        o << "    <DataSet timestep=\"" << std::setprecision(17) << t << "\" part=\"0\" file=\""
+          << file << "\"/>\n";
     o << "  </Collection>\n</VTKFile>\n";
     writeFileAtomically(mDirectory + "/" + mName, o.str());
 }
@@ -69,10 +72,13 @@ void writePolyData(vtkPolyData* pd, const std::string& path) {
     w->SetDataModeToAppended();
     w->EncodeAppendedDataOff();
     w->SetCompressorTypeToZLib();
-    if (w->Write() != 1) throw IoError(path + ": VTK could not write the file; check free disk space and permissions");
+    if (w->Write() != 1)
+        throw IoError(path +
+                      ": VTK could not write the file; check free disk space and permissions");
     std::error_code ec;
     fs::rename(tmp, path, ec);
-    if (ec) throw IoError(path + ": cannot move the finished frame into place (" + ec.message() + ")");
+    if (ec)
+        throw IoError(path + ": cannot move the finished frame into place (" + ec.message() + ")");
 }
 
 vtkNew<vtkDoubleArray> vectorArray(const char* name, const Matrix3X& m) {
@@ -155,7 +161,8 @@ void writeWallsVtp(const std::string& path, const Frame& frame, const std::strin
             const double z1 = std::isfinite(w.zMax) ? w.zMax : zHi;
             for (int s = 0; s < kSegments; ++s) {
                 const double phi = 2.0 * kPi * s / kSegments;
-                const double x = w.point.x() + w.radius * std::cos(phi), y = w.point.y() + w.radius * std::sin(phi);
+                const double x = w.point.x() + w.radius * std::cos(phi),
+                             y = w.point.y() + w.radius * std::sin(phi);
                 points->InsertNextPoint(x, y, z0);
                 points->InsertNextPoint(x, y, z1);
             }
@@ -169,7 +176,8 @@ void writeWallsVtp(const std::string& path, const Frame& frame, const std::strin
         } else {
             // A disc of the die's radius (or a square patch for free planes) on the plane.
             const Vec3 nrm = w.normal;
-            const Vec3 u = (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
+            const Vec3 u =
+                (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
             const Vec3 v = nrm.cross(u);
             const Vec3 centre = w.point;
             std::vector<vtkIdType> ring;
@@ -193,7 +201,9 @@ void writeWallsVtp(const std::string& path, const Frame& frame, const std::strin
 }
 
 VtkFrameWriter::VtkFrameWriter(std::string runDirectory, std::string runName)
-    : mDir(std::move(runDirectory)), mRunName(std::move(runName)), mParticles(mDir, "particles.pvd"),
+    : mDir(std::move(runDirectory)),
+      mRunName(std::move(runName)),
+      mParticles(mDir, "particles.pvd"),
       mWalls(mDir, "walls.pvd") {
     fs::create_directories(mDir + "/particles");
     fs::create_directories(mDir + "/walls");

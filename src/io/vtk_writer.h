@@ -11,13 +11,13 @@ namespace tabletsim {
 /// A .pvd collection written next to its frames with relative paths; rewritten (atomically) after
 /// each frame so an interrupted run still opens in ParaView.
 class PvdIndex {
-public:
+  public:
     PvdIndex(std::string directory, std::string name);
     void add(double time, const std::string& relativeFile);
     void write() const;
     const std::vector<std::pair<double, std::string>>& entries() const { return mEntries; }
 
-private:
+  private:
     std::string mDirectory, mName;
     std::vector<std::pair<double, std::string>> mEntries;
 };
@@ -25,12 +25,12 @@ private:
 /// Writes particles/particles_NNNNNN.vtp and walls/walls_NNNNNN.vtp for every frame, with
 /// particles.pvd and walls.pvd indexes (docs/outputs.md lists the arrays).
 class VtkFrameWriter : public FrameSink {
-public:
+  public:
     VtkFrameWriter(std::string runDirectory, std::string runName);
     void write(const Frame& frame) override;
     int framesWritten() const { return mFrame; }
 
-private:
+  private:
     std::string mDir, mRunName;
     PvdIndex mParticles, mWalls;
     int mFrame = 0;

@@ -1,5 +1,5 @@
-// model/bond_law.h — bonds between pressed particles: formation, Eq. 2 relaxation, Eq. 3 force with the
-// smoothing multiplier L, Eq. 4 re-forming, Eq. 5 breaking force (MODEL.md §4).
+// model/bond_law.h — bonds between pressed particles: formation, Eq. 2 relaxation, Eq. 3 force with
+// the smoothing multiplier L, Eq. 4 re-forming, Eq. 5 breaking force (MODEL.md §4).
 #pragma once
 
 #include <algorithm>
@@ -42,13 +42,15 @@ inline BondShape shapeBond(const BondParams& p, double ri, double rj, double r) 
     b.formDistance = r;
     b.relaxedDistance = r + (touching - r) * p.relaxation;  // Eq. 2
     b.area = intersectionArea(ri, rj, r);
-    b.breakForce = p.coefficient * b.area;                   // Eq. 5
+    b.breakForce = p.coefficient * b.area;  // Eq. 5
     return b;
 }
 
 /// Formation: an unbonded pair in contact bonds when the force needed to keep it overlapped,
 /// the loading force f(S − r) (B' not applied), exceeds F_mb.
-inline bool bondForms(const BondParams& p, double loadingForce) { return loadingForce > p.minForce; }
+inline bool bondForms(const BondParams& p, double loadingForce) {
+    return loadingForce > p.minForce;
+}
 
 /// Eq. 4: pressed further, the bond re-forms shorter when r < B_lim·R_f + (1 − B_lim)·S.
 inline bool bondReforms(const BondParams& p, double formDistance, double touching, double r) {
@@ -57,8 +59,8 @@ inline bool bondReforms(const BondParams& p, double formDistance, double touchin
 
 /// Bond force along the normal (positive = repulsive) and its stiffness |dF/dr|.
 struct BondForce {
-    double force = 0.0;      ///< [N]
-    double stiffness = 0.0;  ///< [N/m], for the time-step rule
+    double force = 0.0;             ///< [N]
+    double stiffness = 0.0;         ///< [N/m], for the time-step rule
     double loadingStiffness = 0.0;  ///< f' at the branch's overlap, for the tangential spring [N/m]
 };
 
@@ -88,6 +90,8 @@ inline BondForce bondForce(const ContactLaw& law, double touching, const BondSha
 
 /// Breaking: the attractive force the bond transmits exceeds F_BMax [choice: the force as applied,
 /// with L and B'].
-inline bool bondBreaks(double appliedForce, double breakForce) { return appliedForce < 0.0 && -appliedForce > breakForce; }
+inline bool bondBreaks(double appliedForce, double breakForce) {
+    return appliedForce < 0.0 && -appliedForce > breakForce;
+}
 
 }  // namespace tabletsim

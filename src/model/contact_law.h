@@ -1,4 +1,5 @@
-// model/contact_law.h — the paper's normal contact law (Eq. 1) and its two unloading variants (MODEL.md §2).
+// model/contact_law.h — the paper's normal contact law (Eq. 1) and its two unloading variants
+// (MODEL.md §2).
 #pragma once
 
 #include <algorithm>
@@ -8,16 +9,16 @@ namespace tabletsim {
 
 /// How a contact unloads; see docs/model.md for the measurements behind the default.
 enum class Unloading {
-    kPaper,    ///< Eq. 1 as printed: F = B'·f(δ), B' = 1 while δ grows, B while it shrinks
+    kPaper,  ///< Eq. 1 as printed: F = B'·f(δ), B' = 1 while δ grows, B while it shrinks
     kPlastic,  ///< [choice] continuous Walton–Braun style unloading with the same energy return B·W
 };
 
 /// Eq. 1 of the paper: f(δ) = k·δ + A·(exp(a·δ) − 1), f(0) = 0. Parameters only, no state.
 struct ContactLaw {
-    double k = 900.0;     ///< linear stiffness [N/m]
-    double a = 60000.0;   ///< exponential rate [1/m]
-    double A = 0.00032;   ///< exponential magnitude [N]
-    double B = 0.1;       ///< elasticity: fraction of the work returned on separation [-]
+    double k = 900.0;    ///< linear stiffness [N/m]
+    double a = 60000.0;  ///< exponential rate [1/m]
+    double A = 0.00032;  ///< exponential magnitude [N]
+    double B = 0.1;      ///< elasticity: fraction of the work returned on separation [-]
 
     /// Loading force f(δ) [N] for overlap δ ≥ 0 [m] (Eq. 1 with B' = 1).
     double force(double overlap) const { return k * overlap + A * (std::exp(a * overlap) - 1.0); }
@@ -28,9 +29,10 @@ struct ContactLaw {
     /// W(δ) when e = exp(a·δ) is already known (one exponential per contact and step).
     double workGivenExp(double overlap, double e) const {
         const double x = a * overlap;
-        // (exp(x) − 1)/a − δ = δ·x·(1/2 + x/6 + x²/24 + …): the series where the difference cancels.
-        const double expPart = x < 1e-3 ? overlap * x * (0.5 + x * (1.0 / 6.0 + x / 24.0))
-                                        : (e - 1.0) / a - overlap;
+        // (exp(x) − 1)/a − δ = δ·x·(1/2 + x/6 + x²/24 + …): the series where the difference
+        // cancels.
+        const double expPart =
+            x < 1e-3 ? overlap * x * (0.5 + x * (1.0 / 6.0 + x / 24.0)) : (e - 1.0) / a - overlap;
         return 0.5 * k * overlap * overlap + A * expPart;
     }
     /// Residual overlap of plastic unloading from δ_max: δ_p = δ_max − 2·B·W(δ_max)/f(δ_max) [m].
@@ -58,11 +60,12 @@ inline NormalForce paperNormalForce(const ContactLaw& law, double overlap, doubl
     return {bPrime * f, stiffness, stiffness, f};
 }
 
-/// Plastic variant [choice]: load along f while δ ≥ δ_max; below it unload and reload along the line
-/// from (δ_max, f(δ_max)) to zero force at δ_p, zero force below δ_p. The returned work is exactly
-/// B·W(δ_max), so the restitution is √B as for the paper variant, and the force is continuous.
-/// Updates maxOverlap (the contact's history); it is reset when the contact opens (δ ≤ 0).
-/// The stiffness is the steeper of f'(δ) and the unloading slope, which the next step may follow.
+/// Plastic variant [choice]: load along f while δ ≥ δ_max; below it unload and reload along the
+/// line from (δ_max, f(δ_max)) to zero force at δ_p, zero force below δ_p. The returned work is
+/// exactly B·W(δ_max), so the restitution is √B as for the paper variant, and the force is
+/// continuous. Updates maxOverlap (the contact's history); it is reset when the contact opens (δ ≤
+/// 0). The stiffness is the steeper of f'(δ) and the unloading slope, which the next step may
+/// follow.
 inline NormalForce plasticNormalForce(const ContactLaw& law, double overlap, double& maxOverlap) {
     if (overlap <= 0.0) {
         maxOverlap = 0.0;
@@ -84,9 +87,9 @@ inline NormalForce plasticNormalForce(const ContactLaw& law, double overlap, dou
             law.k * overlap + law.A * (e - 1.0)};
 }
 
-/// Overlap δ_max at which plastic unloading would have zero force exactly at `overlap` (δ_p(δ_max) =
-/// overlap). Used when a bond breaks while the spheres still overlap: the pair then continues as an
-/// unbonded contact that carries no force at its current overlap [choice, docs/model.md].
+/// Overlap δ_max at which plastic unloading would have zero force exactly at `overlap` (δ_p(δ_max)
+/// = overlap). Used when a bond breaks while the spheres still overlap: the pair then continues as
+/// an unbonded contact that carries no force at its current overlap [choice, docs/model.md].
 inline double maxOverlapForZeroForce(const ContactLaw& law, double overlap) {
     if (overlap <= 0.0) return 0.0;
     double lo = overlap, hi = overlap;

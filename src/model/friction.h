@@ -1,4 +1,5 @@
-// model/friction.h — Cundall–Strack tangential friction with a Coulomb cap (MODEL.md §3, a [choice]).
+// model/friction.h — Cundall–Strack tangential friction with a Coulomb cap (MODEL.md §3, a
+// [choice]).
 #pragma once
 
 #include <cmath>
@@ -8,7 +9,9 @@
 namespace tabletsim {
 
 /// Tangential stiffness k_t = (2/7)·f'(δ): normal and tangential periods alike [N/m].
-inline double tangentialStiffness(double normalStiffness) { return 2.0 / 7.0 * normalStiffness; }
+inline double tangentialStiffness(double normalStiffness) {
+    return 2.0 / 7.0 * normalStiffness;
+}
 
 /// Advances the elastic tangential displacement ξ [m] of one contact by one step and returns the
 /// tangential force on the first body [N]:
@@ -16,8 +19,8 @@ inline double tangentialStiffness(double normalStiffness) { return 2.0 / 7.0 * n
 ///   F_t = −k_t·ξ, capped by Coulomb |F_t| ≤ μ·|F_n| (on slip ξ is rescaled to the cap).
 /// n: unit normal; vt: tangential velocity of the first body relative to the second at the contact
 /// point [m/s]; dt [s]; kt [N/m]; mu [-]; normalForce [N] (magnitude used).
-inline Vec3 tangentialForce(Vec3& xi, const Vec3& n, const Vec3& vt, double dt, double kt, double mu,
-                            double normalForce) {
+inline Vec3 tangentialForce(Vec3& xi, const Vec3& n, const Vec3& vt, double dt, double kt,
+                            double mu, double normalForce) {
     const double oldLength2 = xi.squaredNorm();
     if (oldLength2 > 0.0) {
         xi -= xi.dot(n) * n;

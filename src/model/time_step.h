@@ -1,4 +1,5 @@
-// model/time_step.h — the adaptive time-step rule of MODEL.md §6 (a [choice]; the paper gives none).
+// model/time_step.h — the adaptive time-step rule of MODEL.md §6 (a [choice]; the paper gives
+// none).
 #pragma once
 
 #include <algorithm>
@@ -9,10 +10,10 @@ namespace tabletsim {
 
 /// Parameters of Δt = min(Δt_max, C_c·min √(m_eff/k_eff), C_v·R_min/v_max), growth bounded.
 struct TimeStepRule {
-    double maxStep = 0.0;          ///< Δt_max [s]; resolved by resolveMaxStep when ≤ 0
-    double stiffnessFactor = 0.10; ///< C_c [-]
-    double velocityFactor = 0.02;  ///< C_v [-]
-    double growthLimit = 1.05;     ///< a step may grow by at most this factor [-]; it shrinks at once
+    double maxStep = 0.0;           ///< Δt_max [s]; resolved by resolveMaxStep when ≤ 0
+    double stiffnessFactor = 0.10;  ///< C_c [-]
+    double velocityFactor = 0.02;   ///< C_v [-]
+    double growthLimit = 1.05;  ///< a step may grow by at most this factor [-]; it shrinks at once
 };
 
 /// Stiffness-limited step of one contact: C_c·√(m_eff/k_eff) [s].
@@ -22,7 +23,9 @@ inline double contactStepLimit(double stiffnessFactor, double effectiveMass, dou
 }
 
 /// Effective mass of a pair m_i·m_j/(m_i + m_j) [kg]; a wall has infinite mass (pass m_j ≤ 0).
-inline double effectiveMass(double mi, double mj) { return mj > 0.0 ? mi * mj / (mi + mj) : mi; }
+inline double effectiveMass(double mi, double mj) {
+    return mj > 0.0 ? mi * mj / (mi + mj) : mi;
+}
 
 /// Next step: the rule's minimum, never more than growthLimit × the previous step.
 inline double nextTimeStep(const TimeStepRule& rule, double previous, double contactLimit,

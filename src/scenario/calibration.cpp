@@ -1,11 +1,12 @@
-// scenario/calibration.cpp — fit the Eq. 1 constants (k, a, A) to a press's max force vs tablet thickness.
+// scenario/calibration.cpp — fit the Eq. 1 constants (k, a, A) to a press's max force vs tablet
+// thickness.
 #include "scenario/calibration.h"
 
 #include <omp.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <mutex>
 #include <thread>
 
@@ -26,8 +27,9 @@ double forceAtPosition(const std::vector<double>& z, const std::vector<double>& 
 
 namespace {
 
-CalibrationCandidate tryLaw(const RunConfig& base, const State& fill, const std::vector<PressPoint>& measured,
-                            double a, double share, double k0) {
+CalibrationCandidate tryLaw(const RunConfig& base, const State& fill,
+                            const std::vector<PressPoint>& measured, double a, double share,
+                            double k0) {
     const auto start = std::chrono::steady_clock::now();
     RunConfig c = base;
     double hMin = measured.front().thickness;
@@ -74,9 +76,10 @@ CalibrationCandidate tryLaw(const RunConfig& base, const State& fill, const std:
 
 }  // namespace
 
-CalibrationResult calibrateContactLaw(const RunConfig& base, const State& fill,
-                                      const std::vector<PressPoint>& measured, const CalibrationGrid& grid,
-                                      int parallel, const std::function<void(const CalibrationCandidate&)>& onDone) {
+CalibrationResult calibrateContactLaw(
+    const RunConfig& base, const State& fill, const std::vector<PressPoint>& measured,
+    const CalibrationGrid& grid, int parallel,
+    const std::function<void(const CalibrationCandidate&)>& onDone) {
     struct Job {
         double a, share;
     };
@@ -96,7 +99,8 @@ CalibrationResult calibrateContactLaw(const RunConfig& base, const State& fill,
                 if (next >= jobs.size()) return;
                 j = next++;
             }
-            CalibrationCandidate cand = tryLaw(base, fill, measured, jobs[j].a, jobs[j].share, grid.baseStiffness);
+            CalibrationCandidate cand =
+                tryLaw(base, fill, measured, jobs[j].a, jobs[j].share, grid.baseStiffness);
             std::lock_guard<std::mutex> g(lock);
             result.candidates[j] = cand;
             if (onDone) onDone(cand);

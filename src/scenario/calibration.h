@@ -1,4 +1,5 @@
-// scenario/calibration.h — fit the Eq. 1 constants (k, a, A) to a press's max force vs tablet thickness.
+// scenario/calibration.h — fit the Eq. 1 constants (k, a, A) to a press's max force vs tablet
+// thickness.
 #pragma once
 
 #include <functional>
@@ -18,13 +19,13 @@ struct PressPoint {
 
 /// One law tried by the calibration and how well its curve fits.
 struct CalibrationCandidate {
-    double a = 0.0;              ///< [1/m]
-    double expShare = 0.0;       ///< A·a/k: share of the exponential term in the stiffness at δ = 0
-    double scale = 1.0;          ///< λ fitted: k = λ·k0, A = λ·A0
-    ContactLaw law;              ///< the fitted law (k, a, A, B)
-    std::vector<double> force;   ///< simulated press force at each thickness, after the fit [N]
-    double logRms = 0.0;         ///< RMS of ln(simulated / measured) after the fit [-]
-    double wallTime = 0.0;       ///< [s]
+    double a = 0.0;         ///< [1/m]
+    double expShare = 0.0;  ///< A·a/k: share of the exponential term in the stiffness at δ = 0
+    double scale = 1.0;     ///< λ fitted: k = λ·k0, A = λ·A0
+    ContactLaw law;         ///< the fitted law (k, a, A, B)
+    std::vector<double> force;  ///< simulated press force at each thickness, after the fit [N]
+    double logRms = 0.0;        ///< RMS of ln(simulated / measured) after the fit [-]
+    double wallTime = 0.0;      ///< [s]
 };
 
 struct CalibrationResult {
@@ -36,18 +37,21 @@ struct CalibrationResult {
 struct CalibrationGrid {
     std::vector<double> a = {12000.0, 20000.0, 30000.0, 45000.0};
     std::vector<double> expShare = {0.3, 3.0, 30.0};
-    double baseStiffness = 150.0;  ///< k0 of the trial runs [N/m]; results scale, only speed depends on it
+    double baseStiffness =
+        150.0;  ///< k0 of the trial runs [N/m]; results scale, only speed depends on it
 };
 
 /// For each (a, share) of the grid: compress the given fill to the smallest measured thickness
 /// (loading only) with k0, A0 = share·k0/a; read the upper punch force as the punch passes each
 /// thickness; fit λ minimising Σ ln²(λ·F_i / M_i) (quasi-static forces scale with λ when k and A
 /// scale together; gravity is < 0.05 % of them). Runs `parallel` candidates at once.
-CalibrationResult calibrateContactLaw(const RunConfig& base, const State& fill,
-                                      const std::vector<PressPoint>& measured, const CalibrationGrid& grid,
-                                      int parallel, const std::function<void(const CalibrationCandidate&)>& onDone = {});
+CalibrationResult calibrateContactLaw(
+    const RunConfig& base, const State& fill, const std::vector<PressPoint>& measured,
+    const CalibrationGrid& grid, int parallel,
+    const std::function<void(const CalibrationCandidate&)>& onDone = {});
 
-/// Force at punch position z from a loading curve (positions decreasing), linearly interpolated [N].
+/// Force at punch position z from a loading curve (positions decreasing), linearly interpolated
+/// [N].
 double forceAtPosition(const std::vector<double>& z, const std::vector<double>& force, double at);
 
 }  // namespace tabletsim

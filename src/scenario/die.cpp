@@ -27,7 +27,8 @@ double meanSphereVolume(const ParticlesConfig& p) {
         case SizeDistribution::kUniform: {
             // E[d³] for d uniform in [lo, hi] = (hi⁴ − lo⁴) / (4·(hi − lo)).
             const double lo = p.diameterMin, hi = p.diameterMax;
-            const double d3 = hi > lo ? (std::pow(hi, 4) - std::pow(lo, 4)) / (4.0 * (hi - lo)) : lo * lo * lo;
+            const double d3 =
+                hi > lo ? (std::pow(hi, 4) - std::pow(lo, 4)) / (4.0 * (hi - lo)) : lo * lo * lo;
             return kPi / 6.0 * d3;
         }
         case SizeDistribution::kFile: {
@@ -53,10 +54,12 @@ std::vector<double> drawDiameters(const ParticlesConfig& p, int count, Rng& rng)
                 break;
             case SizeDistribution::kFile: {
                 const size_t n = p.diameterList.size();
-                // The list itself when the counts agree, otherwise a seeded sample with replacement.
-                d[i] = static_cast<size_t>(count) == n
-                           ? p.diameterList[i]
-                           : p.diameterList[std::min(n - 1, static_cast<size_t>(rng.uniform01() * n))];
+                // The list itself when the counts agree, otherwise a seeded sample with
+                // replacement.
+                d[i] =
+                    static_cast<size_t>(count) == n
+                        ? p.diameterList[i]
+                        : p.diameterList[std::min(n - 1, static_cast<size_t>(rng.uniform01() * n))];
                 break;
             }
         }
@@ -95,7 +98,8 @@ void DieSimulation::generate(int count, double regionHeight) {
     const double cell = dMax;
     auto key = [](long ix, long iy, long iz) {
         return (static_cast<std::uint64_t>(ix + 100000) << 40) ^
-               (static_cast<std::uint64_t>(iy + 100000) << 20) ^ static_cast<std::uint64_t>(iz + 100000);
+               (static_cast<std::uint64_t>(iy + 100000) << 20) ^
+               static_cast<std::uint64_t>(iz + 100000);
     };
     std::unordered_map<std::uint64_t, std::vector<int>> cells;
     ParticleStore& p = mState.particles;
@@ -111,7 +115,8 @@ void DieSimulation::generate(int count, double regionHeight) {
             const double z = mRng.uniform(r, regionHeight - r);
             if (x * x + y * y > rMaxCentre * rMaxCentre) continue;
             const Vec3 pos(x, y, z);
-            const long cx = std::lround(std::floor(x / cell)), cy = std::lround(std::floor(y / cell)),
+            const long cx = std::lround(std::floor(x / cell)),
+                       cy = std::lround(std::floor(y / cell)),
                        cz = std::lround(std::floor(z / cell));
             bool free = true;
             for (long dz = -1; dz <= 1 && free; ++dz)
@@ -128,7 +133,8 @@ void DieSimulation::generate(int count, double regionHeight) {
                         }
                     }
             if (!free) continue;
-            const int idx = p.add(static_cast<ParticleId>(n), pos, r, density, static_cast<std::uint8_t>(pellet));
+            const int idx = p.add(static_cast<ParticleId>(n), pos, r, density,
+                                  static_cast<std::uint8_t>(pellet));
             cells[key(cx, cy, cz)].push_back(idx);
             placed = true;
         }
@@ -171,12 +177,14 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
         } else {
             calmSince = -1.0;
         }
-        if (progress && mState.steps % 2000 == 0) progress(phase, mState.time - tStart, f.maxTime, mState.steps);
+        if (progress && mState.steps % 2000 == 0)
+            progress(phase, mState.time - tStart, f.maxTime, mState.steps);
         if (mState.time - tStart > f.maxTime) {
-            throw ModelError("fill: the bed did not settle within fill.max_time = " + fmt(f.maxTime) +
-                             " s (translational kinetic energy per particle " + fmt(perParticle) +
-                             " J, threshold fill.ke_threshold = " + fmt(f.keThreshold) +
-                             " J); raise fill.max_time or fill.ke_threshold");
+            throw ModelError(
+                "fill: the bed did not settle within fill.max_time = " + fmt(f.maxTime) +
+                " s (translational kinetic energy per particle " + fmt(perParticle) +
+                " J, threshold fill.ke_threshold = " + fmt(f.keThreshold) +
+                " J); raise fill.max_time or fill.ke_threshold");
         }
     }
 }
@@ -190,11 +198,13 @@ int DieSimulation::startFill() {
     int count = pc.count;
     if (pc.fillMode == FillMode::kVolume) {
         // Enough spheres to overfill the cavity at a loose packing of 0.6.
-        count = static_cast<int>(std::ceil(f.overfill * 0.6 * dieArea * mConfig.die.depth / meanVolume));
+        count = static_cast<int>(
+            std::ceil(f.overfill * 0.6 * dieArea * mConfig.die.depth / meanVolume));
     }
     double regionHeight = f.regionHeight;
     if (regionHeight <= 0.0)
-        regionHeight = std::max(mConfig.die.depth, count * meanVolume / (dieArea * f.generationFraction));
+        regionHeight =
+            std::max(mConfig.die.depth, count * meanVolume / (dieArea * f.generationFraction));
     generate(count, regionHeight);
     resolveModel(mModel, mState.particles, mState.walls);
     initialize(mModel, mState, mWs);
@@ -216,7 +226,8 @@ FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const Progr
         // settle again [choice, docs/model.md].
         std::vector<int> kept;
         for (int i = 0; i < mState.particles.size(); ++i)
-            if (mState.particles.position(2, i) + mState.particles.radius[i] <= tableZ()) kept.push_back(i);
+            if (mState.particles.position(2, i) + mState.particles.radius[i] <= tableZ())
+                kept.push_back(i);
         report.removed = count - static_cast<int>(kept.size());
         reorderParticles(mState, mWs, kept);
         initialize(mModel, mState, mWs);
@@ -231,23 +242,28 @@ FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const Progr
     report.bedAboveTable = report.bedTop > tableZ();
     if (report.bedAboveTable) {
         report.warnings.push_back(
-            "fill: the bed's top stands " + fmt(1e3 * report.bedTop) + " mm above the lower punch, " +
-            fmt(1e3 * (report.bedTop - tableZ())) + " mm above the die table (die.depth = " +
-            fmt(1e3 * tableZ()) + " mm); the upper punch starts just above the bed. Use " +
+            "fill: the bed's top stands " + fmt(1e3 * report.bedTop) +
+            " mm above the lower punch, " + fmt(1e3 * (report.bedTop - tableZ())) +
+            " mm above the die table (die.depth = " + fmt(1e3 * tableZ()) +
+            " mm); the upper punch starts just above the bed. Use " +
             "particles.fill_mode = \"volume\" to fill the die as a press does, or fewer particles");
     }
     emit(sinks, "fill", "end_of_fill");
-    report.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    report.wallTime =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
     return report;
 }
 
 FillReport DieSimulation::adoptFill(State state) {
     if (state.walls.size() != mState.walls.size())
-        throw ConfigError("fill state: has " + std::to_string(state.walls.size()) + " walls, a die run has " +
-                          std::to_string(mState.walls.size()) + "; use a fill_state.h5 written by a die run");
+        throw ConfigError("fill state: has " + std::to_string(state.walls.size()) +
+                          " walls, a die run has " + std::to_string(mState.walls.size()) +
+                          "; use a fill_state.h5 written by a die run");
     for (std::uint8_t m : state.particles.material)
         if (m >= mConfig.materials.size())
-            throw ConfigError("fill state: particle material " + std::to_string(m) + " is not defined in this config; use the config the fill was made with");
+            throw ConfigError(
+                "fill state: particle material " + std::to_string(m) +
+                " is not defined in this config; use the config the fill was made with");
     // The die geometry comes from this config; the particles, histories and clock from the file.
     for (size_t w = 0; w < state.walls.size(); ++w) {
         state.walls[w].material = mState.walls[w].material;
@@ -292,8 +308,8 @@ SeriesRow DieSimulation::row() const {
     return r;
 }
 
-CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks, const SeriesFn& onRow,
-                                          const ProgressFn& progress) {
+CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks,
+                                          const SeriesFn& onRow, const ProgressFn& progress) {
     const auto wallStart = std::chrono::steady_clock::now();
     const CompressionConfig& cc = mConfig.compression;
     CompressionReport report;
@@ -330,7 +346,8 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks, 
     record();
     emit(sinks, phase, "start_of_compression");
     while (mState.time < tEnd) {
-        if (!turned && mState.time + mState.dt > tTurn) mState.dt = std::max(tTurn - mState.time, 1e-15);
+        if (!turned && mState.time + mState.dt > tTurn)
+            mState.dt = std::max(tTurn - mState.time, 1e-15);
         report.minStep = std::min(report.minStep, mState.dt);
         report.maxStep = std::max(report.maxStep, mState.dt);
         step(mModel, mState, mWs);
@@ -340,8 +357,10 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks, 
             report.timeOfMaxForce = mState.time;
             report.upperZAtMaxForce = up.point.z();
         }
-        report.maxLowerForce = std::max(report.maxLowerForce, mState.walls[kLowerPunch].normalForce);
-        report.maxDieRadialForce = std::max(report.maxDieRadialForce, mState.walls[kDieWall].normalForce);
+        report.maxLowerForce =
+            std::max(report.maxLowerForce, mState.walls[kLowerPunch].normalForce);
+        report.maxDieRadialForce =
+            std::max(report.maxDieRadialForce, mState.walls[kDieWall].normalForce);
         if (up.contacts > 0) lastContact = mState.time;
         if (!turned && mState.time >= tTurn) {
             turned = true;
@@ -353,14 +372,17 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks, 
         }
         if (mConfig.output.seriesInterval <= 0.0 || mState.time >= nextRow) {
             record();
-            while (nextRow <= mState.time) nextRow += std::max(mConfig.output.seriesInterval, 1e-300);
+            while (nextRow <= mState.time)
+                nextRow += std::max(mConfig.output.seriesInterval, 1e-300);
         }
         if (mConfig.output.interval > 0.0 && mState.time >= nextFrame) {
             emit(sinks, phase, "");
             while (nextFrame <= mState.time) nextFrame += mConfig.output.interval;
         }
-        if (progress && mState.steps % 2000 == 0) progress(phase, mState.time - t0, tEnd - t0, mState.steps);
-        if (turned && up.contacts == 0 && report.releaseTime < 0.0) report.releaseTime = mState.time;
+        if (progress && mState.steps % 2000 == 0)
+            progress(phase, mState.time - t0, tEnd - t0, mState.steps);
+        if (turned && up.contacts == 0 && report.releaseTime < 0.0)
+            report.releaseTime = mState.time;
         if (turned && up.contacts > 0) report.releaseTime = -1.0;
         if (turned && cc.stopAfterRelease > 0.0 && up.contacts == 0 &&
             mState.time - lastContact >= cc.stopAfterRelease)
@@ -376,7 +398,8 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks, 
     report.simulatedTime = mState.time - t0;
     report.steps = mState.steps - steps0;
     emit(sinks, phase, "end_of_cycle");
-    report.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    report.wallTime =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
     return report;
 }
 

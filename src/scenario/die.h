@@ -22,45 +22,45 @@ struct FillReport {
     int removed = 0;           ///< scraped off above the die table (volume mode)
     double simulatedTime = 0;  ///< [s]
     std::int64_t steps = 0;
-    double wallTime = 0;       ///< [s]
-    double bedTop = 0;         ///< highest particle top above the lower punch [m]
+    double wallTime = 0;  ///< [s]
+    double bedTop = 0;    ///< highest particle top above the lower punch [m]
     bool bedAboveTable = false;
     std::vector<std::string> warnings;
 };
 
 /// One row of the compaction time series (series.csv / series.h5; docs/outputs.md).
 struct SeriesRow {
-    double time = 0.0;             ///< [s] since the start of the run
-    double upperPunchZ = 0.0;      ///< upper punch height above the lower punch [m]
-    double upperForce = 0.0;       ///< normal force on the upper punch [N]
-    double lowerForce = 0.0;       ///< [N]
-    double dieRadialForce = 0.0;   ///< Σ radial (normal) force on the die wall [N]
-    double dieAxialForce = 0.0;    ///< z component of the force on the die wall (wall friction) [N]
+    double time = 0.0;            ///< [s] since the start of the run
+    double upperPunchZ = 0.0;     ///< upper punch height above the lower punch [m]
+    double upperForce = 0.0;      ///< normal force on the upper punch [N]
+    double lowerForce = 0.0;      ///< [N]
+    double dieRadialForce = 0.0;  ///< Σ radial (normal) force on the die wall [N]
+    double dieAxialForce = 0.0;   ///< z component of the force on the die wall (wall friction) [N]
     int bonds = 0;
     std::int64_t bondsFormed = 0, bondsReformed = 0, bondsBroken = 0;
-    double strength = 0.0;         ///< S_t = Σ F_BMax / N (Eq. 6) [N]
-    double dt = 0.0;               ///< [s]
-    double kineticEnergy = 0.0;    ///< translational + rotational [J]
+    double strength = 0.0;       ///< S_t = Σ F_BMax / N (Eq. 6) [N]
+    double dt = 0.0;             ///< [s]
+    double kineticEnergy = 0.0;  ///< translational + rotational [J]
 };
 
 /// What the compaction reports (summary.json keys in docs/outputs.md).
 struct CompressionReport {
-    double startZ = 0.0;            ///< upper punch start height [m]
-    double minSeparation = 0.0;     ///< h_min [m]
-    double maxUpperForce = 0.0;     ///< [N]
-    double maxLowerForce = 0.0;     ///< [N]
-    double maxDieRadialForce = 0.0; ///< [N]
-    double timeOfMaxForce = 0.0;    ///< [s]
-    double upperZAtMaxForce = 0.0;  ///< [m]
-    int bondsAtMax = 0;             ///< live bonds when the punch reaches h_min
-    double strengthAtMax = 0.0;     ///< S_t then [N]
+    double startZ = 0.0;             ///< upper punch start height [m]
+    double minSeparation = 0.0;      ///< h_min [m]
+    double maxUpperForce = 0.0;      ///< [N]
+    double maxLowerForce = 0.0;      ///< [N]
+    double maxDieRadialForce = 0.0;  ///< [N]
+    double timeOfMaxForce = 0.0;     ///< [s]
+    double upperZAtMaxForce = 0.0;   ///< [m]
+    int bondsAtMax = 0;              ///< live bonds when the punch reaches h_min
+    double strengthAtMax = 0.0;      ///< S_t then [N]
     int bondsFinal = 0;
-    double strengthFinal = 0.0;     ///< S_t at the end of the cycle [N]
+    double strengthFinal = 0.0;  ///< S_t at the end of the cycle [N]
     std::int64_t bondsFormed = 0, bondsReformed = 0, bondsBroken = 0;
-    double releaseTime = -1.0;      ///< when the upper punch lost the tablet [s]; −1 if it did not
-    double simulatedTime = 0.0;     ///< of the compaction [s]
+    double releaseTime = -1.0;   ///< when the upper punch lost the tablet [s]; −1 if it did not
+    double simulatedTime = 0.0;  ///< of the compaction [s]
     std::int64_t steps = 0;
-    double wallTime = 0.0;          ///< [s]
+    double wallTime = 0.0;                ///< [s]
     double minStep = 0.0, maxStep = 0.0;  ///< Δt range during the compaction [s]
     std::vector<SeriesRow> series;
 };
@@ -69,22 +69,25 @@ struct CompressionReport {
 using SeriesFn = std::function<void(const SeriesRow&)>;
 
 /// Progress callback: phase, simulated time, end time (for the ETA), steps so far.
-using ProgressFn = std::function<void(const std::string& phase, double t, double tEnd, std::int64_t steps)>;
+using ProgressFn =
+    std::function<void(const std::string& phase, double t, double tEnd, std::int64_t steps)>;
 
 /// Walls of the die scenario, in State::walls order.
 enum DieWall : int { kDieWall = 0, kLowerPunch = 1, kUpperPunch = 2 };
 
 /// A die simulation: owns model, state and workspace, runs phases, hands frames to sinks.
 class DieSimulation {
-public:
+  public:
     explicit DieSimulation(const RunConfig& config);
 
     /// Generates particles without overlap in the region above the lower punch (seeded), pours them
-    /// under gravity and runs until settled; in volume mode scrapes off what stands above the table.
+    /// under gravity and runs until settled; in volume mode scrapes off what stands above the
+    /// table.
     FillReport fill(const std::vector<FrameSink*>& sinks, const ProgressFn& progress = {});
 
-    /// The compaction cycle (MODEL.md §5): the upper punch starts at the die table (just above a bed
-    /// that stands higher), moves sinusoidally to h_min at T_c and back; bonds form from its start.
+    /// The compaction cycle (MODEL.md §5): the upper punch starts at the die table (just above a
+    /// bed that stands higher), moves sinusoidally to h_min at T_c and back; bonds form from its
+    /// start.
     CompressionReport compress(const std::vector<FrameSink*>& sinks, const SeriesFn& onRow = {},
                                const ProgressFn& progress = {});
 
@@ -111,11 +114,12 @@ public:
     double tableZ() const { return mConfig.die.depth; }
     double dieRadius() const { return 0.5 * mConfig.die.diameter; }
 
-private:
+  private:
     void generate(int count, double regionHeight);
-    void settle(const std::string& phase, const std::vector<FrameSink*>& sinks, const ProgressFn& progress,
-                double& frameClock);
-    void emit(const std::vector<FrameSink*>& sinks, const std::string& phase, const std::string& event);
+    void settle(const std::string& phase, const std::vector<FrameSink*>& sinks,
+                const ProgressFn& progress, double& frameClock);
+    void emit(const std::vector<FrameSink*>& sinks, const std::string& phase,
+              const std::string& event);
     SeriesRow row() const;
 
     RunConfig mConfig;

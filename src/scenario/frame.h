@@ -17,7 +17,7 @@ struct Frame {
 
 /// Receives frames (VTK writers, trajectory CSV, progress line). Called per frame, never per step.
 class FrameSink {
-public:
+  public:
     virtual ~FrameSink() = default;
     virtual void write(const Frame& frame) = 0;
     virtual void finish() {}
@@ -29,7 +29,7 @@ namespace tabletsim {
 
 /// Forwards periodic frames at most every `interval` of simulated time, and every event frame.
 class IntervalSink : public FrameSink {
-public:
+  public:
     IntervalSink(FrameSink& target, double interval) : mTarget(target), mInterval(interval) {}
     void write(const Frame& frame) override {
         if (!frame.event.empty()) {
@@ -43,7 +43,7 @@ public:
     }
     void finish() override { mTarget.finish(); }
 
-private:
+  private:
     FrameSink& mTarget;
     double mInterval;
     double mNext = 0.0;

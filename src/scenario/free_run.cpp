@@ -1,4 +1,5 @@
-// scenario/free_run.cpp — the free scenario: explicit particles and planes, for drop and impact tests.
+// scenario/free_run.cpp — the free scenario: explicit particles and planes, for drop and impact
+// tests.
 #include "scenario/free_run.h"
 
 #include <chrono>
@@ -8,7 +9,9 @@
 namespace tabletsim {
 
 namespace {
-Vec3 vec(const std::array<double, 3>& a) { return Vec3(a[0], a[1], a[2]); }
+Vec3 vec(const std::array<double, 3>& a) {
+    return Vec3(a[0], a[1], a[2]);
+}
 }  // namespace
 
 State buildFreeState(const RunConfig& c) {

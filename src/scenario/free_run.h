@@ -1,4 +1,5 @@
-// scenario/free_run.h — the free scenario: explicit particles and planes, for drop and impact tests.
+// scenario/free_run.h — the free scenario: explicit particles and planes, for drop and impact
+// tests.
 #pragma once
 
 #include <vector>

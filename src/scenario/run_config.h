@@ -1,4 +1,5 @@
-// scenario/run_config.h — every input of a run as plain structs; all defaults live here (docs/config.md).
+// scenario/run_config.h — every input of a run as plain structs; all defaults live here
+// (docs/config.md).
 #pragma once
 
 #include <array>
@@ -16,26 +17,26 @@ namespace tabletsim {
 /// examples/paper/as_printed/.
 struct MaterialConfig {
     std::string name = "pellet";
-    double k = 20.7;         ///< Eq. 1 linear stiffness [N/m]
-    double a = 20000.0;      ///< Eq. 1 exponential rate [1/m]
-    double A = 0.003105;     ///< Eq. 1 exponential magnitude [N]
-    double B = 0.1;          ///< elasticity [-], 0 ≤ B ≤ 1
-    double friction = 0.3;   ///< μ [-]
-    double density = 1530.0; ///< ρ [kg/m³]
+    double k = 20.7;          ///< Eq. 1 linear stiffness [N/m]
+    double a = 20000.0;       ///< Eq. 1 exponential rate [1/m]
+    double A = 0.003105;      ///< Eq. 1 exponential magnitude [N]
+    double B = 0.1;           ///< elasticity [-], 0 ≤ B ≤ 1
+    double friction = 0.3;    ///< μ [-]
+    double density = 1530.0;  ///< ρ [kg/m³]
 };
 
 enum class SizeDistribution { kUniform, kMonodisperse, kFile };
 enum class FillMode { kCount, kVolume };
 
 struct ParticlesConfig {
-    int count = 616;                                       ///< particles to generate (fill_mode count)
+    int count = 616;  ///< particles to generate (fill_mode count)
     FillMode fillMode = FillMode::kCount;
     SizeDistribution distribution = SizeDistribution::kUniform;
-    double diameterMin = 0.71e-3;                          ///< uniform: smallest diameter [m]
-    double diameterMax = 1.00e-3;                          ///< uniform: largest diameter [m]
-    double diameter = 0.855e-3;                            ///< monodisperse diameter [m]
-    std::string diameterFile;                              ///< CSV of diameters [m], one per row
-    std::vector<double> diameterList;                      ///< diameters read from diameterFile [m]
+    double diameterMin = 0.71e-3;      ///< uniform: smallest diameter [m]
+    double diameterMax = 1.00e-3;      ///< uniform: largest diameter [m]
+    double diameter = 0.855e-3;        ///< monodisperse diameter [m]
+    std::string diameterFile;          ///< CSV of diameters [m], one per row
+    std::vector<double> diameterList;  ///< diameters read from diameterFile [m]
 };
 
 struct DieConfig {
@@ -44,21 +45,25 @@ struct DieConfig {
 };
 
 struct FillConfig {
-    double regionHeight = 0.0;      ///< height of the generation region above the lower punch [m]; 0 = auto
-    double generationFraction = 0.2;///< auto region height: sphere volume / region volume [-]
-    double keThreshold = 1e-13;     ///< settled when translational KE per particle stays below this [J]
-    double settleTime = 0.02;       ///< ... for this long [s]
-    double maxTime = 2.0;           ///< give up (error) after this much simulated time [s]
-    double overfill = 1.3;          ///< volume mode: generated sphere volume / (0.6 × die volume) [-]
+    double regionHeight =
+        0.0;  ///< height of the generation region above the lower punch [m]; 0 = auto
+    double generationFraction = 0.2;  ///< auto region height: sphere volume / region volume [-]
+    double keThreshold =
+        1e-13;                 ///< settled when translational KE per particle stays below this [J]
+    double settleTime = 0.02;  ///< ... for this long [s]
+    double maxTime = 2.0;      ///< give up (error) after this much simulated time [s]
+    double overfill = 1.3;     ///< volume mode: generated sphere volume / (0.6 × die volume) [-]
 };
 
 struct CompressionConfig {
     bool enabled = true;
-    double minSeparation = 3.17e-3; ///< h_min, minimum punch separation = tablet thickness [m]
-    double halfPeriod = 0.5;        ///< T_c: time from the start to h_min [s]
-    double startGap = 0.05e-3;      ///< a bed standing above the table: punch starts this far above it [m]
-    double stopAfterRelease = 0.05; ///< end the cycle once the punch has left the tablet this long [s]; 0 = full 2·T_c
-    bool unload = true;             ///< false: end at maximum compression (calibration runs)
+    double minSeparation = 3.17e-3;  ///< h_min, minimum punch separation = tablet thickness [m]
+    double halfPeriod = 0.5;         ///< T_c: time from the start to h_min [s]
+    double startGap =
+        0.05e-3;  ///< a bed standing above the table: punch starts this far above it [m]
+    double stopAfterRelease =
+        0.05;  ///< end the cycle once the punch has left the tablet this long [s]; 0 = full 2·T_c
+    bool unload = true;  ///< false: end at maximum compression (calibration runs)
 };
 
 /// Bond constants (MODEL.md §4); the paper gives only B_lim.
@@ -102,18 +107,18 @@ struct FreePlane {
 };
 
 struct FreeConfig {
-    double duration = 0.01;            ///< simulated time [s]
-    double trajectoryInterval = 0.0;   ///< rows of trajectories.csv [s]; 0 = every step
+    double duration = 0.01;           ///< simulated time [s]
+    double trajectoryInterval = 0.0;  ///< rows of trajectories.csv [s]; 0 = every step
     std::vector<FreeParticle> particles;
     std::vector<FreePlane> planes;
 };
 
 /// The paper's series: packings (seeds) × thicknesses, each packing filled once.
 struct SeriesConfig {
-    std::vector<std::uint64_t> seeds;   ///< one packing per seed
-    std::vector<double> thicknesses;    ///< h_min of each tablet [m]
-    std::string paperTable;             ///< optional CSV shaped like table3_simulated.csv
-    std::string measuredTable;          ///< optional CSV shaped like table1_measured.csv
+    std::vector<std::uint64_t> seeds;  ///< one packing per seed
+    std::vector<double> thicknesses;   ///< h_min of each tablet [m]
+    std::string paperTable;            ///< optional CSV shaped like table3_simulated.csv
+    std::string measuredTable;         ///< optional CSV shaped like table1_measured.csv
 };
 
 enum class Scenario { kDie, kFree };
@@ -122,13 +127,13 @@ enum class Scenario { kDie, kFree };
 struct RunConfig {
     std::string name = "paper_tablet";
     std::uint64_t seed = 1;
-    int threads = 0;                         ///< 0 = all cores (results do not depend on it)
+    int threads = 0;  ///< 0 = all cores (results do not depend on it)
     Scenario scenario = Scenario::kDie;
     Unloading unloading = Unloading::kPlastic;
-    double gravity = 9.81;                   ///< magnitude, along −z [m/s²]
-    double skin = 0.0;                       ///< Verlet skin [m]; 0 = 0.1 × largest diameter
-    std::vector<MaterialConfig> materials{MaterialConfig{},
-                                          MaterialConfig{"wall", 20.7, 20000.0, 0.003105, 0.1, 0.3, 7800.0}};
+    double gravity = 9.81;  ///< magnitude, along −z [m/s²]
+    double skin = 0.0;      ///< Verlet skin [m]; 0 = 0.1 × largest diameter
+    std::vector<MaterialConfig> materials{
+        MaterialConfig{}, MaterialConfig{"wall", 20.7, 20000.0, 0.003105, 0.1, 0.3, 7800.0}};
     ParticlesConfig particles;
     DieConfig die;
     FillConfig fill;
@@ -138,7 +143,7 @@ struct RunConfig {
     OutputConfig output;
     FreeConfig free;
     SeriesConfig series;
-    std::string sourcePath;                  ///< file the config came from, for messages
+    std::string sourcePath;  ///< file the config came from, for messages
 
     const MaterialConfig* material(const std::string& n) const {
         for (const auto& m : materials)

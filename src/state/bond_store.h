@@ -1,4 +1,5 @@
-// state/bond_store.h — bonds as a structure of arrays keyed by the particle id pair, and the break log.
+// state/bond_store.h — bonds as a structure of arrays keyed by the particle id pair, and the break
+// log.
 #pragma once
 
 #include <algorithm>
@@ -12,24 +13,25 @@ namespace tabletsim {
 
 /// One bond that broke: when, between whom, where, how strong it was.
 struct BrokenBond {
-    double time = 0.0;          ///< [s]
-    ParticleId idA = 0, idB = 0;  ///< lower, higher id
-    Vec3 position = Vec3::Zero(); ///< midpoint of the centres [m]
-    double breakForce = 0.0;    ///< F_BMax [N]
+    double time = 0.0;             ///< [s]
+    ParticleId idA = 0, idB = 0;   ///< lower, higher id
+    Vec3 position = Vec3::Zero();  ///< midpoint of the centres [m]
+    double breakForce = 0.0;       ///< F_BMax [N]
 };
 
-/// Live bonds. Index order is incidental (rebuilt when dead bonds are compacted); outputs sort by key.
+/// Live bonds. Index order is incidental (rebuilt when dead bonds are compacted); outputs sort by
+/// key.
 struct BondStore {
-    std::vector<std::uint64_t> key;          ///< pairKey(idA, idB)
-    std::vector<ParticleId> idA, idB;        ///< lower, higher id
-    std::vector<double> formDistance;        ///< R_f [m]
-    std::vector<double> relaxedDistance;     ///< R_r [m]
-    std::vector<double> area;                ///< A_s [m²]
-    std::vector<double> breakForce;          ///< F_BMax [N]
-    std::vector<double> formTime;            ///< time of the first forming [s]
-    std::vector<int> reformCount;            ///< re-formings under Eq. 4
-    std::vector<double> force;               ///< current bond force, + repulsive [N]
-    std::vector<std::uint8_t> alive;         ///< 0 once broken, until compaction
+    std::vector<std::uint64_t> key;       ///< pairKey(idA, idB)
+    std::vector<ParticleId> idA, idB;     ///< lower, higher id
+    std::vector<double> formDistance;     ///< R_f [m]
+    std::vector<double> relaxedDistance;  ///< R_r [m]
+    std::vector<double> area;             ///< A_s [m²]
+    std::vector<double> breakForce;       ///< F_BMax [N]
+    std::vector<double> formTime;         ///< time of the first forming [s]
+    std::vector<int> reformCount;         ///< re-formings under Eq. 4
+    std::vector<double> force;            ///< current bond force, + repulsive [N]
+    std::vector<std::uint8_t> alive;      ///< 0 once broken, until compaction
 
     std::int64_t formed = 0;    ///< bonds formed so far
     std::int64_t reformed = 0;  ///< re-formings so far
@@ -42,7 +44,9 @@ struct BondStore {
         for (std::uint8_t a : alive) n += a;
         return n;
     }
-    BondShape shape(int b) const { return {formDistance[b], relaxedDistance[b], area[b], breakForce[b]}; }
+    BondShape shape(int b) const {
+        return {formDistance[b], relaxedDistance[b], area[b], breakForce[b]};
+    }
     void setShape(int b, const BondShape& s) {
         formDistance[b] = s.formDistance;
         relaxedDistance[b] = s.relaxedDistance;
@@ -83,7 +87,8 @@ struct BondStore {
             alive[k] = 1;
             ++k;
         }
-        for (auto* v : {&formDistance, &relaxedDistance, &area, &breakForce, &formTime, &force}) v->resize(k);
+        for (auto* v : {&formDistance, &relaxedDistance, &area, &breakForce, &formTime, &force})
+            v->resize(k);
         key.resize(k);
         idA.resize(k);
         idB.resize(k);

@@ -1,4 +1,5 @@
-// state/contact_store.h — per-contact history (tangential spring, largest overlap) and the pair list.
+// state/contact_store.h — per-contact history (tangential spring, largest overlap) and the pair
+// list.
 #pragma once
 
 #include <cstdint>
@@ -15,18 +16,19 @@ struct ContactHistory {
 };
 
 /// Candidate particle pairs (a Verlet list) with their history, in rows: row i holds the partners j
-/// of storage index i with id[j] > id[i], sorted by id[j]. The order of force summation follows ids,
-/// so results do not depend on storage order, on when the list was rebuilt, or on thread count.
+/// of storage index i with id[j] > id[i], sorted by id[j]. The order of force summation follows
+/// ids, so results do not depend on storage order, on when the list was rebuilt, or on thread
+/// count.
 struct PairList {
-    std::vector<int> rowStart;          ///< (N + 1) offsets into the pair arrays, by storage index
-    std::vector<ParticleId> rowOwnerId; ///< (N) id of the particle owning each row at build time
-    std::vector<int> first;             ///< storage index of the lower-id particle
-    std::vector<int> second;            ///< storage index of the higher-id particle
-    std::vector<ParticleId> secondId;   ///< id of `second` (rows are sorted by it)
+    std::vector<int> rowStart;           ///< (N + 1) offsets into the pair arrays, by storage index
+    std::vector<ParticleId> rowOwnerId;  ///< (N) id of the particle owning each row at build time
+    std::vector<int> first;              ///< storage index of the lower-id particle
+    std::vector<int> second;             ///< storage index of the higher-id particle
+    std::vector<ParticleId> secondId;    ///< id of `second` (rows are sorted by it)
     std::vector<ContactHistory> history;
-    std::vector<int> bond;              ///< index into the bond store, −1 when unbonded
-    std::vector<int> incomingStart;     ///< (N + 1) offsets into incoming
-    std::vector<int> incoming;          ///< pairs in which a particle is `second`, by partner id
+    std::vector<int> bond;           ///< index into the bond store, −1 when unbonded
+    std::vector<int> incomingStart;  ///< (N + 1) offsets into incoming
+    std::vector<int> incoming;       ///< pairs in which a particle is `second`, by partner id
 
     int size() const { return static_cast<int>(first.size()); }
 };

@@ -12,15 +12,15 @@ namespace tabletsim {
 /// Hot arrays (position, velocity, force) apart from cold ones (id, material). Storage index i is
 /// not the particle id: particles may be reordered or removed; ids stay.
 struct ParticleStore {
-    Matrix3X position;        ///< (3 x N) centre [m]
-    Matrix3X velocity;        ///< (3 x N) [m/s]
-    Matrix3X angularVelocity; ///< (3 x N) ω [rad/s]
-    Matrix3X force;           ///< (3 x N) total force of the last evaluation [N]
-    Matrix3X torque;          ///< (3 x N) total torque of the last evaluation [N·m]
-    std::vector<double> radius;   ///< [m]
-    std::vector<double> mass;     ///< m = ρ·4/3·π·R³ [kg]
-    std::vector<double> inertia;  ///< I = 2/5·m·R² [kg·m²]
-    std::vector<ParticleId> id;   ///< stable id
+    Matrix3X position;                   ///< (3 x N) centre [m]
+    Matrix3X velocity;                   ///< (3 x N) [m/s]
+    Matrix3X angularVelocity;            ///< (3 x N) ω [rad/s]
+    Matrix3X force;                      ///< (3 x N) total force of the last evaluation [N]
+    Matrix3X torque;                     ///< (3 x N) total torque of the last evaluation [N·m]
+    std::vector<double> radius;          ///< [m]
+    std::vector<double> mass;            ///< m = ρ·4/3·π·R³ [kg]
+    std::vector<double> inertia;         ///< I = 2/5·m·R² [kg·m²]
+    std::vector<ParticleId> id;          ///< stable id
     std::vector<std::uint8_t> material;  ///< index into Model::materials
 
     int size() const { return static_cast<int>(radius.size()); }
@@ -28,7 +28,10 @@ struct ParticleStore {
     /// Appends one particle at rest; returns its storage index.
     int add(ParticleId pid, const Vec3& x, double r, double density, std::uint8_t mat) {
         const int n = size();
-        auto grow = [n](Matrix3X& m) { m.conservativeResize(3, n + 1); m.col(n).setZero(); };
+        auto grow = [n](Matrix3X& m) {
+            m.conservativeResize(3, n + 1);
+            m.col(n).setZero();
+        };
         grow(position);
         grow(velocity);
         grow(angularVelocity);

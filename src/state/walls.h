@@ -38,20 +38,21 @@ struct WallMotion {
 struct Wall {
     enum class Kind { kPlane, kCylinder } kind = Kind::kPlane;
     std::string name;
-    Vec3 point = Vec3::Zero();     ///< plane: a point on it; cylinder: a point on the axis [m]
-    Vec3 normal = Vec3::UnitZ();   ///< plane: unit normal towards the particles; cylinder: axis
-    double radius = 0.0;           ///< cylinder radius [m]
+    Vec3 point = Vec3::Zero();    ///< plane: a point on it; cylinder: a point on the axis [m]
+    Vec3 normal = Vec3::UnitZ();  ///< plane: unit normal towards the particles; cylinder: axis
+    double radius = 0.0;          ///< cylinder radius [m]
     double zMin = -std::numeric_limits<double>::infinity();  ///< cylinder extent along z [m]
     double zMax = std::numeric_limits<double>::infinity();
     Vec3 velocity = Vec3::Zero();  ///< current translational velocity [m/s]
     WallMotion motion;             ///< planes: prescribed motion of point.z along z
     int material = 0;
-    bool enabled = true;           ///< a disabled wall touches nothing (e.g. the upper punch during the fill)
+    bool enabled =
+        true;  ///< a disabled wall touches nothing (e.g. the upper punch during the fill)
 
     // Recorded by the engine at every force evaluation:
-    Vec3 force = Vec3::Zero();     ///< total force the particles exert on the wall [N]
-    double normalForce = 0.0;      ///< Σ of the normal force magnitudes on the wall [N]
-    int contacts = 0;              ///< particles touching it
+    Vec3 force = Vec3::Zero();  ///< total force the particles exert on the wall [N]
+    double normalForce = 0.0;   ///< Σ of the normal force magnitudes on the wall [N]
+    int contacts = 0;           ///< particles touching it
 };
 
 }  // namespace tabletsim

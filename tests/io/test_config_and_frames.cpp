@@ -1,4 +1,5 @@
-// tests/io/test_config_and_frames.cpp — config parsing and round trip; VTK frames read back with VTK.
+// tests/io/test_config_and_frames.cpp — config parsing and round trip; VTK frames read back with
+// VTK.
 #include <gtest/gtest.h>
 #include <vtkDataArray.h>
 #include <vtkFieldData.h>
@@ -14,9 +15,9 @@
 
 #include "io/config.h"
 #include "io/csv.h"
-#include "scenario/die.h"
 #include "io/vtk_writer.h"
 #include "scenario/build.h"
+#include "scenario/die.h"
 #include "scenario/free_run.h"
 
 using namespace tabletsim;
@@ -76,7 +77,8 @@ TEST(Config, ResolvedConfigReproducesTheRun) {
 }
 
 TEST(Config, WallConstantsDefaultToThePellets) {
-    const RunConfig c = parseConfig("[materials.pellet]\nk = 500.0\nB = 0.5\n[materials.wall]\nB = 0.2\n", "t.toml");
+    const RunConfig c = parseConfig(
+        "[materials.pellet]\nk = 500.0\nB = 0.5\n[materials.wall]\nB = 0.2\n", "t.toml");
     const MaterialConfig* wall = c.material("wall");
     ASSERT_NE(wall, nullptr);
     EXPECT_EQ(wall->k, 500.0);  // inherited
@@ -90,7 +92,8 @@ TEST(Config, UnknownKeyNamesLineAndKey) {
     } catch (const ConfigProblems& e) {
         ASSERT_EQ(e.problems().size(), 1u);
         EXPECT_EQ(e.problems()[0].key, "die.diamter");
-        EXPECT_NE(std::string(e.what()).find("line 3: unknown key die.diamter"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("line 3: unknown key die.diamter"), std::string::npos)
+            << e.what();
     }
 }
 
@@ -98,16 +101,19 @@ TEST(Config, DiameterFileIsReadAndUsedInOrder) {
     const fs::path dir = fs::temp_directory_path() / "tabletsim_diameters";
     fs::create_directories(dir);
     std::ofstream(dir / "sizes.csv") << "diameter_m\n0.8e-3\n# a comment\n0.9e-3\n0.75e-3\n";
-    std::ofstream(dir / "c.toml") << "[particles]\ncount = 3\nsize_distribution = \"file\"\ndiameter_file = \"sizes.csv\"\n";
+    std::ofstream(dir / "c.toml")
+        << "[particles]\ncount = 3\nsize_distribution = \"file\"\ndiameter_file = \"sizes.csv\"\n";
     const RunConfig c = loadConfig((dir / "c.toml").string());
     ASSERT_EQ(c.particles.diameterList.size(), 3u);
     Rng rng(1);
     const std::vector<double> d = drawDiameters(c.particles, 3, rng);
-    EXPECT_EQ(d, (std::vector<double>{0.8e-3, 0.9e-3, 0.75e-3}));  // the list itself when counts agree
+    EXPECT_EQ(d,
+              (std::vector<double>{0.8e-3, 0.9e-3, 0.75e-3}));  // the list itself when counts agree
     const std::vector<double> sample = drawDiameters(c.particles, 50, rng);
     for (double x : sample) EXPECT_TRUE(x == 0.8e-3 || x == 0.9e-3 || x == 0.75e-3);
     std::ofstream(dir / "bad.csv") << "0.8e-3\nabc\n";
-    std::ofstream(dir / "b.toml") << "[particles]\nsize_distribution = \"file\"\ndiameter_file = \"bad.csv\"\n";
+    std::ofstream(dir / "b.toml")
+        << "[particles]\nsize_distribution = \"file\"\ndiameter_file = \"bad.csv\"\n";
     EXPECT_THROW(loadConfig((dir / "b.toml").string()), ConfigError);
     fs::remove_all(dir);
 }
@@ -140,7 +146,8 @@ TEST(Frames, ParticleFramesReadBackWithVtk) {
     reader->Update();
     vtkPolyData* pd = reader->GetOutput();
     ASSERT_EQ(pd->GetNumberOfPoints(), 2);
-    for (const char* array : {"id", "radius", "velocity", "angular_velocity", "force", "coordination"})
+    for (const char* array :
+         {"id", "radius", "velocity", "angular_velocity", "force", "coordination"})
         EXPECT_NE(pd->GetPointData()->GetArray(array), nullptr) << array;
     const std::vector<int> byId = indexById(state.particles);
     for (int id = 0; id < 2; ++id) {
@@ -160,10 +167,12 @@ TEST(Frames, ParticleFramesReadBackWithVtk) {
     std::stringstream text;
     text << in.rdbuf();
     const std::string pvd = text.str();
-    const std::regex entry("timestep=\"([^\"]+)\" part=\"0\" file=\"(particles/particles_[0-9]{6}\\.vtp)\"");
+    const std::regex entry(
+        "timestep=\"([^\"]+)\" part=\"0\" file=\"(particles/particles_[0-9]{6}\\.vtp)\"");
     int listed = 0;
     double lastT = -1;
-    for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(pvd.begin(), pvd.end(), entry);
+         it != std::sregex_iterator(); ++it) {
         const double t = std::stod((*it)[1]);
         EXPECT_GE(t, lastT);
         lastT = t;
@@ -175,7 +184,8 @@ TEST(Frames, ParticleFramesReadBackWithVtk) {
     fs::remove_all(dir);
 }
 
-// trajectories.csv: header, one row per particle per instant in id order, and the final state exact.
+// trajectories.csv: header, one row per particle per instant in id order, and the final state
+// exact.
 TEST(Frames, TrajectoriesCsvHoldsEveryInstant) {
     const fs::path path = fs::temp_directory_path() / "tabletsim_traj.csv";
     RunConfig c = loadConfig(TABLETSIM_SOURCE_DIR "/examples/free/drop.toml");

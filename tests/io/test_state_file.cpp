@@ -1,4 +1,5 @@
-// tests/io/test_state_file.cpp — fill_state.h5 round trip (bitwise continuation), damaged files, series.h5.
+// tests/io/test_state_file.cpp — fill_state.h5 round trip (bitwise continuation), damaged files,
+// series.h5.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -32,7 +33,8 @@ std::vector<double> finalState(const DieSimulation& sim) {
     std::vector<double> v;
     for (int i : indexById(s.particles)) {
         if (i < 0) continue;
-        for (int c = 0; c < 3; ++c) v.insert(v.end(), {s.particles.position(c, i), s.particles.velocity(c, i)});
+        for (int c = 0; c < 3; ++c)
+            v.insert(v.end(), {s.particles.position(c, i), s.particles.velocity(c, i)});
     }
     v.push_back(s.time);
     v.push_back(static_cast<double>(s.bonds.aliveCount()));

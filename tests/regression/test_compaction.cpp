@@ -53,7 +53,8 @@ TEST(Compaction, SmallCycleMatchesGolden) {
         f.push_back(row.upperForce);
     }
     std::vector<double> curve;
-    for (double at : {3.8e-3, 3.5e-3, 3.3e-3, 3.1e-3, 3.0e-3}) curve.push_back(forceAtPosition(z, f, at));
+    for (double at : {3.8e-3, 3.5e-3, 3.3e-3, 3.1e-3, 3.0e-3})
+        curve.push_back(forceAtPosition(z, f, at));
     const std::vector<GoldenQuantity> quantities = {
         {"max_upper_force_N", {r.maxUpperForce}, 0.05, 0.0},
         {"max_lower_force_N", {r.maxLowerForce}, 0.05, 0.0},
@@ -62,10 +63,14 @@ TEST(Compaction, SmallCycleMatchesGolden) {
         {"S_t_final_N", {r.strengthFinal}, 0.03, 0.0},
         {"loading_force_at_3.8_3.5_3.3_3.1_3.0_mm_N", curve, 0.05, 1e-3},
     };
-    const auto problems = compareGolden(TABLETSIM_SOURCE_DIR "/tests/golden/compaction_small.json", quantities);
+    const auto problems =
+        compareGolden(TABLETSIM_SOURCE_DIR "/tests/golden/compaction_small.json", quantities);
     for (const std::string& p : problems) ADD_FAILURE() << p;
-    std::printf("small cycle: max force %.4f N, bonds %d at max, %d final, S_t %.4g N, %lld steps, %.1f s\n",
-                r.maxUpperForce, r.bondsAtMax, r.bondsFinal, r.strengthFinal, static_cast<long long>(r.steps), r.wallTime);
+    std::printf(
+        "small cycle: max force %.4f N, bonds %d at max, %d final, S_t %.4g N, %lld steps, %.1f "
+        "s\n",
+        r.maxUpperForce, r.bondsAtMax, r.bondsFinal, r.strengthFinal,
+        static_cast<long long>(r.steps), r.wallTime);
 }
 
 // Physics sanity: along the loading stroke the punch force and the bond count only rise.
@@ -117,7 +122,8 @@ TEST(Compaction, PaperCaseForceAndBondsRiseThroughTheFourThicknesses) {
         const double bonds = forceAtPosition(z, b, thickness[k]);
         EXPECT_GT(force, lastForce) << thickness[k];
         EXPECT_GT(bonds, lastBonds) << thickness[k];
-        EXPECT_NEAR(force / c.output.forceScale / 1e3, measuredKn[k], 0.15 * measuredKn[k]) << thickness[k];
+        EXPECT_NEAR(force / c.output.forceScale / 1e3, measuredKn[k], 0.15 * measuredKn[k])
+            << thickness[k];
         std::printf("h = %.2f mm: %.2f kN press-equivalent, %.0f bonds\n", 1e3 * thickness[k],
                     force / c.output.forceScale / 1e3, bonds);
         lastForce = force;

@@ -1,4 +1,5 @@
-// tests/regression/test_fill.cpp — die fill: the paper's 616 pellets, volume fill with scrape-off, warnings.
+// tests/regression/test_fill.cpp — die fill: the paper's 616 pellets, volume fill with scrape-off,
+// warnings.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,13 +41,16 @@ TEST(DieFill, PaperPourSettlesWithCorePackingOfRandomPacking) {
     EXPECT_LT(r.bed.fillHeight, 7.5e-3);
     EXPECT_GT(r.bed.meanCoordination, 3.0);
     // Settled: translational kinetic energy per particle below the threshold.
-    EXPECT_LT(kineticEnergy(sim.state(), sim.workspace()).translational / r.particles, c.fill.keThreshold);
+    EXPECT_LT(kineticEnergy(sim.state(), sim.workspace()).translational / r.particles,
+              c.fill.keThreshold);
     RecordProperty("fill_height_mm", std::to_string(1e3 * r.bed.fillHeight));
     RecordProperty("packing_fraction", std::to_string(r.bed.packingFraction));
     RecordProperty("core_packing_fraction", std::to_string(r.bed.corePackingFraction));
-    std::printf("paper fill: height %.3f mm, packing %.3f (core %.3f), coordination %.2f, %lld steps, %.3f s simulated, %.1f s wall\n",
-                1e3 * r.bed.fillHeight, r.bed.packingFraction, r.bed.corePackingFraction,
-                r.bed.meanCoordination, static_cast<long long>(r.steps), r.simulatedTime, r.wallTime);
+    std::printf(
+        "paper fill: height %.3f mm, packing %.3f (core %.3f), coordination %.2f, %lld steps, %.3f "
+        "s simulated, %.1f s wall\n",
+        1e3 * r.bed.fillHeight, r.bed.packingFraction, r.bed.corePackingFraction,
+        r.bed.meanCoordination, static_cast<long long>(r.steps), r.simulatedTime, r.wallTime);
 }
 
 // Volume mode fills as a press does: overfill, scrape off everything above the die table.
@@ -62,7 +66,8 @@ TEST(DieFill, VolumeModeScrapesOffAboveTheTable) {
     EXPECT_EQ(r.particles + r.removed, r.generated);
     expectInsideDie(sim);
     const ParticleStore& p = sim.state().particles;
-    for (int i = 0; i < p.size(); ++i) EXPECT_LE(p.position(2, i) + p.radius[i], c.die.depth * 1.001);
+    for (int i = 0; i < p.size(); ++i)
+        EXPECT_LE(p.position(2, i) + p.radius[i], c.die.depth * 1.001);
     EXPECT_FALSE(r.bedAboveTable);
     EXPECT_TRUE(r.warnings.empty());
     // The die is full: the bed reaches near the table.
@@ -100,6 +105,7 @@ TEST(DieFill, UnplaceableParticlesAreAModelError) {
         sim.fill({});
         FAIL() << "expected a ModelError";
     } catch (const ModelError& e) {
-        EXPECT_NE(std::string(e.what()).find("raise fill.region_height"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("raise fill.region_height"), std::string::npos)
+            << e.what();
     }
 }

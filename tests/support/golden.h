@@ -1,4 +1,5 @@
-// tests/support/golden.h — golden-file comparison: each quantity carries its own rtol/atol in the file.
+// tests/support/golden.h — golden-file comparison: each quantity carries its own rtol/atol in the
+// file.
 #pragma once
 
 #include <cmath>
@@ -32,16 +33,20 @@ inline bool regenerateGolden() {
 
 /// Compares quantities against the golden file; returns one line per mismatch (empty = pass).
 /// With regeneration on, writes the file instead (keeping the tolerances given here).
-inline std::vector<std::string> compareGolden(const std::string& path, const std::vector<GoldenQuantity>& actual) {
+inline std::vector<std::string> compareGolden(const std::string& path,
+                                              const std::vector<GoldenQuantity>& actual) {
     std::vector<std::string> problems;
     if (regenerateGolden()) {
         nlohmann::json j = nlohmann::json::object();
-        for (const GoldenQuantity& q : actual) j[q.name] = {{"values", q.values}, {"rtol", q.rtol}, {"atol", q.atol}};
+        for (const GoldenQuantity& q : actual)
+            j[q.name] = {{"values", q.values}, {"rtol", q.rtol}, {"atol", q.atol}};
         std::ofstream(path) << j.dump(2) << "\n";
         return problems;
     }
     std::ifstream in(path);
-    if (!in) return {path + ": missing golden file; run with TABLETSIM_REGENERATE_GOLDEN=1 to create it"};
+    if (!in)
+        return {path +
+                ": missing golden file; run with TABLETSIM_REGENERATE_GOLDEN=1 to create it"};
     const nlohmann::json golden = nlohmann::json::parse(in);
     for (const GoldenQuantity& q : actual) {
         if (!golden.contains(q.name)) {
@@ -52,14 +57,15 @@ inline std::vector<std::string> compareGolden(const std::string& path, const std
         const std::vector<double> expected = g["values"].get<std::vector<double>>();
         const double rtol = g["rtol"].get<double>(), atol = g["atol"].get<double>();
         if (expected.size() != q.values.size()) {
-            problems.push_back(q.name + ": " + std::to_string(q.values.size()) + " values, golden has " +
-                               std::to_string(expected.size()));
+            problems.push_back(q.name + ": " + std::to_string(q.values.size()) +
+                               " values, golden has " + std::to_string(expected.size()));
             continue;
         }
         for (size_t i = 0; i < expected.size(); ++i)
             if (!withinTolerance(q.values[i], expected[i], rtol, atol))
-                problems.push_back(q.name + "[" + std::to_string(i) + "] = " + std::to_string(q.values[i]) +
-                                   ", golden " + std::to_string(expected[i]) + " (rtol " + std::to_string(rtol) +
+                problems.push_back(q.name + "[" + std::to_string(i) +
+                                   "] = " + std::to_string(q.values[i]) + ", golden " +
+                                   std::to_string(expected[i]) + " (rtol " + std::to_string(rtol) +
                                    ", atol " + std::to_string(atol) + ")");
     }
     return problems;

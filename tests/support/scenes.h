@@ -1,4 +1,5 @@
-// tests/support/scenes.h — small hand-built scenes for the physics tests (two spheres, a plane, an incline).
+// tests/support/scenes.h — small hand-built scenes for the physics tests (two spheres, a plane, an
+// incline).
 #pragma once
 
 #include <cmath>
@@ -20,8 +21,8 @@ inline Model modelWith(const ContactLaw& law, Unloading unloading, double mu = 0
     mat.density = kPelletDensity;
     m.materials = {mat};
     m.unloading = unloading;
-    m.timeStep.stiffnessFactor = stiffnessFactor > 0.0 ? stiffnessFactor
-                                 : defaultStiffnessFactor(unloading);
+    m.timeStep.stiffnessFactor =
+        stiffnessFactor > 0.0 ? stiffnessFactor : defaultStiffnessFactor(unloading);
     m.gravity = Vec3(0, 0, -gravity);
     return m;
 }
@@ -43,9 +44,9 @@ struct Collision {
     int steps = 0;
 };
 
-/// Two equal pellets approaching head-on along x at relative speed v0 (or one pellet against a plane
-/// when withWall), started `gap` apart (which sets the phase of the steps at first touch); runs until
-/// they separate.
+/// Two equal pellets approaching head-on along x at relative speed v0 (or one pellet against a
+/// plane when withWall), started `gap` apart (which sets the phase of the steps at first touch);
+/// runs until they separate.
 inline Collision collide(const Model& modelIn, double v0, bool withWall, double gap = 1e-7,
                          double radius = kPelletRadius) {
     Model model = modelIn;
@@ -69,8 +70,9 @@ inline Collision collide(const Model& modelIn, double v0, bool withWall, double 
     for (int k = 0; k < 10000000; ++k) {
         step(model, s, ws);
         ++out.steps;
-        const double overlap = withWall ? radius - s.particles.position(0, 0)
-                                        : 2 * radius - (s.particles.position(0, 1) - s.particles.position(0, 0));
+        const double overlap =
+            withWall ? radius - s.particles.position(0, 0)
+                     : 2 * radius - (s.particles.position(0, 1) - s.particles.position(0, 0));
         out.peakOverlap = std::max(out.peakOverlap, overlap);
         if (overlap > 0) touched = true;
         if (touched && overlap < 0) break;

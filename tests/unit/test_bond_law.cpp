@@ -1,5 +1,5 @@
-// tests/unit/test_bond_law.cpp — the bond model of MODEL.md §4 against its formulas, and a pair pressed
-// then pulled apart through the engine.
+// tests/unit/test_bond_law.cpp — the bond model of MODEL.md §4 against its formulas, and a pair
+// pressed then pulled apart through the engine.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -26,7 +26,8 @@ TEST(BondLaw, IntersectionAreaIsTheClosedForm) {
     EXPECT_NEAR(intersectionArea(R1, R1, 0.8e-3), kPi * (R1 * R1 - 0.16e-6), 1e-20);
     // Unequal: ρ = √(4d²R1² − (d² − R2² + R1²)²)/(2d).
     for (double d : {0.80e-3, 0.83e-3, 0.849e-3}) {
-        const double rho = std::sqrt(4 * d * d * R1 * R1 - std::pow(d * d - R2 * R2 + R1 * R1, 2)) / (2 * d);
+        const double rho =
+            std::sqrt(4 * d * d * R1 * R1 - std::pow(d * d - R2 * R2 + R1 * R1, 2)) / (2 * d);
         EXPECT_NEAR(intersectionArea(R1, R2, d), kPi * rho * rho, 1e-12 * kPi * rho * rho) << d;
     }
     EXPECT_EQ(intersectionArea(R1, R2, S), 0.0);
@@ -39,22 +40,22 @@ TEST(BondLaw, ShapeFollowsEq2AndEq5) {
     EXPECT_EQ(b.formDistance, rf);
     EXPECT_DOUBLE_EQ(b.relaxedDistance, rf + (S - rf) * 0.4);  // Eq. 2
     EXPECT_DOUBLE_EQ(b.area, intersectionArea(R1, R2, rf));
-    EXPECT_DOUBLE_EQ(b.breakForce, 2e6 * b.area);              // Eq. 5
-    EXPECT_DOUBLE_EQ(shapeAt(1.0, rf).relaxedDistance, S);     // k_rel = 1: fully relaxed
-    EXPECT_DOUBLE_EQ(shapeAt(0.0, rf).relaxedDistance, rf);    // k_rel = 0: no relaxation
+    EXPECT_DOUBLE_EQ(b.breakForce, 2e6 * b.area);            // Eq. 5
+    EXPECT_DOUBLE_EQ(shapeAt(1.0, rf).relaxedDistance, S);   // k_rel = 1: fully relaxed
+    EXPECT_DOUBLE_EQ(shapeAt(0.0, rf).relaxedDistance, rf);  // k_rel = 0: no relaxation
 }
 
 TEST(BondLaw, FourBranchesAreTheFormulas) {
     const BondShape b = shapeAt(0.5, S - 8e-5);
     const double rf = b.formDistance, rr = b.relaxedDistance, w = rr - rf, dr = S - rr;
     auto f = [](double d) { return kLaw.force(d); };
-    const double r1 = rf - 1e-5;           // r ≤ R_f
+    const double r1 = rf - 1e-5;  // r ≤ R_f
     EXPECT_DOUBLE_EQ(bondForce(kLaw, S, b, r1).force, f(S - r1));
-    const double r2 = rf + 0.3 * w;        // R_f < r ≤ R_r
+    const double r2 = rf + 0.3 * w;  // R_f < r ≤ R_r
     EXPECT_NEAR(bondForce(kLaw, S, b, r2).force, f(S - r2) * (rr - r2) / w, 1e-15);
-    const double r3 = rr + 0.6 * w;        // R_r < r < R_r + w
+    const double r3 = rr + 0.6 * w;  // R_r < r < R_r + w
     EXPECT_NEAR(bondForce(kLaw, S, b, r3).force, -f(dr + (r3 - rr)) * (r3 - rr) / w, 1e-15);
-    const double r4 = rr + 1.7 * w;        // r ≥ R_r + w
+    const double r4 = rr + 1.7 * w;  // r ≥ R_r + w
     EXPECT_DOUBLE_EQ(bondForce(kLaw, S, b, r4).force, -f(dr + (r4 - rr)));
 }
 
@@ -63,7 +64,8 @@ TEST(BondLaw, ContinuousZeroAtRestAndPointSymmetric) {
     const double rf = b.formDistance, rr = b.relaxedDistance, w = rr - rf;
     const double eps = 1e-13;
     for (double at : {rf, rr, rr + w}) {
-        const double below = bondForce(kLaw, S, b, at - eps).force, above = bondForce(kLaw, S, b, at + eps).force;
+        const double below = bondForce(kLaw, S, b, at - eps).force,
+                     above = bondForce(kLaw, S, b, at + eps).force;
         EXPECT_NEAR(below, above, 1e-6 * std::max(1.0, std::abs(below)) * 1e-3) << "at " << at;
     }
     EXPECT_EQ(bondForce(kLaw, S, b, rr).force, 0.0);
@@ -77,16 +79,21 @@ TEST(BondLaw, NoSmoothingZoneWhenKrelIsZero) {
     const BondShape b = shapeAt(0.0, S - 8e-5);
     const double rr = b.relaxedDistance, dr = S - rr;
     ASSERT_EQ(rr, b.formDistance);
-    EXPECT_DOUBLE_EQ(bondForce(kLaw, S, b, rr).force, kLaw.force(dr));        // at R_r = R_f: collision force
-    EXPECT_NEAR(bondForce(kLaw, S, b, rr + 1e-6).force, -kLaw.force(dr + 1e-6), 1e-14);  // just beyond: its mirror
+    EXPECT_DOUBLE_EQ(bondForce(kLaw, S, b, rr).force,
+                     kLaw.force(dr));  // at R_r = R_f: collision force
+    EXPECT_NEAR(bondForce(kLaw, S, b, rr + 1e-6).force, -kLaw.force(dr + 1e-6),
+                1e-14);  // just beyond: its mirror
 }
 
 TEST(BondLaw, StiffnessIsTheDerivativeMagnitude) {
     const BondShape b = shapeAt(0.5, S - 8e-5);
     const double w = b.relaxedDistance - b.formDistance;
-    for (double r : {b.formDistance - 1e-5, b.formDistance + 0.5 * w, b.relaxedDistance + 0.5 * w, b.relaxedDistance + 2 * w}) {
+    for (double r : {b.formDistance - 1e-5, b.formDistance + 0.5 * w, b.relaxedDistance + 0.5 * w,
+                     b.relaxedDistance + 2 * w}) {
         const double h = 1e-10;
-        const double numeric = std::abs(bondForce(kLaw, S, b, r + h).force - bondForce(kLaw, S, b, r - h).force) / (2 * h);
+        const double numeric =
+            std::abs(bondForce(kLaw, S, b, r + h).force - bondForce(kLaw, S, b, r - h).force) /
+            (2 * h);
         const double k = bondForce(kLaw, S, b, r).stiffness;
         // The L branches report f'·L + f/w, an upper bound of |dF/dr| (equal where f' and f/w add).
         EXPECT_GE(k, numeric * (1 - 1e-6)) << r;
@@ -97,16 +104,16 @@ TEST(BondLaw, StiffnessIsTheDerivativeMagnitude) {
 TEST(BondLaw, ThresholdsAreExact) {
     BondParams p;
     p.minForce = 0.02;
-    EXPECT_FALSE(bondForms(p, 0.02));               // exactly F_mb: not exceeded
+    EXPECT_FALSE(bondForms(p, 0.02));  // exactly F_mb: not exceeded
     EXPECT_TRUE(bondForms(p, std::nextafter(0.02, 1.0)));
     const double rf = S - 5e-5;
     const double boundary = p.reformLimit * rf + (1 - p.reformLimit) * S;  // Eq. 4
     EXPECT_FALSE(bondReforms(p, rf, S, boundary));
     EXPECT_TRUE(bondReforms(p, rf, S, std::nextafter(boundary, 0.0)));
     EXPECT_NEAR(S - boundary, 1.05 * (S - rf), 1e-18);  // overlap 5 % beyond the forming overlap
-    EXPECT_FALSE(bondBreaks(-0.5, 0.5));            // exactly F_BMax: holds
+    EXPECT_FALSE(bondBreaks(-0.5, 0.5));                // exactly F_BMax: holds
     EXPECT_TRUE(bondBreaks(std::nextafter(-0.5, -1.0), 0.5));
-    EXPECT_FALSE(bondBreaks(+10.0, 0.5));           // compression never breaks a bond
+    EXPECT_FALSE(bondBreaks(+10.0, 0.5));  // compression never breaks a bond
 }
 
 namespace {
@@ -167,7 +174,8 @@ TEST(BondLaw, PairPressedThenPulledFormsReformsAndBreaksWhereExpected) {
         }
         if (pair.bond() >= 0 && pair.s.bonds.formDistance[pair.bond()] != lastFormDistance) {
             const double rf = lastFormDistance;
-            EXPECT_LT(pair.distance(), bp.reformLimit * rf + (1 - bp.reformLimit) * S);  // Eq. 4 met
+            EXPECT_LT(pair.distance(),
+                      bp.reformLimit * rf + (1 - bp.reformLimit) * S);  // Eq. 4 met
             EXPECT_GE(before, bp.reformLimit * rf + (1 - bp.reformLimit) * S - 1e-18);
             lastFormDistance = pair.s.bonds.formDistance[pair.bond()];
             ++reformings;

@@ -1,4 +1,5 @@
-// tests/unit/test_collisions.cpp — restitution √B, energy, peak overlap and C_c convergence of impacts.
+// tests/unit/test_collisions.cpp — restitution √B, energy, peak overlap and C_c convergence of
+// impacts.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,11 +16,13 @@ ContactLaw withB(ContactLaw law, double B) {
     law.B = B;
     return law;
 }
-ContactLaw linear(double B) { return ContactLaw{900.0, 0.0, 0.0, B}; }
+ContactLaw linear(double B) {
+    return ContactLaw{900.0, 0.0, 0.0, B};
+}
 }  // namespace
 
-// MODEL.md §2: a collision returns the fraction B of the work done on it, so e = √B whatever k, a, A.
-// Checked for B ∈ {0.1, 0.25, 0.5, 0.81}, both unloading variants, Eq. 1 at pellet scale and a
+// MODEL.md §2: a collision returns the fraction B of the work done on it, so e = √B whatever k, a,
+// A. Checked for B ∈ {0.1, 0.25, 0.5, 0.81}, both unloading variants, Eq. 1 at pellet scale and a
 // linear law, particle–particle and particle–wall, speeds 0.01–1 m/s, default time-step rule.
 TEST(Restitution, EqualsSqrtBWithin1e3) {
     for (Unloading u : {Unloading::kPaper, Unloading::kPlastic})
@@ -54,8 +57,10 @@ TEST(Restitution, LinearPeakOverlapIsClosedForm) {
     for (bool wall : {false, true})
         for (double v0 : {0.01, 0.1, 1.0}) {
             const double mEff = wall ? m : 0.5 * m;
-            const Collision c = collide(modelWith(linear(1.0), Unloading::kPlastic, 0, 0, 0.03), v0, wall);
-            EXPECT_NEAR(c.peakOverlap, v0 * std::sqrt(mEff / 900.0), 1e-3 * v0 * std::sqrt(mEff / 900.0))
+            const Collision c =
+                collide(modelWith(linear(1.0), Unloading::kPlastic, 0, 0, 0.03), v0, wall);
+            EXPECT_NEAR(c.peakOverlap, v0 * std::sqrt(mEff / 900.0),
+                        1e-3 * v0 * std::sqrt(mEff / 900.0))
                 << (wall ? "wall" : "pair") << " v0=" << v0;
         }
 }
@@ -75,15 +80,18 @@ TEST(Restitution, ConvergesAsStiffnessFactorIsLowered) {
             double worstE = 0, worstOverlap = 0;
             for (int phase = 0; phase < 8; ++phase) {
                 const double gap = v0 * 1e-7 * (1 + phase) * cc / c0;
-                const Collision c = collide(modelWith(withB(kPaper, B), u, 0, 0, cc), v0, false, gap);
+                const Collision c =
+                    collide(modelWith(withB(kPaper, B), u, 0, 0, cc), v0, false, gap);
                 worstE = std::max(worstE, std::abs(c.restitution - std::sqrt(B)));
-                worstOverlap = std::max(worstOverlap, std::abs(c.peakOverlap - refOverlap) / refOverlap);
+                worstOverlap =
+                    std::max(worstOverlap, std::abs(c.peakOverlap - refOverlap) / refOverlap);
             }
             errE.push_back(worstE);
             errOverlap.push_back(worstOverlap);
         }
         for (size_t k = 1; k < errE.size(); ++k) {
-            EXPECT_TRUE(errE[k] < errE[k - 1] || errE[k] < 5e-5) << "level " << k << ": " << errE[k];
+            EXPECT_TRUE(errE[k] < errE[k - 1] || errE[k] < 5e-5)
+                << "level " << k << ": " << errE[k];
             EXPECT_TRUE(errOverlap[k] < errOverlap[k - 1] || errOverlap[k] < 5e-5)
                 << "level " << k << ": " << errOverlap[k];
         }

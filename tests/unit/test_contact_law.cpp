@@ -48,7 +48,8 @@ TEST(ContactLaw, PlasticResidualOverlapIsClosedForm) {
     const ContactLaw linear{1000.0, 0.0, 0.0, 0.25};
     EXPECT_NEAR(linear.plasticResidual(1e-4), 0.75e-4, 1e-18);
     for (double dMax : {1e-6, 3e-5, 1e-4}) {
-        const double expected = dMax - 2.0 * kPaperLaw.B * kPaperLaw.work(dMax) / kPaperLaw.force(dMax);
+        const double expected =
+            dMax - 2.0 * kPaperLaw.B * kPaperLaw.work(dMax) / kPaperLaw.force(dMax);
         EXPECT_DOUBLE_EQ(kPaperLaw.plasticResidual(dMax), expected);
     }
 }
@@ -80,8 +81,10 @@ TEST(ContactLaw, PlasticUnloadingReturnsFractionBOfTheWork) {
     double returned = 0.0;
     for (int i = 0; i < n; ++i) {
         const double d0 = dp + (peak - dp) * i / n, d1 = dp + (peak - dp) * (i + 1) / n;
-        returned += 0.5 * (plasticNormalForce(kPaperLaw, d0, dMax).force +
-                           plasticNormalForce(kPaperLaw, d1, dMax).force) * (d1 - d0);
+        returned += 0.5 *
+                    (plasticNormalForce(kPaperLaw, d0, dMax).force +
+                     plasticNormalForce(kPaperLaw, d1, dMax).force) *
+                    (d1 - d0);
     }
     EXPECT_NEAR(returned, kPaperLaw.B * kPaperLaw.work(peak), 1e-9 * kPaperLaw.work(peak));
 }

@@ -1,4 +1,5 @@
-// tests/unit/test_determinism.cpp — same seed, same state: across runs, thread counts and storage orders.
+// tests/unit/test_determinism.cpp — same seed, same state: across runs, thread counts and storage
+// orders.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -26,8 +27,8 @@ std::vector<double> snapshot(const State& s) {
     std::vector<double> out;
     for (int i : byId) {
         if (i < 0) continue;
-        for (const Matrix3X* m : {&s.particles.position, &s.particles.velocity, &s.particles.angularVelocity,
-                                  &s.particles.force})
+        for (const Matrix3X* m : {&s.particles.position, &s.particles.velocity,
+                                  &s.particles.angularVelocity, &s.particles.force})
             for (int c = 0; c < 3; ++c) out.push_back((*m)(c, i));
     }
     out.push_back(s.time);
@@ -47,7 +48,8 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
         if (reorderMidway && k == steps / 2) {
             // Reverse storage order, then a random-looking interleave: ids stay, storage changes.
             std::vector<int> order(sim.state().particles.size());
-            for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>((i * 389) % order.size());
+            for (size_t i = 0; i < order.size(); ++i)
+                order[i] = static_cast<int>((i * 389) % order.size());
             reorderParticles(sim.state(), sim.workspace(), order);
         }
         step(sim.model(), sim.state(), sim.workspace());

@@ -1,4 +1,5 @@
-// tests/unit/test_motion.cpp — free fall, Coulomb friction, and a sphere rolling or sliding down an incline.
+// tests/unit/test_motion.cpp — free fall, Coulomb friction, and a sphere rolling or sliding down an
+// incline.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -53,8 +54,8 @@ TEST(Friction, StickThenSlipAtTheCoulombCap) {
 namespace {
 
 struct InclineRun {
-    double acceleration = 0.0;   ///< fitted down-slope acceleration [m/s²]
-    double maxCapRatio = 0.0;    ///< max over steps of |F_t| / (μ·F_n)
+    double acceleration = 0.0;  ///< fitted down-slope acceleration [m/s²]
+    double maxCapRatio = 0.0;   ///< max over steps of |F_t| / (μ·F_n)
 };
 
 /// A pellet released at rest on a plane tilted by theta, gravity −z; fits s = ½·a·t².
@@ -87,7 +88,8 @@ InclineRun roll(double thetaDeg, double mu) {
         t4 += t * t * t * t;
         const Wall& w = s.walls[0];
         const double ft = (w.force - w.force.dot(n) * n).norm();
-        if (w.normalForce > 0) out.maxCapRatio = std::max(out.maxCapRatio, ft / (mu * w.normalForce));
+        if (w.normalForce > 0)
+            out.maxCapRatio = std::max(out.maxCapRatio, ft / (mu * w.normalForce));
     }
     out.acceleration = 2.0 * st2 / t4;
     return out;

@@ -1,4 +1,5 @@
-// tests/unit/test_neighbors.cpp — the neighbor list finds exactly the brute-force pair and contact sets.
+// tests/unit/test_neighbors.cpp — the neighbor list finds exactly the brute-force pair and contact
+// sets.
 #include <gtest/gtest.h>
 
 #include <set>
@@ -19,7 +20,8 @@ State randomBox(int n, std::uint64_t seed, double boxEdge) {
         const Vec3 x(rng.uniform(0, boxEdge), rng.uniform(0, boxEdge), rng.uniform(0, boxEdge));
         const int idx = s.particles.add(static_cast<ParticleId>((i * 7919) % n), x,
                                         rng.uniform(0.355e-3, 0.5e-3), kPelletDensity, 0);
-        s.particles.velocity.col(idx) = Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+        s.particles.velocity.col(idx) =
+            Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
     }
     return s;
 }
@@ -30,7 +32,8 @@ std::set<std::pair<ParticleId, ParticleId>> bruteForce(const ParticleStore& p, d
         for (int j = 0; j < p.size(); ++j) {
             if (p.id[i] >= p.id[j]) continue;
             const double r = p.radius[i] + p.radius[j] + extra;
-            if ((p.position.col(i) - p.position.col(j)).squaredNorm() < r * r) out.insert({p.id[i], p.id[j]});
+            if ((p.position.col(i) - p.position.col(j)).squaredNorm() < r * r)
+                out.insert({p.id[i], p.id[j]});
         }
     return out;
 }
@@ -46,7 +49,8 @@ TEST(Neighbors, ListEqualsBruteForceWithinCutoff) {
         initialize(model, s, ws);
         std::set<std::pair<ParticleId, ParticleId>> listed;
         for (int c = 0; c < s.pairs.size(); ++c) {
-            const ParticleId a = s.particles.id[s.pairs.first[c]], b = s.particles.id[s.pairs.second[c]];
+            const ParticleId a = s.particles.id[s.pairs.first[c]],
+                             b = s.particles.id[s.pairs.second[c]];
             EXPECT_LT(a, b);
             EXPECT_EQ(b, s.pairs.secondId[c]);
             listed.insert({a, b});
@@ -69,7 +73,8 @@ TEST(Neighbors, ContactsStayExactWhileParticlesMove) {
         std::set<std::pair<ParticleId, ParticleId>> touching;
         for (int c = 0; c < s.pairs.size(); ++c)
             if (ws.pairTouching[c])
-                touching.insert({s.particles.id[s.pairs.first[c]], s.particles.id[s.pairs.second[c]]});
+                touching.insert(
+                    {s.particles.id[s.pairs.first[c]], s.particles.id[s.pairs.second[c]]});
         EXPECT_EQ(touching, bruteForce(s.particles, 0.0)) << "step " << k;
         EXPECT_GT(touching.size(), 200u);
     }
