@@ -265,7 +265,6 @@ struct ContactResult {
     double normalForce = 0.0;        ///< [N]
     double stepLimit = std::numeric_limits<double>::infinity();  ///< [s]
     double loadingForce = 0.0;                                   ///< f(δ), for bond formation [N]
-    bool touching = false;
     bool bondBroke = false;
 };
 
@@ -289,7 +288,6 @@ struct ContactResult {
     out.normalForce = normal.force;
     out.stepLimit = contactStepLimit(model.timeStep.stiffnessFactor, mEff, normal.stiffness);
     out.loadingForce = normal.loadingForce;
-    out.touching = true;
     return out;
 }
 
@@ -311,7 +309,6 @@ struct ContactResult {
         applied *= movingAwayFromRest ? 1.0 : law.B;
     }
     out.stepLimit = contactStepLimit(model.timeStep.stiffnessFactor, mEff, bf.stiffness);
-    out.touching = true;
     if (bondBreaks(applied, shape.breakForce)) {
         out.bondBroke = true;
         bonds.force[b] = 0.0;

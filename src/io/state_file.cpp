@@ -6,6 +6,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <unordered_map>
 
 #include "core/errors.h"
 
@@ -298,6 +299,9 @@ State readStateFile(const std::string& path) {
                                {Vec3(pairHist[4 * k], pairHist[4 * k + 1], pairHist[4 * k + 2]),
                                 pairHist[4 * k + 3]},
                                -1});
+        std::unordered_map<std::uint64_t, size_t> entryOfPair;
+        for (size_t e = 0; e < entries.size(); ++e)
+            entryOfPair[pairKey(entries[e].a, entries[e].b)] = e;
         for (hsize_t k = 0; k < nb; ++k) {
             const double* d = &bondData[6 * k];
             const int bi =
@@ -305,13 +309,11 @@ State readStateFile(const std::string& path) {
                       static_cast<ParticleId>(bondInts[3 * k + 1]), {d[0], d[1], d[2], d[3]}, d[4]);
             b.reformCount[bi] = static_cast<int>(bondInts[3 * k + 2]);
             b.force[bi] = d[5];
-            bool found = false;
-            for (Entry& e : entries)
-                if (e.a == b.idA[bi] && e.b == b.idB[bi]) {
-                    e.bond = bi;
-                    found = true;
-                }
-            if (!found) entries.push_back({b.idA[bi], b.idB[bi], ContactHistory{}, bi});
+            const auto it = entryOfPair.find(b.key[bi]);
+            if (it != entryOfPair.end())
+                entries[it->second].bond = bi;
+            else
+                entries.push_back({b.idA[bi], b.idB[bi], ContactHistory{}, bi});
         }
         std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) {
             return x.a != y.a ? x.a < y.a : x.b < y.b;
