@@ -69,3 +69,9 @@ if(TARGET tabletsim)
   cli_test(calibrate_bad_measured 2 "needs columns thickness_mm and max_force_kN" calibrate ${PROJECT_SOURCE_DIR}/examples/paper/tablet.toml --measured ${CONFIGS}/bad_measured.csv --out ${CLI_OUT}/cal --quiet)
   cli_test(series_without_table 2 "[series] needs seeds" series ${PROJECT_SOURCE_DIR}/examples/paper/tablet.toml --out ${CLI_OUT}/ser --quiet)
 endif()
+if(TARGET tabletsim)
+  # The series end to end: fills, tablets, and a table row per thickness with mean ± sd.
+  add_test(NAME cli.tiny_series COMMAND bash -c
+    "$<TARGET_FILE:tabletsim> series ${CONFIGS}/tiny_series.toml --out ${CLI_OUT}/tiny_series --overwrite --quiet && grep -q '^| 1.90 | [0-9.]* ± ' ${CLI_OUT}/tiny_series/series_table.md && grep -q '^| 2.10 | [0-9.]* ± ' ${CLI_OUT}/tiny_series/series_table.md && test -f ${CLI_OUT}/tiny_series/seed2_h1.90mm/series.h5 && test -f ${CLI_OUT}/tiny_series/fill_seed1.h5 && test $(wc -l < ${CLI_OUT}/tiny_series/series_table.csv) -eq 3")
+  set_tests_properties(cli.tiny_series PROPERTIES LABELS cli PROCESSORS 2)
+endif()
