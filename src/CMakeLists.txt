@@ -8,6 +8,7 @@ add_library(tabletsim_core STATIC
   scenario/free_run.cpp
   scenario/calibration.cpp
   analysis/bed_metrics.cpp
+  analysis/fields.cpp
 )
 target_include_directories(tabletsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tabletsim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
@@ -19,6 +20,9 @@ if(TABLETSIM_WITH_IO)
   find_package(tomlplusplus REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
+  # OpenVDB 10 ships only a Find module (../shared/PLATFORM.md).
+  list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+  find_package(OpenVDB REQUIRED)
 
   add_library(tabletsim_io STATIC
     io/config.cpp
@@ -27,11 +31,14 @@ if(TABLETSIM_WITH_IO)
     io/csv.cpp
     io/series_writer.cpp
     io/state_file.cpp
+    io/field_writer.cpp
+    io/vdb_file.cpp
   )
   target_include_directories(tabletsim_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(tabletsim_io
     PUBLIC tabletsim_core nlohmann_json::nlohmann_json
-    PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML hdf5::hdf5 tomlplusplus::tomlplusplus)
+    PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML hdf5::hdf5 tomlplusplus::tomlplusplus
+            OpenVDB::openvdb)
   target_compile_options(tabletsim_io PRIVATE ${TABLETSIM_WARNINGS})
 
   add_executable(tabletsim app/main.cpp app/commands.cpp)

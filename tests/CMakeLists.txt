@@ -9,6 +9,7 @@ add_executable(unit_tests
   unit/test_neighbors.cpp
   unit/test_bond_law.cpp
   unit/test_golden_helper.cpp
+  unit/test_fields.cpp
 )
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(unit_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)
@@ -59,7 +60,7 @@ endif()
 
 if(TARGET tabletsim_io)
   find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-  add_executable(io_tests io/test_config_and_frames.cpp io/test_state_file.cpp)
+  add_executable(io_tests io/test_config_and_frames.cpp io/test_state_file.cpp io/test_die_outputs.cpp)
   target_link_libraries(io_tests PRIVATE tabletsim_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML GTest::gtest_main)
   target_include_directories(io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(io_tests PRIVATE TABLETSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

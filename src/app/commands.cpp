@@ -18,6 +18,7 @@
 #include "core/errors.h"
 #include "io/config.h"
 #include "io/csv.h"
+#include "io/field_writer.h"
 #include "io/run_directory.h"
 #include "io/series_writer.h"
 #include "io/state_file.h"
@@ -145,6 +146,13 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
         vtk = std::make_unique<VtkFrameWriter>(dir, c.name);
         sinks.push_back(vtk.get());
     }
+    std::unique_ptr<FieldFrameWriter> fields;
+    if (c.output.fields) {
+        fields = std::make_unique<FieldFrameWriter>(
+            dir, c.name, FieldSettings{c.output.voxelSize, c.output.kernelWidth},
+            c.output.fieldInterval);
+        sinks.push_back(fields.get());
+    }
     const FillReport fr = fill ? sim.adoptFill(*fill) : sim.fill(sinks, std::ref(progress));
     progress.done();
     if (!fill) writeStateFile(dir + "/fill_state.h5", sim.state(), c.name);
@@ -164,6 +172,11 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
     }
     summary["steps"] = sim.state().steps;
     summary["simulated_time_s"] = sim.state().time;
+    if (vtk) summary["vtk_frames"] = vtk->framesWritten();
+    if (fields) {
+        summary["field_frames"] = fields->framesWritten();
+        summary["field_writer_wall_time_s"] = fields->seconds();
+    }
     resolved = {sim.model().timeStep.maxStep, sim.model().timeStep.stiffnessFactor,
                 sim.model().skin};
     return summary;

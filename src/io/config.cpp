@@ -373,7 +373,13 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("series_interval", c.output.seriesInterval);
         r.number("force_scale", c.output.forceScale);
         r.boolean("frames", c.output.frames);
-        r.reportUnknown("[output] keys are interval, series_interval, force_scale, frames");
+        r.boolean("fields", c.output.fields);
+        r.number("field_interval", c.output.fieldInterval);
+        r.number("voxel_size", c.output.voxelSize);
+        r.number("kernel_width", c.output.kernelWidth);
+        r.reportUnknown(
+            "[output] keys are interval, series_interval, force_scale, frames, fields, "
+            "field_interval, voxel_size, kernel_width");
     }
     if (const toml::table* seriesTable = top.table("series")) {
         TableReader r(seriesTable, "series", problems);
@@ -520,7 +526,11 @@ std::string resolvedConfigToml(const RunConfig& c, const ResolvedValues& r) {
     o << "\n[output]\ninterval = " << d(c.output.interval)
       << "\nseries_interval = " << d(c.output.seriesInterval)
       << "\nforce_scale = " << d(c.output.forceScale)
-      << "\nframes = " << (c.output.frames ? "true" : "false") << "\n";
+      << "\nframes = " << (c.output.frames ? "true" : "false")
+      << "\nfields = " << (c.output.fields ? "true" : "false")
+      << "\nfield_interval = " << d(c.output.fieldInterval)
+      << "\nvoxel_size = " << d(c.output.voxelSize)
+      << "\nkernel_width = " << d(c.output.kernelWidth) << "\n";
     if (c.scenario == Scenario::kFree) {
         o << "\n[free]\nduration = " << d(c.free.duration)
           << "\ntrajectory_interval = " << d(c.free.trajectoryInterval) << "\n";

@@ -92,6 +92,13 @@ vtkNew<vtkDoubleArray> vectorArray(const char* name, const Matrix3X& m) {
 
 }  // namespace
 
+int phaseCode(const std::string& phase) {
+    if (phase == "fill") return 0;
+    if (phase == "compress") return 1;
+    if (phase == "free") return 2;
+    return -1;
+}
+
 void writeParticlesVtp(const std::string& path, const Frame& frame, const std::string& runName) {
     const ParticleStore& p = frame.state.particles;
     const int n = p.size();
@@ -125,6 +132,31 @@ void writeParticlesVtp(const std::string& path, const Frame& frame, const std::s
     pd->GetPointData()->AddArray(vectorArray("angular_velocity", p.angularVelocity));
     pd->GetPointData()->AddArray(vectorArray("force", p.force));
     pd->GetPointData()->AddArray(coordination);
+
+    // Bonds per particle and the sum of their F_BMax, accumulated in key order.
+    vtkNew<vtkIntArray> bondCount;
+    bondCount->SetName("bonds");
+    bondCount->SetNumberOfTuples(n);
+    bondCount->Fill(0);
+    vtkNew<vtkDoubleArray> bondStrength;
+    bondStrength->SetName("bond_strength_sum");
+    bondStrength->SetNumberOfTuples(n);
+    bondStrength->Fill(0.0);
+    const BondStore& bonds = frame.state.bonds;
+    const std::vector<int> indexOfId = indexById(p);
+    for (int b : bonds.byKey())
+        for (ParticleId id : {bonds.idA[b], bonds.idB[b]}) {
+            const int i = indexOfId[id];
+            bondCount->SetValue(i, bondCount->GetValue(i) + 1);
+            bondStrength->SetValue(i, bondStrength->GetValue(i) + bonds.breakForce[b]);
+        }
+    pd->GetPointData()->AddArray(bondCount);
+    pd->GetPointData()->AddArray(bondStrength);
+    vtkNew<vtkIntArray> phase;
+    phase->SetName("phase");
+    phase->SetNumberOfTuples(n);
+    phase->Fill(phaseCode(frame.phase));
+    pd->GetPointData()->AddArray(phase);
     pd->GetPointData()->SetActiveScalars("radius");
     addFieldData(pd, frame, runName);
     writePolyData(pd, path);
@@ -200,23 +232,101 @@ void writeWallsVtp(const std::string& path, const Frame& frame, const std::strin
     writePolyData(pd, path);
 }
 
+void writeBondsVtp(const std::string& path, const Frame& frame, const std::string& runName,
+                   const std::vector<BrokenBond>& brokenSinceLastFrame) {
+    const ParticleStore& p = frame.state.particles;
+    const BondStore& bonds = frame.state.bonds;
+    const std::vector<int> indexOfId = indexById(p);
+    const std::vector<int> live = bonds.byKey();
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    vtkNew<vtkCellArray> lines;
+    auto array = [](const char* name) {
+        vtkNew<vtkDoubleArray> a;
+        a->SetName(name);
+        return a;
+    };
+    auto fBMax = array("F_BMax"), area = array("A_s"), rf = array("R_f"), rr = array("R_r"),
+         force = array("force"), formed = array("formation_time");
+    vtkNew<vtkIntArray> reformings, broken, idA, idB;
+    reformings->SetName("reformings");
+    broken->SetName("broken");
+    idA->SetName("id_a");
+    idB->SetName("id_b");
+    auto addLine = [&](ParticleId a, ParticleId b) {
+        const Vec3 xa = p.position.col(indexOfId[a]), xb = p.position.col(indexOfId[b]);
+        const vtkIdType ends[2] = {points->InsertNextPoint(xa.x(), xa.y(), xa.z()),
+                                   points->InsertNextPoint(xb.x(), xb.y(), xb.z())};
+        lines->InsertNextCell(2, ends);
+        idA->InsertNextValue(a);
+        idB->InsertNextValue(b);
+    };
+    for (int b : live) {
+        addLine(bonds.idA[b], bonds.idB[b]);
+        fBMax->InsertNextValue(bonds.breakForce[b]);
+        area->InsertNextValue(bonds.area[b]);
+        rf->InsertNextValue(bonds.formDistance[b]);
+        rr->InsertNextValue(bonds.relaxedDistance[b]);
+        force->InsertNextValue(bonds.force[b]);
+        formed->InsertNextValue(bonds.formTime[b]);
+        reformings->InsertNextValue(bonds.reformCount[b]);
+        broken->InsertNextValue(0);
+    }
+    // Bonds that broke since the previous frame: drawn between the particles' current centres,
+    // flagged broken = 1, with the F_BMax they had; their other arrays are 0.
+    for (const BrokenBond& bb : brokenSinceLastFrame) {
+        if (indexOfId[bb.idA] < 0 || indexOfId[bb.idB] < 0) continue;
+        addLine(bb.idA, bb.idB);
+        fBMax->InsertNextValue(bb.breakForce);
+        for (vtkDoubleArray* a : {area.Get(), rf.Get(), rr.Get(), force.Get()})
+            a->InsertNextValue(0.0);
+        formed->InsertNextValue(0.0);
+        reformings->InsertNextValue(0);
+        broken->InsertNextValue(1);
+    }
+    vtkNew<vtkPolyData> pd;
+    pd->SetPoints(points);
+    pd->SetLines(lines);
+    for (vtkDataArray* a : std::initializer_list<vtkDataArray*>{fBMax, area, rf, rr, force, formed,
+                                                                reformings, broken, idA, idB})
+        pd->GetCellData()->AddArray(a);
+    pd->GetCellData()->SetActiveScalars("F_BMax");
+    addFieldData(pd, frame, runName);
+    writePolyData(pd, path);
+}
+
 VtkFrameWriter::VtkFrameWriter(std::string runDirectory, std::string runName)
     : mDir(std::move(runDirectory)),
       mRunName(std::move(runName)),
       mParticles(mDir, "particles.pvd"),
+      mBonds(mDir, "bonds.pvd"),
       mWalls(mDir, "walls.pvd") {
     fs::create_directories(mDir + "/particles");
+    fs::create_directories(mDir + "/bonds");
     fs::create_directories(mDir + "/walls");
 }
 
 void VtkFrameWriter::write(const Frame& frame) {
+    // An event frame at the instant of the previous frame replaces it (one frame per time).
+    const bool sameInstant = mFrame > 0 && mParticles.entries().back().first == frame.state.time;
+    const int number = sameInstant ? mFrame - 1 : mFrame;
     char name[64];
-    std::snprintf(name, sizeof name, "%06d.vtp", mFrame);
+    std::snprintf(name, sizeof name, "%06d.vtp", number);
     const std::string particleFile = std::string("particles/particles_") + name;
+    const std::string bondFile = std::string("bonds/bonds_") + name;
     const std::string wallFile = std::string("walls/walls_") + name;
+    const auto& log = frame.state.bonds.brokenLog;
+    if (!sameInstant) mBrokenFrom = mBrokenSeen;
+    mBrokenFrom = std::min(mBrokenFrom, log.size());
+    const std::vector<BrokenBond> brokenSince(
+        log.begin() + static_cast<std::ptrdiff_t>(mBrokenFrom), log.end());
+    mBrokenSeen = log.size();
     writeParticlesVtp(mDir + "/" + particleFile, frame, mRunName);
+    writeBondsVtp(mDir + "/" + bondFile, frame, mRunName, brokenSince);
     writeWallsVtp(mDir + "/" + wallFile, frame, mRunName);
+    if (sameInstant) return;
     mParticles.add(frame.state.time, particleFile);
+    mBonds.add(frame.state.time, bondFile);
     mWalls.add(frame.state.time, wallFile);
     ++mFrame;
 }

@@ -22,8 +22,8 @@ class PvdIndex {
     std::vector<std::pair<double, std::string>> mEntries;
 };
 
-/// Writes particles/particles_NNNNNN.vtp and walls/walls_NNNNNN.vtp for every frame, with
-/// particles.pvd and walls.pvd indexes (docs/outputs.md lists the arrays).
+/// Writes particles/, bonds/ and walls/ frames (_NNNNNN.vtp) for every frame, with particles.pvd,
+/// bonds.pvd and walls.pvd indexes (docs/outputs.md lists the arrays).
 class VtkFrameWriter : public FrameSink {
   public:
     VtkFrameWriter(std::string runDirectory, std::string runName);
@@ -32,12 +32,20 @@ class VtkFrameWriter : public FrameSink {
 
   private:
     std::string mDir, mRunName;
-    PvdIndex mParticles, mWalls;
+    PvdIndex mParticles, mBonds, mWalls;
     int mFrame = 0;
+    std::size_t mBrokenSeen = 0;  ///< broken-bond log entries drawn up to the last frame
+    std::size_t mBrokenFrom = 0;  ///< first log entry of the last frame's interval
 };
 
 /// Writes one particle frame (points with arrays) to path.
 void writeParticlesVtp(const std::string& path, const Frame& frame, const std::string& runName);
+/// Writes the live bonds as line cells between the two centres, and the bonds broken since the
+/// previous frame flagged broken = 1 (docs/outputs.md lists the arrays).
+void writeBondsVtp(const std::string& path, const Frame& frame, const std::string& runName,
+                   const std::vector<BrokenBond>& brokenSinceLastFrame);
+/// Integer code of a phase in the particles' "phase" array: fill 0, compress 1, free 2, else −1.
+int phaseCode(const std::string& phase);
 /// Writes the walls (die cylinder surface, punch discs) at their current positions to path.
 void writeWallsVtp(const std::string& path, const Frame& frame, const std::string& runName);
 

@@ -338,7 +338,8 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks,
     bool turned = false;
     double lastContact = t0;
     report.minStep = report.maxStep = mState.dt;
-    auto record = [&] {
+    auto record = [&] {  // one row per instant: events and the periodic clock may coincide
+        if (!report.series.empty() && report.series.back().time == mState.time) return;
         const SeriesRow r = row();
         report.series.push_back(r);
         if (onRow) onRow(r);

@@ -78,6 +78,10 @@ std::vector<ConfigProblem> validate(const RunConfig& c) {
         ck.fail("time.growth_limit",
                 "time.growth_limit = " + num(c.time.growthLimit) +
                     ": expected ≥ 1; a step may grow by at most this factor (default 1.05)");
+    ck.nonNegative("output.field_interval", c.output.fieldInterval,
+                   "use 0 for fields at events only");
+    ck.nonNegative("output.voxel_size", c.output.voxelSize, "use 0 for a quarter mean diameter");
+    ck.nonNegative("output.kernel_width", c.output.kernelWidth, "use 0 for one mean diameter");
     ck.nonNegative("output.interval", c.output.interval, "use 0 for no frames");
     ck.nonNegative("output.series_interval", c.output.seriesInterval,
                    "in seconds of simulated time");

@@ -88,6 +88,10 @@ struct OutputConfig {
     double seriesInterval = 1e-3;  ///< rows of series.csv [s]
     double forceScale = 0.001;     ///< simulated / press force (MODEL.md §7) [-]
     bool frames = true;            ///< write VTK frames
+    bool fields = true;            ///< write OpenVDB fields and (r, h) maps (die runs)
+    double fieldInterval = 0.05;   ///< field frames every this much simulated time [s]; 0 = events
+    double voxelSize = 0.0;        ///< field voxel size [m]; 0 = a quarter mean diameter
+    double kernelWidth = 0.0;      ///< Gaussian FWHM [m]; 0 = one mean diameter
 };
 
 /// One explicitly given particle of the free scenario.

@@ -1,0 +1,203 @@
+// analysis/fields.cpp — Gaussian coarse-graining of bonds and spheres onto a voxel grid, and the
+// axisymmetric (r, h) maps (MODEL.md §8).
+#include "analysis/fields.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tabletsim {
+
+namespace {
+
+constexpr double kTruncation = 4.0;  ///< kernel support: ±4σ along each axis
+
+/// Adds weight·W(x − centre) to every voxel within ±4σ of centre (separable Gaussian).
+class KernelSplatter {
+  public:
+    KernelSplatter(const VoxelGrid& grid, double sigma)
+        : mGrid(grid),
+          mSigma(sigma),
+          mNorm(1.0 / (std::pow(2.0 * kPi, 1.5) * sigma * sigma * sigma)) {}
+
+    void add(const Vec3& centre, double weight, std::vector<double>& values) {
+        int lo[3], hi[3];
+        const int n[3] = {mGrid.nx, mGrid.ny, mGrid.nz};
+        for (int d = 0; d < 3; ++d) {
+            const double u = (centre[d] - mGrid.origin[d]) / mGrid.voxelSize;
+            const double reach = kTruncation * mSigma / mGrid.voxelSize;
+            lo[d] = std::max(0, static_cast<int>(std::ceil(u - reach)));
+            hi[d] = std::min(n[d] - 1, static_cast<int>(std::floor(u + reach)));
+            mW[d].clear();
+            for (int i = lo[d]; i <= hi[d]; ++i) {
+                const double x = (i - u) * mGrid.voxelSize;
+                mW[d].push_back(std::exp(-x * x / (2.0 * mSigma * mSigma)));
+            }
+        }
+        const double scale = weight * mNorm;
+        for (int k = lo[2]; k <= hi[2]; ++k) {
+            const double wz = scale * mW[2][k - lo[2]];
+            for (int j = lo[1]; j <= hi[1]; ++j) {
+                const double wyz = wz * mW[1][j - lo[1]];
+                double* row = &values[mGrid.index(0, j, k)];
+                for (int i = lo[0]; i <= hi[0]; ++i) row[i] += wyz * mW[0][i - lo[0]];
+            }
+        }
+    }
+
+  private:
+    const VoxelGrid& mGrid;
+    double mSigma, mNorm;
+    std::vector<double> mW[3];
+};
+
+double meanDiameter(const ParticleStore& p) {
+    double sum = 0.0;
+    for (int i = 0; i < p.size(); ++i) sum += 2.0 * p.radius[i];
+    return p.size() > 0 ? sum / p.size() : 0.0;
+}
+
+}  // namespace
+
+double kernelSigma(double fullWidthHalfMax) {
+    return fullWidthHalfMax / (2.0 * std::sqrt(2.0 * std::log(2.0)));
+}
+
+BondFields coarseGrain(const State& state, const FieldSettings& settings) {
+    const ParticleStore& p = state.particles;
+    const double d = meanDiameter(p);
+    BondFields f;
+    f.kernelWidth = settings.kernelWidth > 0.0 ? settings.kernelWidth : d;
+    const double h = settings.voxelSize > 0.0 ? settings.voxelSize : 0.25 * d;
+    const double sigma = kernelSigma(f.kernelWidth);
+
+    // Grid: every particle's extent plus the kernel's reach, on multiples of h from the world
+    // origin (so grids of one run line up from frame to frame).
+    Vec3 lo = Vec3::Constant(0.0), hi = Vec3::Constant(0.0);
+    if (p.size() > 0) {
+        lo = hi = p.position.col(0);
+        for (int i = 0; i < p.size(); ++i) {
+            lo = lo.cwiseMin(p.position.col(i) - Vec3::Constant(p.radius[i]));
+            hi = hi.cwiseMax(p.position.col(i) + Vec3::Constant(p.radius[i]));
+        }
+    }
+    const double margin = kTruncation * sigma + h;
+    VoxelGrid& g = f.grid;
+    g.voxelSize = h;
+    int n[3];
+    for (int a = 0; a < 3; ++a) {
+        const double first = std::floor((lo[a] - margin) / h);
+        const double last = std::ceil((hi[a] + margin) / h);
+        g.origin[a] = first * h;
+        n[a] = static_cast<int>(last - first) + 1;
+    }
+    g.nx = n[0];
+    g.ny = n[1];
+    g.nz = n[2];
+
+    f.bondStrengthDensity.assign(g.size(), 0.0);
+    f.bondDensity.assign(g.size(), 0.0);
+    f.meanBondStrength.assign(g.size(), 0.0);
+    f.solidFraction.assign(g.size(), 0.0);
+    KernelSplatter splat(g, sigma);
+
+    const std::vector<int> indexOfId = indexById(p);
+    const BondStore& bonds = state.bonds;
+    for (int b : bonds.byKey()) {
+        const int ia = indexOfId[bonds.idA[b]], ib = indexOfId[bonds.idB[b]];
+        const Vec3 mid = 0.5 * (p.position.col(ia) + p.position.col(ib));
+        splat.add(mid, bonds.breakForce[b], f.bondStrengthDensity);
+        splat.add(mid, 1.0, f.bondDensity);
+    }
+    for (int i : indexOfId) {
+        if (i < 0) continue;
+        splat.add(p.position.col(i), sphereVolume(p.radius[i]), f.solidFraction);
+    }
+    const double significant = kSignificantBondsPerSigma3 / (sigma * sigma * sigma);
+    for (std::size_t v = 0; v < g.size(); ++v)
+        if (f.bondDensity[v] > significant)
+            f.meanBondStrength[v] = f.bondStrengthDensity[v] / f.bondDensity[v];
+    return f;
+}
+
+double integrate(const VoxelGrid& grid, const std::vector<double>& values) {
+    double sum = 0.0;
+    for (double v : values) sum += v;
+    return sum * grid.voxelVolume();
+}
+
+double sampleField(const VoxelGrid& g, const std::vector<double>& values, const Vec3& x) {
+    const Vec3 u = (x - g.origin) / g.voxelSize;
+    const int i0 = static_cast<int>(std::floor(u.x())), j0 = static_cast<int>(std::floor(u.y())),
+              k0 = static_cast<int>(std::floor(u.z()));
+    if (i0 < 0 || j0 < 0 || k0 < 0 || i0 + 1 >= g.nx || j0 + 1 >= g.ny || k0 + 1 >= g.nz)
+        return 0.0;
+    const double fx = u.x() - i0, fy = u.y() - j0, fz = u.z() - k0;
+    double sum = 0.0;
+    for (int dk = 0; dk < 2; ++dk)
+        for (int dj = 0; dj < 2; ++dj)
+            for (int di = 0; di < 2; ++di) {
+                const double w = (di ? fx : 1.0 - fx) * (dj ? fy : 1.0 - fy) * (dk ? fz : 1.0 - fz);
+                sum += w * values[g.index(i0 + di, j0 + dj, k0 + dk)];
+            }
+    return sum;
+}
+
+RhMap azimuthalMap(const BondFields& fields, const State& state, double axisX, double axisY,
+                   double dieRadius, double floorZ, double topZ) {
+    RhMap m;
+    m.spacing = fields.grid.voxelSize;
+    m.nr = std::max(1, static_cast<int>(std::ceil(dieRadius / m.spacing)));
+    m.nh = std::max(1, static_cast<int>(std::ceil((topZ - floorZ) / m.spacing)));
+    m.names = {"bond_strength_density", "bond_density", "mean_bond_strength", "solid_fraction",
+               "nearest_bonds_strength"};
+    const std::vector<double>* sources[4] = {&fields.bondStrengthDensity, &fields.bondDensity,
+                                             &fields.meanBondStrength, &fields.solidFraction};
+    m.values.assign(m.names.size(), std::vector<double>(static_cast<std::size_t>(m.nr) * m.nh));
+    for (int j = 0; j < m.nh; ++j) {
+        const double z = floorZ + m.h(j);
+        for (int i = 0; i < m.nr; ++i) {
+            const double r = m.r(i);
+            const int rays = std::max(8, static_cast<int>(std::ceil(2.0 * kPi * r / m.spacing)));
+            for (int s = 0; s < 4; ++s) {
+                double sum = 0.0;
+                for (int q = 0; q < rays; ++q) {
+                    const double phi = 2.0 * kPi * (q + 0.5) / rays;
+                    const Vec3 x(axisX + r * std::cos(phi), axisY + r * std::sin(phi), z);
+                    sum += sampleField(fields.grid, *sources[s], x);
+                }
+                m.values[s][j * m.nr + i] = sum / rays;
+            }
+        }
+    }
+
+    // The paper's map: the mean F_BMax of the nearest bonds in the (r, h) plane.
+    const ParticleStore& p = state.particles;
+    const std::vector<int> indexOfId = indexById(p);
+    struct RhBond {
+        double r, h, strength;
+    };
+    std::vector<RhBond> bonds;
+    for (int b : state.bonds.byKey()) {
+        const Vec3 mid = 0.5 * (p.position.col(indexOfId[state.bonds.idA[b]]) +
+                                p.position.col(indexOfId[state.bonds.idB[b]]));
+        bonds.push_back({std::hypot(mid.x() - axisX, mid.y() - axisY), mid.z() - floorZ,
+                         state.bonds.breakForce[b]});
+    }
+    std::vector<double>& nearest = m.values[4];
+    const int k = std::min<int>(kNearestBonds, static_cast<int>(bonds.size()));
+    std::vector<std::pair<double, int>> byDistance(bonds.size());
+    for (int j = 0; j < m.nh && k > 0; ++j)
+        for (int i = 0; i < m.nr; ++i) {
+            for (std::size_t b = 0; b < bonds.size(); ++b) {
+                const double dr = bonds[b].r - m.r(i), dh = bonds[b].h - m.h(j);
+                byDistance[b] = {dr * dr + dh * dh, static_cast<int>(b)};
+            }
+            std::nth_element(byDistance.begin(), byDistance.begin() + (k - 1), byDistance.end());
+            double sum = 0.0;
+            for (int q = 0; q < k; ++q) sum += bonds[byDistance[q].second].strength;
+            nearest[j * m.nr + i] = sum / k;
+        }
+    return m;
+}
+
+}  // namespace tabletsim

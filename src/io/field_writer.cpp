@@ -1,0 +1,143 @@
+// io/field_writer.cpp — field frames: OpenVDB grids, (r, h) maps as .vti and .csv, and indexes.
+#include "io/field_writer.h"
+
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkStringArray.h>
+#include <vtkXMLImageDataWriter.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include "core/errors.h"
+#include "io/run_directory.h"
+#include "io/vdb_file.h"
+#include "scenario/die.h"
+
+namespace tabletsim {
+
+namespace fs = std::filesystem;
+
+void writeRhMapVti(const std::string& path, const RhMap& map, double time,
+                   const std::string& runName) {
+    vtkNew<vtkImageData> image;
+    // Columns at x = ±r_i: index c = 0 … 2·nr−1 maps to x = (c − nr + ½)·Δ.
+    image->SetDimensions(2 * map.nr, map.nh, 1);
+    image->SetSpacing(map.spacing, map.spacing, map.spacing);
+    image->SetOrigin((-map.nr + 0.5) * map.spacing, 0.5 * map.spacing, 0.0);
+    for (std::size_t m = 0; m < map.names.size(); ++m) {
+        vtkNew<vtkDoubleArray> a;
+        a->SetName(map.names[m].c_str());
+        a->SetNumberOfTuples(static_cast<vtkIdType>(2 * map.nr) * map.nh);
+        for (int j = 0; j < map.nh; ++j)
+            for (int c = 0; c < 2 * map.nr; ++c) {
+                const int i = c < map.nr ? map.nr - 1 - c : c - map.nr;
+                a->SetValue(static_cast<vtkIdType>(j) * 2 * map.nr + c,
+                            map.values[m][j * map.nr + i]);
+            }
+        image->GetPointData()->AddArray(a);
+    }
+    image->GetPointData()->SetActiveScalars("mean_bond_strength");
+    vtkNew<vtkDoubleArray> t;
+    t->SetName("TimeValue");
+    t->InsertNextValue(time);
+    image->GetFieldData()->AddArray(t);
+    vtkNew<vtkStringArray> name;
+    name->SetName("RunName");
+    name->InsertNextValue(runName);
+    image->GetFieldData()->AddArray(name);
+
+    const std::string tmp = path + ".tmp";
+    vtkNew<vtkXMLImageDataWriter> w;
+    w->SetFileName(tmp.c_str());
+    w->SetInputData(image);
+    w->SetDataModeToAppended();
+    w->EncodeAppendedDataOff();
+    w->SetCompressorTypeToZLib();
+    if (w->Write() != 1)
+        throw IoError(path +
+                      ": VTK could not write the file; check free disk space and permissions");
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec)
+        throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
+}
+
+void writeRhMapCsv(const std::string& path, const RhMap& map) {
+    std::ostringstream o;
+    o << "r_m,h_m";
+    for (const std::string& n : map.names) o << ',' << n;
+    o << '\n' << std::setprecision(10);
+    for (int j = 0; j < map.nh; ++j)
+        for (int i = 0; i < map.nr; ++i) {
+            o << map.r(i) << ',' << map.h(j);
+            for (const auto& v : map.values) o << ',' << v[j * map.nr + i];
+            o << '\n';
+        }
+    writeFileAtomically(path, o.str());
+}
+
+FieldFrameWriter::FieldFrameWriter(std::string runDirectory, std::string runName,
+                                   FieldSettings settings, double interval)
+    : mDir(std::move(runDirectory)),
+      mRunName(std::move(runName)),
+      mSettings(settings),
+      mInterval(interval),
+      mMaps(mDir, "rh_maps.pvd") {
+    fs::create_directories(mDir + "/fields");
+}
+
+void FieldFrameWriter::write(const Frame& frame) {
+    const double t = frame.state.time;
+    if (frame.event.empty()) {
+        if (frame.phase == "fill") return;  // periodic field frames only while pressing
+        if (mInterval <= 0.0 || t + 1e-9 * mInterval < mNext) return;
+        while (mNext <= t + 1e-9 * mInterval) mNext += mInterval;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const State& s = frame.state;
+    const BondFields fields = coarseGrain(s, mSettings);
+    const Wall& die = s.walls[kDieWall];
+    const double floorZ = s.walls[kLowerPunch].point.z();
+    double topZ = floorZ;
+    for (int i = 0; i < s.particles.size(); ++i)
+        topZ = std::max(topZ, s.particles.position(2, i) + s.particles.radius[i]);
+    if (s.walls[kUpperPunch].enabled) topZ = std::min(topZ, s.walls[kUpperPunch].point.z());
+    const RhMap map =
+        azimuthalMap(fields, s, die.point.x(), die.point.y(), die.radius, floorZ, topZ);
+
+    // An event at the instant of the previous field frame replaces it (one frame per time).
+    const bool sameInstant = !mVdbFiles.empty() && mVdbFiles.back().first == t;
+    char number[32];
+    std::snprintf(number, sizeof number, "%06d", sameInstant ? mFrame - 1 : mFrame);
+    const std::string vdb = std::string("fields/bond_strength_") + number + ".vdb";
+    const std::string vti = std::string("fields/rh_map_") + number + ".vti";
+    const std::string csv = std::string("fields/rh_map_") + number + ".csv";
+    writeFieldsVdb(mDir + "/" + vdb, fields, {mRunName, t, frame.phase, frame.event});
+    writeRhMapVti(mDir + "/" + vti, map, t, mRunName);
+    writeRhMapCsv(mDir + "/" + csv, map);
+    mSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (sameInstant) return;
+    mMaps.add(t, vti);
+    mVdbFiles.emplace_back(t, vdb);
+    writeSeriesIndex();
+    ++mFrame;
+}
+
+void FieldFrameWriter::writeSeriesIndex() const {
+    std::ostringstream o;
+    o << "{\n  \"file-series-version\" : \"1.0\",\n  \"files\" : [\n" << std::setprecision(17);
+    for (std::size_t k = 0; k < mVdbFiles.size(); ++k)
+        o << "    { \"name\" : \"" << mVdbFiles[k].second << "\", \"time\" : " << mVdbFiles[k].first
+          << " }" << (k + 1 < mVdbFiles.size() ? "," : "") << "\n";
+    o << "  ]\n}\n";
+    writeFileAtomically(mDir + "/fields.vdbseries", o.str());
+}
+
+}  // namespace tabletsim

@@ -1,0 +1,45 @@
+// io/field_writer.h — field frames: OpenVDB grids, (r, h) maps as .vti and .csv, and their indexes.
+#pragma once
+
+#include <string>
+
+#include "analysis/fields.h"
+#include "io/vtk_writer.h"
+#include "scenario/frame.h"
+
+namespace tabletsim {
+
+/// Writes the (r, h) map as VTK ImageData mirrored about the axis (x from −R to R, y = h, like the
+/// paper's Fig. 9), one point array per map.
+void writeRhMapVti(const std::string& path, const RhMap& map, double time,
+                   const std::string& runName);
+
+/// Writes the (r, h) map as CSV: r_m, h_m, then one column per map (r ≥ 0 only).
+void writeRhMapCsv(const std::string& path, const RhMap& map);
+
+/// Writes fields/bond_strength_NNNNNN.vdb and fields/rh_map_NNNNNN.{vti,csv} at every event frame
+/// and every `interval` of simulated time (0 = events only), with rh_maps.pvd and
+/// fields.vdbseries (ParaView's JSON file-series format, read by viz/plugins) as indexes. Only
+/// for die runs: it reads the die, lower and upper punch from State::walls.
+class FieldFrameWriter : public FrameSink {
+  public:
+    FieldFrameWriter(std::string runDirectory, std::string runName, FieldSettings settings,
+                     double interval);
+    void write(const Frame& frame) override;
+    int framesWritten() const { return mFrame; }
+    /// Wall time spent computing and writing fields so far [s].
+    double seconds() const { return mSeconds; }
+
+  private:
+    void writeSeriesIndex() const;
+
+    std::string mDir, mRunName;
+    FieldSettings mSettings;
+    double mInterval, mNext = 0.0;
+    PvdIndex mMaps;
+    std::vector<std::pair<double, std::string>> mVdbFiles;
+    int mFrame = 0;
+    double mSeconds = 0.0;
+};
+
+}  // namespace tabletsim

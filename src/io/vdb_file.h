@@ -1,0 +1,46 @@
+// io/vdb_file.h — coarse-grained fields to and from OpenVDB files (FloatGrids with units and run
+// metadata). The only place OpenVDB is included.
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "analysis/fields.h"
+
+namespace tabletsim {
+
+/// What a field file says about where it came from (stored as file metadata).
+struct FieldFileInfo {
+    std::string runName;
+    double time = 0.0;  ///< simulated time [s]
+    std::string phase, event;
+};
+
+/// One grid as read back from a .vdb file.
+struct VdbGridSummary {
+    std::string name, units;
+    double voxelSize = 0.0;      ///< [m]
+    long long activeVoxels = 0;  ///< voxels stored
+    double integral = 0.0;       ///< Σ value · voxel volume [unit · m³]
+    double maxValue = 0.0;
+    std::array<int, 3> indexMin{}, indexMax{};  ///< active bounding box in index space
+};
+
+struct VdbFileSummary {
+    std::map<std::string, std::string> metadata;  ///< file metadata, every value as text
+    std::vector<VdbGridSummary> grids;
+};
+
+/// Writes the four fields of f as FloatGrids named bond_strength_density, bond_density,
+/// mean_bond_strength and solid_fraction (fog volumes, background 0, only non-zero voxels stored;
+/// a linear transform of the voxel size, index (0,0,0) at the world origin) via a temporary file.
+/// Throws IoError.
+void writeFieldsVdb(const std::string& path, const BondFields& f, const FieldFileInfo& info);
+
+/// Reads a field file back (for tests and tools). Throws IoError naming the file when it is
+/// missing, truncated or not OpenVDB.
+VdbFileSummary readFieldsVdb(const std::string& path);
+
+}  // namespace tabletsim
