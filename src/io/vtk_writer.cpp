@@ -324,11 +324,26 @@ void VtkFrameWriter::write(const Frame& frame) {
     writeParticlesVtp(mDir + "/" + particleFile, frame, mRunName);
     writeBondsVtp(mDir + "/" + bondFile, frame, mRunName, brokenSince);
     writeWallsVtp(mDir + "/" + wallFile, frame, mRunName);
+    if (!frame.event.empty()) {
+        mEvents.push_back({frame.event, frame.state.time, number});
+        writeEventIndex();
+    }
     if (sameInstant) return;
     mParticles.add(frame.state.time, particleFile);
     mBonds.add(frame.state.time, bondFile);
     mWalls.add(frame.state.time, wallFile);
     ++mFrame;
+}
+
+void VtkFrameWriter::writeEventIndex() const {
+    std::ostringstream o;
+    o << "{\n  \"events\": [\n" << std::setprecision(17);
+    for (std::size_t k = 0; k < mEvents.size(); ++k)
+        o << "    {\"event\": \"" << mEvents[k].name << "\", \"time\": " << mEvents[k].time
+          << ", \"frame\": " << mEvents[k].frame << "}" << (k + 1 < mEvents.size() ? "," : "")
+          << "\n";
+    o << "  ]\n}\n";
+    writeFileAtomically(mDir + "/events.json", o.str());
 }
 
 }  // namespace tabletsim

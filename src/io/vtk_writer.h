@@ -23,7 +23,8 @@ class PvdIndex {
 };
 
 /// Writes particles/, bonds/ and walls/ frames (_NNNNNN.vtp) for every frame, with particles.pvd,
-/// bonds.pvd and walls.pvd indexes (docs/outputs.md lists the arrays).
+/// bonds.pvd and walls.pvd indexes (docs/outputs.md lists the arrays), and events.json: the time
+/// and frame number of each event (end_of_fill, max_compression, …) for scripts.
 class VtkFrameWriter : public FrameSink {
   public:
     VtkFrameWriter(std::string runDirectory, std::string runName);
@@ -31,7 +32,15 @@ class VtkFrameWriter : public FrameSink {
     int framesWritten() const { return mFrame; }
 
   private:
+    struct Event {
+        std::string name;
+        double time;
+        int frame;
+    };
+    void writeEventIndex() const;
+
     std::string mDir, mRunName;
+    std::vector<Event> mEvents;  ///< written to events.json: event, time, frame number
     PvdIndex mParticles, mBonds, mWalls;
     int mFrame = 0;
     std::size_t mBrokenSeen = 0;  ///< broken-bond log entries drawn up to the last frame

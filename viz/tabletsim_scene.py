@@ -1,0 +1,234 @@
+"""tabletsim_scene.py — the ParaView scene of a run directory, shared by stills, movie and states.
+
+Run under pvbatch (offscreen, Xvfb). Builds: particles as sphere glyphs sized by radius in a
+cut-away die (the half nearer the camera removed), bonds as tubes coloured by F_BMax, the die
+surface and punches, and optionally a slice of the OpenVDB bond-strength field through the axis.
+"""
+import json
+import os
+
+import numpy as np
+from paraview.simple import (Clip, ColorBy, ExtractSurface, GetActiveViewOrCreate,
+                             GetColorTransferFunction, GetScalarBar, Glyph, LoadPalette, LoadPlugin, PVDReader,
+                             Show, Slice, Text, Threshold, Tube)
+
+VIZ_DIR = os.path.dirname(os.path.abspath(__file__))
+PLUGIN = os.path.join(VIZ_DIR, "plugins", "tabletsim_vdb_reader.py")
+
+
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def event_time(run_dir, name, default=None):
+    """Simulated time of an event (events.json), e.g. 'max_compression'; default if absent."""
+    path = os.path.join(run_dir, "events.json")
+    if os.path.exists(path):
+        for e in read_json(path)["events"]:
+            if e["event"] == name:
+                return float(e["time"])
+    return default
+
+
+def frame_times(pvd):
+    """Times listed in a .pvd collection."""
+    import xml.etree.ElementTree as ET
+    return [float(d.get("timestep")) for d in ET.parse(pvd).getroot().iter("DataSet")]
+
+
+class PressCurve:
+    """series.csv of a run: upper punch force (press kN), punch position and bonds against time."""
+
+    def __init__(self, run_dir):
+        path = os.path.join(run_dir, "series.csv")
+        self.ok = os.path.exists(path)
+        if self.ok:
+            data = np.genfromtxt(path, delimiter=",", names=True)
+            self.t = np.atleast_1d(data["t"])
+            self.force = np.atleast_1d(data["upper_force_press"])
+            self.z = np.atleast_1d(data["upper_punch_z"])
+            self.bonds = np.atleast_1d(data["bonds"])
+
+    def label(self, t):
+        if not self.ok or t < self.t[0]:
+            return "t = %7.2f ms   filling the die" % (1e3 * t)
+        f = np.interp(t, self.t, self.force)
+        z = np.interp(t, self.t, self.z)
+        n = np.interp(t, self.t, self.bonds)
+        return ("t = %7.2f ms   punch at %.2f mm   upper punch force %6.2f kN   bonds %4d"
+                % (1e3 * t, 1e3 * z, f, int(round(n))))
+
+
+def setup_view(width, height):
+    from paraview.simple import _DisableFirstRenderCameraReset
+    _DisableFirstRenderCameraReset()
+    LoadPalette("WhiteBackground")
+    view = GetActiveViewOrCreate("RenderView")
+    view.ViewSize = [width, height]
+    view.OrientationAxesVisibility = 0
+    return view
+
+
+def cut_away(source):
+    """Keeps the half y ≥ 0 (the far half for a camera on −y), whole cells only."""
+    clip = Clip(Input=source)
+    clip.ClipType = "Plane"
+    clip.ClipType.Origin = [0.0, 0.0, 0.0]
+    clip.ClipType.Normal = [0.0, 1.0, 0.0]
+    clip.Invert = 0
+    clip.Crinkleclip = 1
+    return clip
+
+
+def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, show_field=False):
+    """Sets up every source and representation; returns a dict of the pipeline objects."""
+    scene = {}
+    particles = PVDReader(FileName=os.path.join(run_dir, "particles.pvd"))
+    scene["particles"] = particles
+    clipped = cut_away(particles)
+    glyphs = Glyph(Input=clipped, GlyphType="Sphere")
+    glyphs.ScaleArray = ["POINTS", "radius"]
+    glyphs.ScaleFactor = 2.0
+    glyphs.OrientationArray = ["POINTS", "No orientation array"]
+    glyphs.GlyphMode = "All Points"
+    glyphs.GlyphType.ThetaResolution = 16
+    glyphs.GlyphType.PhiResolution = 12
+    scene["glyphs"] = glyphs
+    gd = Show(glyphs, view)
+    ColorBy(gd, ("POINTS", color_particles_by))
+    lut = GetColorTransferFunction(color_particles_by)
+    lut.ApplyPreset("Viridis (matplotlib)", True)
+    if color_particles_by == "bonds":
+        lut.RescaleTransferFunction(0.0, 12.0)
+    lut.AutomaticRescaleRangeMode = "Never"
+    gd.SetScalarBarVisibility(view, True)
+    bar = GetScalarBar(lut, view)
+    bar.Title = {"bonds": "bonds per particle"}.get(color_particles_by, color_particles_by)
+    bar.ComponentTitle = ""
+    scene["particles_display"] = gd
+
+    bonds_path = os.path.join(run_dir, "bonds.pvd")
+    if os.path.exists(bonds_path):
+        bonds = PVDReader(FileName=bonds_path)
+        live = Threshold(Input=bonds)
+        live.Scalars = ["CELLS", "broken"]
+        live.LowerThreshold = 0.0
+        live.UpperThreshold = 0.5
+        tubes = Tube(Input=ExtractSurface(Input=cut_away(live)))
+        tubes.Radius = 0.05e-3
+        tubes.NumberofSides = 8
+        td = Show(tubes, view)
+        ColorBy(td, ("CELLS", "F_BMax"))
+        blut = GetColorTransferFunction("F_BMax")
+        blut.ApplyPreset("Inferno (matplotlib)", True)
+        if bonds_range:
+            blut.RescaleTransferFunction(*bonds_range)
+        blut.AutomaticRescaleRangeMode = "Never" if bonds_range else "Grow and update on 'Apply'"
+        td.SetScalarBarVisibility(view, True)
+        GetScalarBar(blut, view).Title = "bond strength F_BMax [N]"
+        GetScalarBar(blut, view).ComponentTitle = ""
+        GetScalarBar(blut, view).RangeLabelFormat = "%-#6.2g"
+        scene["tubes_display"] = td
+        GetScalarBar(blut, view).WindowLocation = "Upper Right Corner"
+        scene["bonds"] = bonds
+        scene["tubes"] = tubes
+
+    walls = PVDReader(FileName=os.path.join(run_dir, "walls.pvd"))
+    wd = Show(cut_away(walls), view)
+    wd.ColorArrayName = [None, ""]
+    wd.DiffuseColor = [0.55, 0.6, 0.68]
+    wd.Opacity = 0.25
+    scene["walls"] = walls
+
+    series = os.path.join(run_dir, "fields.vdbseries")
+    if show_field and os.path.exists(series):
+        LoadPlugin(PLUGIN, remote=False, ns=globals())
+        field = globals()["TabletsimVDBReader"](FileName=series)
+        plane = Slice(Input=field)
+        plane.SliceType = "Plane"
+        plane.SliceType.Origin = [0.0, 0.0, 0.0]
+        plane.SliceType.Normal = [0.0, 1.0, 0.0]
+        # Only the die's interior: the coarse-grained tails beyond the walls are left out.
+        radius, height = die_size(run_dir)
+        cut = Clip(Input=plane)
+        cut.ClipType = "Box"
+        cut.ClipType.Position = [-radius, -radius, 0.0]
+        cut.ClipType.Length = [2 * radius, 2 * radius, height]
+        cut.Invert = 1
+        scene["field_clip"] = cut
+        fd = Show(cut, view)
+        ColorBy(fd, ("POINTS", "bond_strength_density"))
+        flut = GetColorTransferFunction("bond_strength_density")
+        flut.ApplyPreset("Inferno (matplotlib)", True)
+        fd.SetScalarBarVisibility(view, True)
+        GetScalarBar(flut, view).Title = "bond strength density [N/m³]"
+        GetScalarBar(flut, view).ComponentTitle = ""
+        GetScalarBar(flut, view).RangeLabelFormat = "%-#6.2g"
+        scene["field_display"] = fd
+        scene["field"] = field
+        scene["field_slice"] = cut
+
+    label = Text(Text="")
+    ld = Show(label, view)
+    ld.WindowLocation = "Upper Left Corner"
+    ld.FontSize = 14
+    ld.Color = [0.1, 0.1, 0.1]
+    scene["label"] = label
+    return scene
+
+
+def rescale_to_data(scene, time):
+    """Colour ranges of the bonds and the field slice from their data at `time`."""
+    from paraview.simple import UpdatePipeline
+    for source, display, array in (("tubes", "tubes_display", "F_BMax"),
+                                   ("field_slice", "field_display", "bond_strength_density")):
+        if source in scene:
+            UpdatePipeline(time=time, proxy=scene[source])
+            info = scene[source].GetCellDataInformation() if array == "F_BMax" else \
+                scene[source].GetPointDataInformation()
+            a = info.GetArray(array)
+            if a is not None:
+                lo, hi = a.GetRange()
+                GetColorTransferFunction(array).RescaleTransferFunction(lo, max(hi, lo * 1.0001 + 1e-30))
+
+
+def frame_bed(view, run_dir, time, scene):
+    """Frames the bed at `time`: the die's width and the height up to the upper punch."""
+    radius, _ = place_camera(view, run_dir)
+    curve = PressCurve(run_dir)
+    if curve.ok and time >= curve.t[0]:
+        top = float(np.interp(time, curve.t, curve.z))
+        view.CameraFocalPoint = [0.0, 0.0, 0.5 * top]
+        aspect = view.ViewSize[0] / float(view.ViewSize[1])
+        view.CameraParallelScale = 0.5 * max(2.0 * radius * 1.25 / aspect, 1.3 * top)
+        if "field_clip" in scene:  # the field inside the tablet only
+            scene["field_clip"].ClipType.Length = [2 * radius, 2 * radius, top]
+
+
+def die_size(run_dir):
+    """(die radius, height to frame) from the resolved config and the summary [m]."""
+    import tomllib
+    radius, height = 4.5e-3, 7e-3
+    config = os.path.join(run_dir, "config.resolved.toml")
+    if os.path.exists(config):
+        with open(config, "rb") as f:
+            die = tomllib.load(f).get("die", {})
+        radius = 0.5 * die.get("diameter", 2 * radius)
+        height = die.get("depth", height)
+    summary = os.path.join(run_dir, "summary.json")
+    if os.path.exists(summary):
+        s = read_json(summary)
+        height = max(height, s.get("fill_height_m", 0.0), s.get("upper_punch_start_m", 0.0))
+    return radius, height
+
+
+def place_camera(view, run_dir):
+    """A side view of the die from −y, framing its diameter and the bed's height."""
+    radius, height = die_size(run_dir)
+    view.CameraFocalPoint = [0.0, 0.0, 0.5 * height]
+    view.CameraPosition = [0.0, -6.0 * max(radius, height), 0.55 * height]
+    view.CameraViewUp = [0.0, 0.0, 1.0]
+    view.CameraParallelProjection = 1
+    view.CameraParallelScale = 0.62 * max(2 * radius, height)
+    return radius, height
