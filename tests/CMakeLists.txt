@@ -76,3 +76,40 @@ if(TARGET tabletsim)
     "$<TARGET_FILE:tabletsim> series ${CONFIGS}/tiny_series.toml --out ${CLI_OUT}/tiny_series --overwrite --quiet && grep -q '^| 1.90 | [0-9.]* ± ' ${CLI_OUT}/tiny_series/series_table.md && grep -q '^| 2.10 | [0-9.]* ± ' ${CLI_OUT}/tiny_series/series_table.md && test -f ${CLI_OUT}/tiny_series/seed2_h1.90mm/series.h5 && test -f ${CLI_OUT}/tiny_series/fill_seed1.h5 && test $(wc -l < ${CLI_OUT}/tiny_series/series_table.csv) -eq 3")
   set_tests_properties(cli.tiny_series PROPERTIES LABELS cli PROCESSORS 2)
 endif()
+
+# Rendering and the ParaView plugin (viz/, paraview_states/): offscreen pvbatch under Xvfb, on one
+# small run made by the viz.run fixture. scripts/setup installs ParaView, Xvfb and ffmpeg.
+find_program(PVBATCH pvbatch)
+find_program(PVPYTHON pvpython)
+find_program(XVFB_RUN xvfb-run)
+find_program(FFPROBE ffprobe)
+if(TARGET tabletsim AND PVBATCH AND PVPYTHON AND XVFB_RUN AND FFPROBE)
+  set(VIZ_RUN ${CMAKE_CURRENT_BINARY_DIR}/viz_run)
+  set(VIZ_OUT ${CMAKE_CURRENT_BINARY_DIR}/viz_figures)
+  set(CHECK_PNG /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viz/check_png.py)
+  add_test(NAME viz.run COMMAND $<TARGET_FILE:tabletsim> run ${CMAKE_CURRENT_SOURCE_DIR}/viz/small_die.toml --out ${VIZ_RUN} --overwrite --quiet)
+  set_tests_properties(viz.run PROPERTIES FIXTURES_SETUP viz_run LABELS viz)
+  add_test(NAME viz.plugin_reads_fields COMMAND env PYTHONPATH=${PROJECT_SOURCE_DIR}/viz/python
+    ${PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/viz/test_plugin.py ${VIZ_RUN})
+  # Every figure of a run; the stills show the spheres in their colour map (viridis) and the
+  # movie has one frame per particle frame of the run.
+  add_test(NAME viz.render_all COMMAND bash -c
+    "rm -rf ${VIZ_OUT} && ${PROJECT_SOURCE_DIR}/viz/render_all ${VIZ_RUN} ${VIZ_OUT} --measured ${PROJECT_SOURCE_DIR}/examples/paper/table1_measured.csv \
+     && ${CHECK_PNG} ${VIZ_OUT}/tablet_max_compression.png --colormap viridis \
+     && ${CHECK_PNG} ${VIZ_OUT}/bonds_max_compression.png --min-fraction 0.002 \
+     && ${CHECK_PNG} ${VIZ_OUT}/field_max_compression.png --min-fraction 0.1 \
+     && ${CHECK_PNG} ${VIZ_OUT}/rh_map.png --min-fraction 0.1 \
+     && ${CHECK_PNG} ${VIZ_OUT}/force_vs_position.png --min-fraction 0.01 \
+     && ${CHECK_PNG} ${VIZ_OUT}/bonds_vs_force.png --min-fraction 0.01 \
+     && test \"$(${FFPROBE} -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 ${VIZ_OUT}/movie.mp4)\" = \"$(grep -c '<DataSet' ${VIZ_RUN}/particles.pvd)\"")
+  # The shipped state opens a run it was not made from (paths re-pointed) and renders it.
+  add_test(NAME viz.state_opens_any_run COMMAND bash -c
+    "${PROJECT_SOURCE_DIR}/viz/pvbatch ${PROJECT_SOURCE_DIR}/paraview_states/open_run.py ${VIZ_RUN} --png ${CMAKE_CURRENT_BINARY_DIR}/viz_state.png \
+     && ${CHECK_PNG} ${CMAKE_CURRENT_BINARY_DIR}/viz_state.png --min-fraction 0.1 --colormap viridis")
+  set_tests_properties(viz.plugin_reads_fields viz.render_all viz.state_opens_any_run PROPERTIES
+    FIXTURES_REQUIRED viz_run LABELS viz)
+  set_tests_properties(viz.render_all PROPERTIES PROCESSORS 2)
+else()
+  message(WARNING "pvbatch, pvpython, xvfb-run or ffprobe not found: the rendering tests are "
+                  "left out. scripts/setup installs them (paraview, python3-paraview, xvfb, ffmpeg).")
+endif()

@@ -81,8 +81,10 @@ def cut_away(source):
     return clip
 
 
-def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, show_field=False):
-    """Sets up every source and representation; returns a dict of the pipeline objects."""
+def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, show_field=False,
+                field_view=None):
+    """Sets up every source and representation; returns a dict of the pipeline objects. The field
+    slice goes into field_view when given (with the die walls), else into view."""
     scene = {}
     particles = PVDReader(FileName=os.path.join(run_dir, "particles.pvd"))
     scene["particles"] = particles
@@ -157,14 +159,15 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
         cut.ClipType.Length = [2 * radius, 2 * radius, height]
         cut.Invert = 1
         scene["field_clip"] = cut
-        fd = Show(cut, view)
+        fview = field_view or view
+        fd = Show(cut, fview)
         ColorBy(fd, ("POINTS", "bond_strength_density"))
         flut = GetColorTransferFunction("bond_strength_density")
         flut.ApplyPreset("Inferno (matplotlib)", True)
-        fd.SetScalarBarVisibility(view, True)
-        GetScalarBar(flut, view).Title = "bond strength density [N/m³]"
-        GetScalarBar(flut, view).ComponentTitle = ""
-        GetScalarBar(flut, view).RangeLabelFormat = "%-#6.2g"
+        fd.SetScalarBarVisibility(fview, True)
+        GetScalarBar(flut, fview).Title = "bond strength density [N/m³]"
+        GetScalarBar(flut, fview).ComponentTitle = ""
+        GetScalarBar(flut, fview).RangeLabelFormat = "%-#6.2g"
         scene["field_display"] = fd
         scene["field"] = field
         scene["field_slice"] = cut

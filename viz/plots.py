@@ -1,0 +1,138 @@
+#!/usr/bin/python3
+"""plots.py — the paper's compaction figures for a run or a series directory, as PNG.
+
+    /usr/bin/python3 viz/plots.py RUN_OR_SERIES_DIR OUT_DIR [--measured TABLE1.csv]
+                                  [--press-curve CURVE.csv]
+
+Writes into OUT_DIR:
+  force_vs_position.png  upper punch force against punch position for every tablet (Fig. 5)
+  bonds_vs_force.png     bonds against upper punch force while loading (Fig. 8)
+  sim_vs_measured.png    (series, with --measured) mean ± sd max force per thickness against the
+                         measured Table I (Fig. 7)
+  press_curve.png        (with --press-curve) the simulated force–position curve against a press
+                         curve: CSV with columns punch_position_mm, force_kN
+Forces are press-equivalent kN (simulated / force_scale), as in series.csv.
+"""
+import argparse
+import glob
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def tablets(directory):
+    """(label, series rows) of the run itself or of every tablet of a series."""
+    if os.path.exists(os.path.join(directory, "series.csv")):
+        paths = [os.path.join(directory, "series.csv")]
+    else:
+        paths = sorted(glob.glob(os.path.join(directory, "*", "series.csv")))
+    if not paths:
+        sys.exit("plots.py: no series.csv in %s or its sub-directories; is it a run or series "
+                 "directory of a die case?" % directory)
+    out = []
+    for p in paths:
+        label = os.path.basename(os.path.dirname(os.path.abspath(p)))
+        out.append((label, np.genfromtxt(p, delimiter=",", names=True)))
+    return out
+
+
+def loading(rows):
+    """The rows up to the maximum upper punch force."""
+    k = int(np.argmax(rows["upper_force_press"]))
+    return rows[: k + 1]
+
+
+def force_vs_position(runs, out):
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
+    for label, rows in runs:
+        ax.plot(1e3 * rows["upper_punch_z"], rows["upper_force_press"], lw=1, label=label)
+    ax.set_xlabel("upper punch position above the lower punch [mm]")
+    ax.set_ylabel("upper punch force [kN, press-equivalent]")
+    ax.invert_xaxis()
+    if len(runs) <= 20:
+        ax.legend(fontsize=6, ncol=2)
+    ax.set_title("Force against punch position (cf. the paper's Fig. 5)")
+    fig.savefig(out, dpi=120)
+    return out
+
+
+def bonds_vs_force(runs, out):
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
+    for label, rows in runs:
+        up = loading(rows)
+        ax.plot(up["upper_force_press"], up["bonds"], lw=1, label=label)
+    ax.set_xlabel("upper punch force [kN, press-equivalent]")
+    ax.set_ylabel("bonds")
+    if len(runs) <= 20:
+        ax.legend(fontsize=6, ncol=2)
+    ax.set_title("Bonds against force while loading (cf. the paper's Fig. 8)")
+    fig.savefig(out, dpi=120)
+    return out
+
+
+def sim_vs_measured(directory, measured, out):
+    table = os.path.join(directory, "series_table.csv")
+    if not os.path.exists(table):
+        return None
+    sim = np.atleast_1d(np.genfromtxt(table, delimiter=",", names=True))
+    meas = np.atleast_1d(np.genfromtxt(measured, delimiter=",", names=True))
+    fig, ax = plt.subplots(figsize=(6, 4.5), constrained_layout=True)
+    ax.errorbar(meas["thickness_mm"], meas["max_force_kN"], yerr=meas["max_force_sd_kN"],
+                fmt="s", capsize=3, label="measured (Table I)")
+    ax.errorbar(sim["thickness_mm"], sim["max_force_kN"], yerr=sim["max_force_sd_kN"], fmt="o",
+                capsize=3, label="simulated (mean ± sd over packings)")
+    ax.set_xlabel("minimum punch separation [mm]")
+    ax.set_ylabel("max upper punch force [kN]")
+    ax.invert_xaxis()
+    ax.legend()
+    ax.set_title("Simulated and measured force at equal punch position (cf. Fig. 7)")
+    fig.savefig(out, dpi=120)
+    return out
+
+
+def press_curve(runs, curve, out):
+    press = np.genfromtxt(curve, delimiter=",", names=True)
+    for column in ("punch_position_mm", "force_kN"):
+        if column not in press.dtype.names:
+            sys.exit("plots.py: %s needs columns punch_position_mm, force_kN (found %s)"
+                     % (curve, ", ".join(press.dtype.names)))
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
+    ax.plot(press["punch_position_mm"], press["force_kN"], "k-", lw=2, label="press")
+    for label, rows in runs:
+        ax.plot(1e3 * rows["upper_punch_z"], rows["upper_force_press"], lw=1, label=label)
+    ax.set_xlabel("upper punch position above the lower punch [mm]")
+    ax.set_ylabel("upper punch force [kN]")
+    ax.invert_xaxis()
+    ax.legend(fontsize=6)
+    fig.savefig(out, dpi=120)
+    return out
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("directory")
+    p.add_argument("out_dir")
+    p.add_argument("--measured", help="CSV shaped like Table I (thickness_mm, max_force_kN, ...)")
+    p.add_argument("--press-curve", help="CSV with punch_position_mm, force_kN")
+    a = p.parse_args()
+    os.makedirs(a.out_dir, exist_ok=True)
+    runs = tablets(a.directory)
+    written = [force_vs_position(runs, os.path.join(a.out_dir, "force_vs_position.png")),
+               bonds_vs_force(runs, os.path.join(a.out_dir, "bonds_vs_force.png"))]
+    if a.measured:
+        written.append(sim_vs_measured(a.directory, a.measured,
+                                       os.path.join(a.out_dir, "sim_vs_measured.png")))
+    if a.press_curve:
+        written.append(press_curve(runs, a.press_curve, os.path.join(a.out_dir, "press_curve.png")))
+    for w in written:
+        if w:
+            print(w)
+
+
+if __name__ == "__main__":
+    main()
