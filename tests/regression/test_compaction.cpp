@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "analysis/fields.h"
 #include "scenario/calibration.h"
 #include "scenario/die.h"
 #include "support/golden.h"
@@ -55,7 +56,7 @@ TEST(Compaction, SmallCycleMatchesGolden) {
     std::vector<double> curve;
     for (double at : {3.8e-3, 3.5e-3, 3.3e-3, 3.1e-3, 3.0e-3})
         curve.push_back(forceAtPosition(z, f, at));
-    const std::vector<GoldenQuantity> quantities = {
+    std::vector<GoldenQuantity> quantities = {
         {"max_upper_force_N", {r.maxUpperForce}, 0.05, 0.0},
         {"max_lower_force_N", {r.maxLowerForce}, 0.05, 0.0},
         {"bonds_at_max", {static_cast<double>(r.bondsAtMax)}, 0.03, 0.0},
@@ -63,6 +64,33 @@ TEST(Compaction, SmallCycleMatchesGolden) {
         {"S_t_final_N", {r.strengthFinal}, 0.03, 0.0},
         {"loading_force_at_3.8_3.5_3.3_3.1_3.0_mm_N", curve, 0.05, 1e-3},
     };
+    // The fields and the (r, h) map of the final tablet, as radial band means (inner, middle and
+    // outer third of the radius, all heights): the map's picture at a resolution that survives a
+    // slightly different packing (mean strength 5 %, nearest-bonds 8 %, solid fraction 3 %).
+    const State& s = sim.state();
+    const BondFields fields = coarseGrain(s, {});
+    double top = 0.0;
+    for (int i = 0; i < s.particles.size(); ++i)
+        top = std::max(top, s.particles.position(2, i) + s.particles.radius[i]);
+    const RhMap map = azimuthalMap(fields, s, 0.0, 0.0, 2.5e-3, 0.0, top);
+    auto bands = [&](int m) {
+        std::vector<double> sum(3, 0.0), n(3, 0.0);
+        for (int j = 0; j < map.nh; ++j)
+            for (int i = 0; i < map.nr; ++i) {
+                const int band = std::min(2, 3 * i / map.nr);
+                sum[band] += map.values[m][j * map.nr + i];
+                n[band] += 1.0;
+            }
+        for (int b = 0; b < 3; ++b) sum[b] /= n[b];
+        return sum;
+    };
+    quantities.push_back({"rh_mean_bond_strength_inner_middle_outer_N", bands(2), 0.05, 0.0});
+    quantities.push_back({"rh_nearest_bonds_strength_inner_middle_outer_N", bands(4), 0.08, 0.0});
+    quantities.push_back({"rh_solid_fraction_inner_middle_outer", bands(3), 0.03, 0.0});
+    quantities.push_back({"field_integral_bond_strength_N",
+                          {integrate(fields.grid, fields.bondStrengthDensity)},
+                          0.03,
+                          0.0});
     const auto problems =
         compareGolden(TABLETSIM_SOURCE_DIR "/tests/golden/compaction_small.json", quantities);
     for (const std::string& p : problems) ADD_FAILURE() << p;
