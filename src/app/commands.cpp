@@ -172,7 +172,10 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
     }
     summary["steps"] = sim.state().steps;
     summary["simulated_time_s"] = sim.state().time;
-    if (vtk) summary["vtk_frames"] = vtk->framesWritten();
+    if (vtk) {
+        summary["vtk_frames"] = vtk->framesWritten();
+        summary["vtk_writer_wall_time_s"] = vtk->seconds();
+    }
     if (fields) {
         summary["field_frames"] = fields->framesWritten();
         summary["field_writer_wall_time_s"] = fields->seconds();

@@ -14,6 +14,7 @@
 #include <vtkStringArray.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -307,6 +308,15 @@ VtkFrameWriter::VtkFrameWriter(std::string runDirectory, std::string runName)
 }
 
 void VtkFrameWriter::write(const Frame& frame) {
+    const auto start = std::chrono::steady_clock::now();
+    struct AddElapsed {
+        std::chrono::steady_clock::time_point start;
+        double& total;
+        ~AddElapsed() {
+            total +=
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        }
+    } timer{start, mSeconds};
     // An event frame at the instant of the previous frame replaces it (one frame per time).
     const bool sameInstant = mFrame > 0 && mParticles.entries().back().first == frame.state.time;
     const int number = sameInstant ? mFrame - 1 : mFrame;

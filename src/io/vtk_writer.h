@@ -30,6 +30,8 @@ class VtkFrameWriter : public FrameSink {
     VtkFrameWriter(std::string runDirectory, std::string runName);
     void write(const Frame& frame) override;
     int framesWritten() const { return mFrame; }
+    /// Wall time spent writing frames so far [s].
+    double seconds() const { return mSeconds; }
 
   private:
     struct Event {
@@ -45,6 +47,7 @@ class VtkFrameWriter : public FrameSink {
     int mFrame = 0;
     std::size_t mBrokenSeen = 0;  ///< broken-bond log entries drawn up to the last frame
     std::size_t mBrokenFrom = 0;  ///< first log entry of the last frame's interval
+    double mSeconds = 0.0;
 };
 
 /// Writes one particle frame (points with arrays) to path.
