@@ -33,6 +33,7 @@ if(TABLETSIM_WITH_IO)
     io/state_file.cpp
     io/field_writer.cpp
     io/vdb_file.cpp
+    io/checkpoint.cpp
   )
   target_include_directories(tabletsim_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(tabletsim_io

@@ -113,3 +113,19 @@ else()
   message(WARNING "pvbatch, pvpython, xvfb-run or ffprobe not found: the rendering tests are "
                   "left out. scripts/setup installs them (paraview, python3-paraview, xvfb, ffmpeg).")
 endif()
+
+# Checkpoint and resume (docs/cli.md): SIGTERM and SIGKILL mid-compression, then resume; the
+# result equals the uninterrupted run byte for byte. A damaged checkpoint is reported, not loaded.
+if(TARGET tabletsim)
+  foreach(mode term kill)
+    add_test(NAME cli.interrupt_and_resume_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/interrupt_resume.sh
+      $<TARGET_FILE:tabletsim> ${CONFIGS}/resume_case.toml ${CLI_OUT}/resume_${mode} ${mode})
+    set_tests_properties(cli.interrupt_and_resume_${mode} PROPERTIES LABELS cli PROCESSORS 2)
+  endforeach()
+  add_test(NAME cli.truncated_checkpoint COMMAND bash -c
+    "rm -rf ${CLI_OUT}/ckpt && $<TARGET_FILE:tabletsim> run ${CONFIGS}/resume_case.toml --out ${CLI_OUT}/ckpt --quiet --stop-after-step 100000; test $? -eq 5 && truncate -s $(($(stat -c %s ${CLI_OUT}/ckpt/checkpoint.h5) / 2)) ${CLI_OUT}/ckpt/checkpoint.h5 && ${EXPECT} 3 'checkpoint.h5' -- $<TARGET_FILE:tabletsim> resume ${CLI_OUT}/ckpt --quiet")
+  add_test(NAME cli.resume_finished_run COMMAND bash -c
+    "rm -rf ${CLI_OUT}/done && $<TARGET_FILE:tabletsim> run ${CONFIGS}/tiny_series.toml --out ${CLI_OUT}/done --quiet && ${EXPECT} 0 'already finished' -- $<TARGET_FILE:tabletsim> resume ${CLI_OUT}/done")
+  cli_test(resume_not_a_run 2 "neither checkpoint.h5 nor config.resolved.toml" resume ${CONFIGS})
+  set_tests_properties(cli.truncated_checkpoint cli.resume_finished_run PROPERTIES LABELS cli)
+endif()

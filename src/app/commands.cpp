@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 
 #include "analysis/statistics.h"
 #include "core/errors.h"
+#include "io/checkpoint.h"
 #include "io/config.h"
 #include "io/csv.h"
 #include "io/field_writer.h"
@@ -59,6 +61,12 @@ class ProgressLine {
     void done() {
         if (mPrinted && !mQuiet) std::fprintf(stderr, "\n");
         mPrinted = false;
+    }
+    /// A one-line message between progress lines (not when quiet).
+    void note(const std::string& text) {
+        if (mQuiet) return;
+        done();
+        std::fprintf(stderr, "%s\n", text.c_str());
     }
 
   private:
@@ -133,12 +141,34 @@ void writeBrokenBonds(const std::string& path, const std::vector<BrokenBond>& lo
     writeFileAtomically(path, o.str());
 }
 
-/// Fill (or adopt a saved fill), compress, write fill_state.h5, series.csv/h5 and frames into dir.
-/// Returns the summary keys of the die case.
+/// Set by SIGINT/SIGTERM; the step loops finish their step, checkpoint and stop.
+volatile std::sig_atomic_t gStopRequested = 0;
+
+extern "C" void requestStop(int) {
+    gStopRequested = 1;
+}
+
+/// Installs the SIGINT/SIGTERM handlers for the lifetime of a run.
+struct StopOnSignal {
+    StopOnSignal() {
+        gStopRequested = 0;
+        std::signal(SIGINT, requestStop);
+        std::signal(SIGTERM, requestStop);
+    }
+    ~StopOnSignal() {
+        std::signal(SIGINT, SIG_DFL);
+        std::signal(SIGTERM, SIG_DFL);
+    }
+};
+
+/// Fill (or adopt a saved fill, or continue from a checkpoint), compress, write fill_state.h5,
+/// checkpoint.h5, series.csv/h5 and frames into dir. Returns the summary keys of the die case;
+/// throws Interrupted (after writing a checkpoint) when a stop request ends the cycle early.
 nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const State* fill,
+                          const Checkpoint* resume, std::int64_t stopAfterStep,
                           ProgressLine& progress, ResolvedValues& resolved,
                           std::vector<std::string>& warnings) {
-    nlohmann::json summary;
+    nlohmann::json summary = resume ? resume->summary : nlohmann::json::object();
     DieSimulation sim(c);
     std::unique_ptr<VtkFrameWriter> vtk;
     std::vector<FrameSink*> sinks;
@@ -153,23 +183,80 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
             c.output.fieldInterval);
         sinks.push_back(fields.get());
     }
-    const FillReport fr = fill ? sim.adoptFill(*fill) : sim.fill(sinks, std::ref(progress));
-    progress.done();
-    if (!fill) writeStateFile(dir + "/fill_state.h5", sim.state(), c.name);
-    for (const std::string& w : fr.warnings) {
-        warnings.push_back(w);
-        std::fprintf(stderr, "warning: %s\n", w.c_str());
+    if (resume) {
+        if (vtk && resume->outputs.contains("vtk")) vtk->restore(resume->outputs.at("vtk"));
+        if (fields && resume->outputs.contains("fields"))
+            fields->restore(resume->outputs.at("fields"));
     }
-    summary.update(fillSummary(fr));
+    const std::string checkpointPath = dir + "/checkpoint.h5";
+    auto writeCheckpointNow = [&](RunPhase phase) {
+        const auto start = std::chrono::steady_clock::now();
+        Checkpoint cp;
+        cp.phase = phase;
+        cp.configToml = resolvedConfigToml(
+            c,
+            {sim.model().timeStep.maxStep, sim.model().timeStep.stiffnessFactor, sim.model().skin});
+        cp.state = sim.state();
+        cp.progress = sim.compressionProgress();
+        cp.report = sim.compressionReport();
+        cp.summary = summary;
+        if (vtk) cp.outputs["vtk"] = vtk->save();
+        if (fields) cp.outputs["fields"] = fields->save();
+        writeCheckpoint(checkpointPath, cp, c.name);
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        progress.note("checkpoint written (" + std::string(phaseName(phase)) +
+                      ", t = " + std::to_string(sim.state().time) + " s, " +
+                      std::to_string(static_cast<int>(1e3 * seconds)) + " ms)");
+    };
+    RunControl control;
+    control.stopRequested = &gStopRequested;
+    control.checkpointInterval = c.output.checkpointInterval;
+    control.checkpoint = [&] { writeCheckpointNow(RunPhase::kCompressing); };
+    control.stopAfterStep = stopAfterStep;
+    sim.setControl(control);
+
+    const bool resumeCycle = resume && resume->phase == RunPhase::kCompressing;
+    if (!resumeCycle) {
+        const FillReport fr =
+            resume ? sim.adoptFill(resume->state)
+                   : (fill ? sim.adoptFill(*fill) : sim.fill(sinks, std::ref(progress)));
+        progress.done();
+        if (!fill && !resume) writeStateFile(dir + "/fill_state.h5", sim.state(), c.name);
+        for (const std::string& w : fr.warnings) {
+            warnings.push_back(w);
+            std::fprintf(stderr, "warning: %s\n", w.c_str());
+        }
+        if (!resume) {
+            summary.update(fillSummary(fr));
+            summary["fill_warnings"] = fr.warnings;
+            writeCheckpointNow(RunPhase::kFilled);
+        }
+    } else {
+        for (const auto& w : summary.value("fill_warnings", std::vector<std::string>{}))
+            warnings.push_back(w);
+    }
     if (c.compression.enabled) {
         SeriesWriter series(dir, c.output.forceScale, c.name);
-        const CompressionReport comp = sim.compress(
-            sinks, [&](const SeriesRow& row) { series.add(row); }, std::ref(progress));
+        if (resumeCycle)
+            for (const SeriesRow& row : resume->report.series) series.add(row);
+        const SeriesFn onRow = [&](const SeriesRow& row) { series.add(row); };
+        const CompressionReport comp =
+            resumeCycle ? sim.resumeCompression(resume->state, resume->progress, resume->report,
+                                                sinks, onRow, std::ref(progress))
+                        : sim.compress(sinks, onRow, std::ref(progress));
         progress.done();
+        if (comp.interrupted)
+            throw Interrupted("stopped at t = " + std::to_string(sim.state().time) +
+                              " s of the compaction (step " + std::to_string(sim.state().steps) +
+                              "); checkpoint written to " + checkpointPath +
+                              ". Continue with: tabletsim resume " + dir);
         series.finish();
         writeBrokenBonds(dir + "/broken_bonds.csv", sim.state().bonds.brokenLog);
         summary.update(compressionSummary(comp, c.output.forceScale));
     }
+    summary.erase("fill_warnings");
+    writeCheckpointNow(RunPhase::kDone);
     summary["steps"] = sim.state().steps;
     summary["simulated_time_s"] = sim.state().time;
     if (vtk) {
@@ -195,14 +282,15 @@ int checkCommand(const std::string& configPath) {
     return kExitOk;
 }
 
-int runCommand(const RunOptions& o) {
-    RunConfig c = loadOrDefault(o.configPath);
+namespace {
+
+/// A run in dir from config c: fresh, or continuing a checkpoint. Returns the exit code.
+int executeRun(RunConfig c, const std::string& dir, const RunOptions& o, const Checkpoint* resume) {
     if (o.threads >= 0) c.threads = o.threads;
     if (c.threads > 0) omp_set_num_threads(c.threads);
-    const std::string dir = o.outDir.empty() ? "runs/" + c.name : o.outDir;
-    prepareRunDirectory(dir, o.overwrite);
     const auto wallStart = std::chrono::steady_clock::now();
     ProgressLine progress(o.quiet);
+    StopOnSignal stopOnSignal;
     nlohmann::json summary = {
         {"name", c.name},
         {"seed", c.seed},
@@ -211,6 +299,8 @@ int runCommand(const RunOptions& o) {
         {"unloading", c.unloading == Unloading::kPaper ? "paper" : "plastic"}};
     ResolvedValues resolved;
     std::vector<std::string> warnings;
+    // The config first, so an interrupted fill can be rerun by `tabletsim resume`.
+    if (!resume) writeFileAtomically(dir + "/config.resolved.toml", resolvedConfigToml(c, {}));
 
     if (c.scenario == Scenario::kFree) {
         Model model = buildModel(c);
@@ -233,8 +323,9 @@ int runCommand(const RunOptions& o) {
     } else {
         const std::unique_ptr<State> fill =
             o.fromFill.empty() ? nullptr : std::make_unique<State>(readStateFile(o.fromFill));
-        summary.update(runDieCase(c, dir, fill.get(), progress, resolved, warnings));
-        summary["fill_from"] = o.fromFill;
+        summary.update(
+            runDieCase(c, dir, fill.get(), resume, o.stopAfterStep, progress, resolved, warnings));
+        if (!resume) summary["fill_from"] = o.fromFill;
     }
     summary["dt_max_s"] = resolved.maxStep;
     summary["stiffness_factor"] = resolved.stiffnessFactor;
@@ -260,6 +351,48 @@ int runCommand(const RunOptions& o) {
         if (c.scenario == Scenario::kFree) std::printf("  trajectories.csv\n");
     }
     return kExitOk;
+}
+
+}  // namespace
+
+int runCommand(const RunOptions& o) {
+    const RunConfig c = loadOrDefault(o.configPath);
+    const std::string dir = o.outDir.empty() ? "runs/" + c.name : o.outDir;
+    prepareRunDirectory(dir, o.overwrite);
+    return executeRun(c, dir, o, nullptr);
+}
+
+int resumeCommand(const RunOptions& o) {
+    const std::string& dir = o.outDir;
+    const std::string checkpointPath = dir + "/checkpoint.h5";
+    if (!std::filesystem::exists(checkpointPath)) {
+        // Stopped during the fill (no checkpoint yet): the fill is deterministic, so rerun it.
+        const std::string configPath = dir + "/config.resolved.toml";
+        if (!std::filesystem::exists(configPath))
+            throw ConfigError(dir +
+                              ": neither checkpoint.h5 nor config.resolved.toml; is it a "
+                              "run directory written by tabletsim run?");
+        std::fprintf(stderr,
+                     "resume: %s has no checkpoint (stopped during the fill); "
+                     "running the case again from its config\n",
+                     dir.c_str());
+        const RunConfig c = loadConfig(configPath);
+        prepareRunDirectory(dir, true);
+        return executeRun(c, dir, o, nullptr);
+    }
+    const Checkpoint cp = readCheckpoint(checkpointPath);
+    if (cp.phase == RunPhase::kDone) {
+        std::printf(
+            "resume: %s already finished (checkpoint.h5 is at the end of the cycle); "
+            "nothing to do\n",
+            dir.c_str());
+        return kExitOk;
+    }
+    const RunConfig c = parseConfig(cp.configToml, checkpointPath + " (config)");
+    if (!o.quiet)
+        std::fprintf(stderr, "resume: %s from the checkpoint at t = %.6f s (%s)\n", dir.c_str(),
+                     cp.state.time, phaseName(cp.phase));
+    return executeRun(c, dir, o, &cp);
 }
 
 namespace {
@@ -466,7 +599,8 @@ int seriesCommand(const RunOptions& o) {
         ResolvedValues resolved;
         std::vector<std::string> warnings;
         nlohmann::json summary = {{"name", c.name}, {"seed", c.seed}, {"threads", 1}};
-        summary.update(runDieCase(c, runDir, &fills[jobs[j].seed], quiet, resolved, warnings));
+        summary.update(
+            runDieCase(c, runDir, &fills[jobs[j].seed], nullptr, -1, quiet, resolved, warnings));
         summary["warnings"] = warnings;
         writeFileAtomically(runDir + "/config.resolved.toml", resolvedConfigToml(c, resolved));
         writeSummary(runDir, summary);

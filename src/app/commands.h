@@ -1,6 +1,7 @@
 // app/commands.h — the CLI's commands: each returns a process exit code.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace tabletsim {
@@ -12,9 +13,12 @@ struct RunOptions {
     bool quiet = false;
     int threads = -1;      ///< −1: from the config
     std::string fromFill;  ///< fill_state.h5 to start the compaction from (skips the fill)
+    std::int64_t stopAfterStep = -1;  ///< tests: act as if SIGTERM arrived at this step
 };
 
 int runCommand(const RunOptions& options);
+/// Continues the run in options.outDir from its checkpoint.h5 (or reruns an interrupted fill).
+int resumeCommand(const RunOptions& options);
 
 struct CalibrateOptions {
     std::string configPath;

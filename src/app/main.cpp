@@ -21,6 +21,22 @@ int main(int argc, char** argv) {
     runCmd->add_option("--threads", run.threads, "OpenMP threads (results do not depend on it)");
     runCmd->add_option("--from-fill", run.fromFill,
                        "start from a saved fill (fill_state.h5 of an earlier run)");
+    runCmd
+        ->add_option("--stop-after-step", run.stopAfterStep,
+                     "testing: stop as on SIGTERM when the step counter reaches N")
+        ->group("");
+
+    RunOptions resume;
+    CLI::App* resumeCmd = app.add_subcommand(
+        "resume", "continue an interrupted run from its checkpoint.h5 (bitwise the same result)");
+    resumeCmd->add_option("run_dir", resume.outDir, "the run directory")->required();
+    resumeCmd->add_flag("--quiet", resume.quiet, "no progress line");
+    resumeCmd->add_option("--threads", resume.threads,
+                          "OpenMP threads (results do not depend on it)");
+    resumeCmd
+        ->add_option("--stop-after-step", resume.stopAfterStep,
+                     "testing: stop as on SIGTERM when the step counter reaches N")
+        ->group("");
 
     RunOptions ser;
     CLI::App* serCmd =
@@ -56,9 +72,13 @@ int main(int argc, char** argv) {
     }
     try {
         if (*runCmd) return runCommand(run);
+        if (*resumeCmd) return resumeCommand(resume);
         if (*checkCmd) return checkCommand(checkPath);
         if (*calCmd) return calibrateCommand(cal);
         if (*serCmd) return seriesCommand(ser);
+    } catch (const Interrupted& e) {
+        std::fprintf(stderr, "\ninterrupted: %s\n", e.what());
+        return kExitInterrupted;
     } catch (const ConfigError& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
         return kExitConfig;

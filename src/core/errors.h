@@ -32,6 +32,13 @@ class ModelError : public Error {
     using Error::Error;
 };
 
+/// A stop request (SIGINT/SIGTERM) ended the run early; the message says how to resume (exit
+/// code 5).
+class Interrupted : public Error {
+  public:
+    using Error::Error;
+};
+
 /// Process exit codes, documented in docs/cli.md.
 enum ExitCode : int {
     kExitOk = 0,
@@ -39,6 +46,7 @@ enum ExitCode : int {
     kExitConfig = 2,
     kExitIo = 3,
     kExitDiverged = 4,
+    kExitInterrupted = 5,
 };
 
 }  // namespace tabletsim

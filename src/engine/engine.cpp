@@ -554,7 +554,13 @@ void initialize(const Model& model, State& s, Workspace& ws) {
     ws.minRadius = rMin;
     moveWalls(s.walls, s.time, 0.0);
     buildPairs(model, s, ws);
+    // The evaluation must not touch the contact histories: even with Δt = 0 the friction update
+    // rotates ξ into the tangent plane and caps it, which would make a run continued from a
+    // saved state differ in the last bits from one that never stopped.
+    const std::vector<ContactHistory> pairHistory = s.pairs.history, wallHistory = s.wallHistory;
     computeForcesAndKick(model, s, ws, 0.0, 0.0);
+    s.pairs.history = pairHistory;
+    s.wallHistory = wallHistory;
     s.dt = nextTimeStep(model.timeStep, 0.0, ws.contactStepLimit, ws.minRadius, s.maxSpeed);
 }
 

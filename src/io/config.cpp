@@ -377,9 +377,10 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("field_interval", c.output.fieldInterval);
         r.number("voxel_size", c.output.voxelSize);
         r.number("kernel_width", c.output.kernelWidth);
+        r.number("checkpoint_interval", c.output.checkpointInterval);
         r.reportUnknown(
             "[output] keys are interval, series_interval, force_scale, frames, fields, "
-            "field_interval, voxel_size, kernel_width");
+            "field_interval, voxel_size, kernel_width, checkpoint_interval");
     }
     if (const toml::table* seriesTable = top.table("series")) {
         TableReader r(seriesTable, "series", problems);
@@ -530,7 +531,8 @@ std::string resolvedConfigToml(const RunConfig& c, const ResolvedValues& r) {
       << "\nfields = " << (c.output.fields ? "true" : "false")
       << "\nfield_interval = " << d(c.output.fieldInterval)
       << "\nvoxel_size = " << d(c.output.voxelSize)
-      << "\nkernel_width = " << d(c.output.kernelWidth) << "\n";
+      << "\nkernel_width = " << d(c.output.kernelWidth)
+      << "\ncheckpoint_interval = " << d(c.output.checkpointInterval) << "\n";
     if (c.scenario == Scenario::kFree) {
         o << "\n[free]\nduration = " << d(c.free.duration)
           << "\ntrajectory_interval = " << d(c.free.trajectoryInterval) << "\n";

@@ -130,6 +130,24 @@ void FieldFrameWriter::write(const Frame& frame) {
     ++mFrame;
 }
 
+nlohmann::json FieldFrameWriter::save() const {
+    return {{"frame", mFrame},
+            {"next", mNext},
+            {"seconds", mSeconds},
+            {"maps", mMaps.entries()},
+            {"vdb", mVdbFiles}};
+}
+
+void FieldFrameWriter::restore(const nlohmann::json& j) {
+    using Entries = std::vector<std::pair<double, std::string>>;
+    mFrame = j.at("frame").get<int>();
+    mNext = j.at("next").get<double>();
+    mSeconds = j.at("seconds").get<double>();
+    mMaps.setEntries(j.at("maps").get<Entries>());
+    mVdbFiles = j.at("vdb").get<Entries>();
+    writeSeriesIndex();
+}
+
 void FieldFrameWriter::writeSeriesIndex() const {
     std::ostringstream o;
     o << "{\n  \"file-series-version\" : \"1.0\",\n  \"files\" : [\n" << std::setprecision(17);

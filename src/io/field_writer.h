@@ -29,6 +29,9 @@ class FieldFrameWriter : public FrameSink {
     int framesWritten() const { return mFrame; }
     /// Wall time spent computing and writing fields so far [s].
     double seconds() const { return mSeconds; }
+    /// Counters and indexes, for a checkpoint (see VtkFrameWriter::save).
+    nlohmann::json save() const;
+    void restore(const nlohmann::json& saved);
 
   private:
     void writeSeriesIndex() const;

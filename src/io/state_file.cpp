@@ -14,7 +14,7 @@ namespace tabletsim {
 
 namespace {
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;  // 2: bonds/broken_log, extra/
 
 /// Minimal RAII + helpers over the HDF5 C API for 1-D/2-D datasets of doubles and integers.
 class H5File {
@@ -48,6 +48,9 @@ class H5File {
     }
     void writeInts(const char* name, const std::int64_t* d, hsize_t rows, hsize_t cols = 1) {
         write(name, d, rows, cols, H5T_STD_I64LE, H5T_NATIVE_INT64);
+    }
+    void writeText(const char* name, const std::string& text) {
+        write(name, text.data(), text.size(), 1, H5T_STD_U8LE, H5T_NATIVE_CHAR);
     }
 
     hsize_t rows(const char* name) const {
@@ -85,6 +88,10 @@ class H5File {
     std::vector<std::int64_t> ints(const char* name, hsize_t n) const {
         return read<std::int64_t>(name, n, H5T_NATIVE_INT64);
     }
+    std::string text(const char* name) const {
+        const std::vector<char> c = read<char>(name, rows(name), H5T_NATIVE_CHAR);
+        return std::string(c.begin(), c.end());
+    }
 
   private:
     hid_t open(const char* name) const {
@@ -103,7 +110,8 @@ class H5File {
 
 }  // namespace
 
-void writeStateFile(const std::string& path, const State& s, const std::string& runName) {
+void writeStateFile(const std::string& path, const State& s, const std::string& runName,
+                    const StateFileExtras* extras) {
     const std::string tmp = path + ".tmp";
     {
         H5File f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), path);
@@ -200,6 +208,19 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
         const std::int64_t nameLength = static_cast<std::int64_t>(runName.size());
         std::vector<std::int64_t> nameChars(runName.begin(), runName.end());
         f.writeInts("run_name", nameChars.data(), static_cast<hsize_t>(nameLength));
+        // The break log: time, ids, midpoint, F_BMax.
+        std::vector<double> log;
+        for (const BrokenBond& bb : b.brokenLog)
+            log.insert(log.end(),
+                       {bb.time, static_cast<double>(bb.idA), static_cast<double>(bb.idB),
+                        bb.position.x(), bb.position.y(), bb.position.z(), bb.breakForce});
+        f.writeDoubles("bonds/broken_log", log.data(), b.brokenLog.size(), 7);
+        if (extras) {
+            for (const auto& [name, values] : extras->doubles)
+                f.writeDoubles(("extra/" + name).c_str(), values.data(), values.size());
+            for (const auto& [name, text] : extras->texts)
+                f.writeText(("extra/" + name).c_str(), text);
+        }
     }
     std::error_code ec;
     std::filesystem::rename(tmp, path, ec);
@@ -207,7 +228,7 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
         throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
 }
 
-State readStateFile(const std::string& path) {
+State readStateFile(const std::string& path, StateFileExtras* extras) {
     if (!std::filesystem::exists(path))
         throw IoError(path + ": no such state file; check the path");
     H5E_BEGIN_TRY {
@@ -342,6 +363,20 @@ State readStateFile(const std::string& path) {
         s.time = clock[0];
         s.dt = clock[1];
         s.maxSpeed = clock[2];
+        const hsize_t nLog = f.rows("bonds/broken_log");
+        const std::vector<double> log = f.doubles("bonds/broken_log", 7 * nLog);
+        for (hsize_t k = 0; k < nLog; ++k) {
+            const double* d = &log[7 * k];
+            b.brokenLog.push_back({d[0], static_cast<ParticleId>(d[1]),
+                                   static_cast<ParticleId>(d[2]), Vec3(d[3], d[4], d[5]), d[6]});
+        }
+        if (extras) {
+            for (auto& [name, values] : extras->doubles) {
+                const std::string key = "extra/" + name;
+                values = f.doubles(key.c_str(), f.rows(key.c_str()));
+            }
+            for (auto& [name, text] : extras->texts) text = f.text(("extra/" + name).c_str());
+        }
     }
     H5E_END_TRY;
     return s;

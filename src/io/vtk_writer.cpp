@@ -345,6 +345,34 @@ void VtkFrameWriter::write(const Frame& frame) {
     ++mFrame;
 }
 
+nlohmann::json VtkFrameWriter::save() const {
+    nlohmann::json events = nlohmann::json::array();
+    for (const Event& e : mEvents) events.push_back({e.name, e.time, e.frame});
+    return {{"frame", mFrame},
+            {"broken_seen", mBrokenSeen},
+            {"broken_from", mBrokenFrom},
+            {"seconds", mSeconds},
+            {"events", events},
+            {"particles", mParticles.entries()},
+            {"bonds", mBonds.entries()},
+            {"walls", mWalls.entries()}};
+}
+
+void VtkFrameWriter::restore(const nlohmann::json& j) {
+    mFrame = j.at("frame").get<int>();
+    mBrokenSeen = j.at("broken_seen").get<std::size_t>();
+    mBrokenFrom = j.at("broken_from").get<std::size_t>();
+    mSeconds = j.at("seconds").get<double>();
+    mEvents.clear();
+    for (const auto& e : j.at("events"))
+        mEvents.push_back({e.at(0).get<std::string>(), e.at(1).get<double>(), e.at(2).get<int>()});
+    using Entries = std::vector<std::pair<double, std::string>>;
+    mParticles.setEntries(j.at("particles").get<Entries>());
+    mBonds.setEntries(j.at("bonds").get<Entries>());
+    mWalls.setEntries(j.at("walls").get<Entries>());
+    writeEventIndex();
+}
+
 void VtkFrameWriter::writeEventIndex() const {
     std::ostringstream o;
     o << "{\n  \"events\": [\n" << std::setprecision(17);

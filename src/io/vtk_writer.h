@@ -1,6 +1,7 @@
 // io/vtk_writer.h — particle and wall frames as VTK PolyData (.vtp) with .pvd time-series indexes.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,11 @@ class PvdIndex {
     void add(double time, const std::string& relativeFile);
     void write() const;
     const std::vector<std::pair<double, std::string>>& entries() const { return mEntries; }
+    /// Replaces the entries (a resumed run continues the index it had at its checkpoint).
+    void setEntries(std::vector<std::pair<double, std::string>> entries) {
+        mEntries = std::move(entries);
+        write();
+    }
 
   private:
     std::string mDirectory, mName;
@@ -32,6 +38,10 @@ class VtkFrameWriter : public FrameSink {
     int framesWritten() const { return mFrame; }
     /// Wall time spent writing frames so far [s].
     double seconds() const { return mSeconds; }
+    /// Counters and indexes, for a checkpoint; restore() continues from them (rewriting the
+    /// indexes, so frames written after the checkpoint are dropped from them and rewritten).
+    nlohmann::json save() const;
+    void restore(const nlohmann::json& saved);
 
   private:
     struct Event {

@@ -163,6 +163,10 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
     const double interval = mConfig.output.interval;
     const int n = mState.particles.size();
     for (;;) {
+        if (mControl.stopRequested && *mControl.stopRequested)
+            throw Interrupted("stopped during the fill at t = " + fmt(mState.time) +
+                              " s; the fill has no checkpoint and is rerun from the start (it "
+                              "is deterministic)");
         step(mModel, mState, mWs);
         if (interval > 0.0 && mState.time >= frameClock + interval) {
             frameClock += interval * std::floor((mState.time - frameClock) / interval);
@@ -308,47 +312,103 @@ SeriesRow DieSimulation::row() const {
     return r;
 }
 
+void DieSimulation::record(const SeriesFn& onRow) {
+    // One row per instant: events and the periodic clock may coincide.
+    if (!mReport.series.empty() && mReport.series.back().time == mState.time) return;
+    const SeriesRow r = row();
+    mReport.series.push_back(r);
+    if (onRow) onRow(r);
+}
+
 CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks,
                                           const SeriesFn& onRow, const ProgressFn& progress) {
-    const auto wallStart = std::chrono::steady_clock::now();
     const CompressionConfig& cc = mConfig.compression;
-    CompressionReport report;
+    mReport = CompressionReport{};
     // Start at the die table, or just above a bed that stands higher: never inside particles.
     double bedTop = 0.0;
     for (int i = 0; i < mState.particles.size(); ++i)
         bedTop = std::max(bedTop, mState.particles.position(2, i) + mState.particles.radius[i]);
-    report.startZ = std::max(tableZ(), bedTop + cc.startGap);
-    report.minSeparation = cc.minSeparation;
+    mReport.startZ = std::max(tableZ(), bedTop + cc.startGap);
+    mReport.minSeparation = cc.minSeparation;
     Wall& upper = mState.walls[kUpperPunch];
     upper.enabled = true;
     upper.motion.kind = WallMotion::Kind::kSinusoid;
-    upper.motion.start = report.startZ;
+    upper.motion.start = mReport.startZ;
     upper.motion.turn = cc.minSeparation;
     upper.motion.t0 = mState.time;
     upper.motion.halfPeriod = cc.halfPeriod;
-    upper.point = Vec3(0.0, 0.0, report.startZ);
+    upper.point = Vec3(0.0, 0.0, mReport.startZ);
     mModel.bondsEnabled = mConfig.bonds.enabled;
     initialize(mModel, mState, mWs);
 
-    const double t0 = mState.time;
-    const double tTurn = t0 + cc.halfPeriod, tEnd = t0 + 2.0 * cc.halfPeriod;
-    const std::int64_t steps0 = mState.steps;
+    mProgress = CompressionProgress{};
+    mProgress.t0 = mState.time;
+    mProgress.tTurn = mState.time + cc.halfPeriod;
+    mProgress.tEnd = mState.time + 2.0 * cc.halfPeriod;
+    mProgress.steps0 = mState.steps;
+    mProgress.nextRow = mState.time;
+    mProgress.nextFrame = mState.time + mConfig.output.interval;
+    mProgress.lastContact = mState.time;
+    mReport.minStep = mReport.maxStep = mState.dt;
+    record(onRow);
+    emit(sinks, "compress", "start_of_compression");
+    return runCompression(sinks, onRow, progress);
+}
+
+CompressionReport DieSimulation::resumeCompression(
+    State state, const CompressionProgress& progressSoFar, CompressionReport reportSoFar,
+    const std::vector<FrameSink*>& sinks, const SeriesFn& onRow, const ProgressFn& progress) {
+    if (state.walls.size() != mState.walls.size())
+        throw ConfigError("checkpoint: has " + std::to_string(state.walls.size()) +
+                          " walls, a die run has " + std::to_string(mState.walls.size()));
+    // initialize() rebuilds caches and re-evaluates forces; the step's half kick must use the
+    // forces, Δt and speed the interrupted run had, so they are put back afterwards.
+    const Matrix3X force = state.particles.force, torque = state.particles.torque;
+    const double dt = state.dt, maxSpeed = state.maxSpeed;
+    mState = std::move(state);
+    resolveModel(mModel, mState.particles, mState.walls);
+    mModel.bondsEnabled = mConfig.bonds.enabled;
+    initialize(mModel, mState, mWs);
+    mState.particles.force = force;
+    mState.particles.torque = torque;
+    mState.dt = dt;
+    mState.maxSpeed = maxSpeed;
+    mProgress = progressSoFar;
+    mReport = std::move(reportSoFar);
+    mReport.interrupted = false;
+    return runCompression(sinks, onRow, progress);
+}
+
+CompressionReport DieSimulation::runCompression(const std::vector<FrameSink*>& sinks,
+                                                const SeriesFn& onRow, const ProgressFn& progress) {
+    using Clock = std::chrono::steady_clock;
+    const auto wallStart = Clock::now();
+    auto lastCheckpoint = wallStart;
+    const CompressionConfig& cc = mConfig.compression;
+    CompressionProgress& g = mProgress;
+    CompressionReport& report = mReport;
     const std::string phase = "compress";
-    double nextRow = t0, nextFrame = t0 + mConfig.output.interval;
-    bool turned = false;
-    double lastContact = t0;
-    report.minStep = report.maxStep = mState.dt;
-    auto record = [&] {  // one row per instant: events and the periodic clock may coincide
-        if (!report.series.empty() && report.series.back().time == mState.time) return;
-        const SeriesRow r = row();
-        report.series.push_back(r);
-        if (onRow) onRow(r);
+    auto wallSoFar = [&] {
+        return g.wallTimeBefore + std::chrono::duration<double>(Clock::now() - wallStart).count();
     };
-    record();
-    emit(sinks, phase, "start_of_compression");
-    while (mState.time < tEnd) {
-        if (!turned && mState.time + mState.dt > tTurn)
-            mState.dt = std::max(tTurn - mState.time, 1e-15);
+    while (mState.time < g.tEnd) {
+        if ((mControl.stopRequested && *mControl.stopRequested) ||
+            mState.steps == mControl.stopAfterStep) {
+            report.interrupted = true;
+            report.wallTime = wallSoFar();
+            g.wallTimeBefore = report.wallTime;
+            if (mControl.checkpoint) mControl.checkpoint();
+            return report;
+        }
+        if (mControl.checkpoint && mControl.checkpointInterval > 0.0 &&
+            std::chrono::duration<double>(Clock::now() - lastCheckpoint).count() >=
+                mControl.checkpointInterval) {
+            g.wallTimeBefore = wallSoFar();
+            mControl.checkpoint();
+            lastCheckpoint = Clock::now();
+        }
+        if (!g.turned && mState.time + mState.dt > g.tTurn)
+            mState.dt = std::max(g.tTurn - mState.time, 1e-15);
         report.minStep = std::min(report.minStep, mState.dt);
         report.maxStep = std::max(report.maxStep, mState.dt);
         step(mModel, mState, mWs);
@@ -362,45 +422,44 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks,
             std::max(report.maxLowerForce, mState.walls[kLowerPunch].normalForce);
         report.maxDieRadialForce =
             std::max(report.maxDieRadialForce, mState.walls[kDieWall].normalForce);
-        if (up.contacts > 0) lastContact = mState.time;
-        if (!turned && mState.time >= tTurn) {
-            turned = true;
+        if (up.contacts > 0) g.lastContact = mState.time;
+        if (!g.turned && mState.time >= g.tTurn) {
+            g.turned = true;
             report.bondsAtMax = mState.bonds.aliveCount();
             report.strengthAtMax = strength();
-            record();
+            record(onRow);
             emit(sinks, phase, "max_compression");
             if (!cc.unload) break;
         }
-        if (mConfig.output.seriesInterval <= 0.0 || mState.time >= nextRow) {
-            record();
-            while (nextRow <= mState.time)
-                nextRow += std::max(mConfig.output.seriesInterval, 1e-300);
+        if (mConfig.output.seriesInterval <= 0.0 || mState.time >= g.nextRow) {
+            record(onRow);
+            while (g.nextRow <= mState.time)
+                g.nextRow += std::max(mConfig.output.seriesInterval, 1e-300);
         }
-        if (mConfig.output.interval > 0.0 && mState.time >= nextFrame) {
+        if (mConfig.output.interval > 0.0 && mState.time >= g.nextFrame) {
             emit(sinks, phase, "");
-            while (nextFrame <= mState.time) nextFrame += mConfig.output.interval;
+            while (g.nextFrame <= mState.time) g.nextFrame += mConfig.output.interval;
         }
         if (progress && mState.steps % 2000 == 0)
-            progress(phase, mState.time - t0, tEnd - t0, mState.steps);
-        if (turned && up.contacts == 0 && report.releaseTime < 0.0)
+            progress(phase, mState.time - g.t0, g.tEnd - g.t0, mState.steps);
+        if (g.turned && up.contacts == 0 && report.releaseTime < 0.0)
             report.releaseTime = mState.time;
-        if (turned && up.contacts > 0) report.releaseTime = -1.0;
-        if (turned && cc.stopAfterRelease > 0.0 && up.contacts == 0 &&
-            mState.time - lastContact >= cc.stopAfterRelease)
+        if (g.turned && up.contacts > 0) report.releaseTime = -1.0;
+        if (g.turned && cc.stopAfterRelease > 0.0 && up.contacts == 0 &&
+            mState.time - g.lastContact >= cc.stopAfterRelease)
             break;
     }
     // The punch leaves the die region: it no longer takes part.
-    record();
+    record(onRow);
     report.bondsFinal = mState.bonds.aliveCount();
     report.strengthFinal = strength();
     report.bondsFormed = mState.bonds.formed;
     report.bondsReformed = mState.bonds.reformed;
     report.bondsBroken = mState.bonds.broken;
-    report.simulatedTime = mState.time - t0;
-    report.steps = mState.steps - steps0;
+    report.simulatedTime = mState.time - g.t0;
+    report.steps = mState.steps - g.steps0;
     emit(sinks, phase, "end_of_cycle");
-    report.wallTime =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    report.wallTime = wallSoFar();
     return report;
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <chrono>
+#include <csignal>
 #include <functional>
 #include <string>
 #include <vector>
@@ -63,6 +64,28 @@ struct CompressionReport {
     double wallTime = 0.0;                ///< [s]
     double minStep = 0.0, maxStep = 0.0;  ///< Δt range during the compaction [s]
     std::vector<SeriesRow> series;
+    bool interrupted = false;  ///< a stop request ended the cycle early (resumable)
+};
+
+/// Where a compaction cycle stands: every loop variable it needs to continue (checkpointed with
+/// the State and the partial CompressionReport).
+struct CompressionProgress {
+    double t0 = 0.0, tTurn = 0.0, tEnd = 0.0;  ///< start, turn (h_min) and end of the cycle [s]
+    std::int64_t steps0 = 0;                   ///< State::steps at the start
+    double nextRow = 0.0, nextFrame = 0.0;     ///< next series row and periodic frame [s]
+    double lastContact = 0.0;                  ///< last time the upper punch touched [s]
+    bool turned = false;                       ///< passed h_min
+    double wallTimeBefore = 0.0;               ///< wall time spent before a resume [s]
+};
+
+/// How a caller steers a long phase from outside: a stop request (set by a signal handler) and
+/// periodic checkpoints. `checkpoint` is called every `checkpointInterval` seconds of wall time,
+/// and once more when a stop request ends the phase early.
+struct RunControl {
+    const volatile std::sig_atomic_t* stopRequested = nullptr;
+    double checkpointInterval = 0.0;  ///< [s of wall time]; 0 = never periodically
+    std::function<void()> checkpoint;
+    std::int64_t stopAfterStep = -1;  ///< tests: request a stop at this State::steps (−1 = never)
 };
 
 /// Receives each series row as it is recorded (streaming writers).
@@ -90,6 +113,20 @@ class DieSimulation {
     /// start.
     CompressionReport compress(const std::vector<FrameSink*>& sinks, const SeriesFn& onRow = {},
                                const ProgressFn& progress = {});
+
+    /// Continues a cycle interrupted at a checkpoint: the state, loop variables and partial report
+    /// as they were written. The run then proceeds bitwise as it would have without the stop.
+    CompressionReport resumeCompression(State state, const CompressionProgress& progressSoFar,
+                                        CompressionReport reportSoFar,
+                                        const std::vector<FrameSink*>& sinks,
+                                        const SeriesFn& onRow = {},
+                                        const ProgressFn& progress = {});
+
+    /// Stop requests and checkpoints for the phases that follow.
+    void setControl(RunControl control) { mControl = std::move(control); }
+    /// The cycle's loop variables and partial report (valid during and after compress()).
+    const CompressionProgress& compressionProgress() const { return mProgress; }
+    const CompressionReport& compressionReport() const { return mReport; }
 
     /// Continues from a saved fill instead of fill(): the state must come from a die run of the
     /// same materials (checked: wall count and particle materials).
@@ -121,8 +158,14 @@ class DieSimulation {
     void emit(const std::vector<FrameSink*>& sinks, const std::string& phase,
               const std::string& event);
     SeriesRow row() const;
+    void record(const SeriesFn& onRow);
+    CompressionReport runCompression(const std::vector<FrameSink*>& sinks, const SeriesFn& onRow,
+                                     const ProgressFn& progress);
 
     RunConfig mConfig;
+    RunControl mControl;
+    CompressionProgress mProgress;
+    CompressionReport mReport;
     Model mModel;
     State mState;
     Workspace mWs;

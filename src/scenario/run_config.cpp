@@ -83,6 +83,8 @@ std::vector<ConfigProblem> validate(const RunConfig& c) {
     ck.nonNegative("output.voxel_size", c.output.voxelSize, "use 0 for a quarter mean diameter");
     ck.nonNegative("output.kernel_width", c.output.kernelWidth, "use 0 for one mean diameter");
     ck.nonNegative("output.interval", c.output.interval, "use 0 for no frames");
+    ck.nonNegative("output.checkpoint_interval", c.output.checkpointInterval,
+                   "seconds of wall time; 0 writes checkpoints at phase ends only");
     ck.nonNegative("output.series_interval", c.output.seriesInterval,
                    "in seconds of simulated time");
     ck.positive("output.force_scale", c.output.forceScale,

@@ -92,6 +92,8 @@ struct OutputConfig {
     double fieldInterval = 0.05;   ///< field frames every this much simulated time [s]; 0 = events
     double voxelSize = 0.0;        ///< field voxel size [m]; 0 = a quarter mean diameter
     double kernelWidth = 0.0;      ///< Gaussian FWHM [m]; 0 = one mean diameter
+    double checkpointInterval = 60.0;  ///< checkpoint.h5 every this much wall time [s]; 0 = at
+                                       ///< phase ends only
 };
 
 /// One explicitly given particle of the free scenario.

@@ -1,0 +1,36 @@
+// io/checkpoint.h — checkpoint.h5: everything a run needs to continue bitwise where it stopped.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "engine/engine.h"
+#include "scenario/die.h"
+
+namespace tabletsim {
+
+/// Where a die run stands when it is checkpointed.
+enum class RunPhase { kFilled, kCompressing, kDone };
+
+/// One checkpoint: the state file of State (fill_state.h5 layout) plus the run's position in it.
+struct Checkpoint {
+    RunPhase phase = RunPhase::kFilled;
+    std::string configToml;  ///< the resolved config the run uses
+    State state;
+    CompressionProgress progress;  ///< kCompressing: the cycle's loop variables
+    CompressionReport report;      ///< kCompressing: the partial report, series rows included
+    nlohmann::json summary;        ///< summary keys known so far (fill, run)
+    nlohmann::json outputs;        ///< the writers' counters and indexes (frames, events, …)
+};
+
+/// Writes checkpoint.h5 atomically (temp file + rename): an interrupted write leaves the previous
+/// checkpoint intact. Throws IoError.
+void writeCheckpoint(const std::string& path, const Checkpoint& c, const std::string& runName);
+
+/// Reads a checkpoint; throws IoError naming the file and what is missing or inconsistent, never
+/// returns a half-loaded one.
+Checkpoint readCheckpoint(const std::string& path);
+
+const char* phaseName(RunPhase p);
+
+}  // namespace tabletsim
