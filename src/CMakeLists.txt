@@ -2,6 +2,7 @@
 # tabletsim_io (config, VTK, HDF5, JSON, CSV) and the tabletsim command line.
 add_library(tabletsim_core STATIC
   engine/engine.cpp
+  engine/guards.cpp
   scenario/run_config.cpp
   scenario/build.cpp
   scenario/die.cpp

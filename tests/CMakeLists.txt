@@ -10,6 +10,7 @@ add_executable(unit_tests
   unit/test_bond_law.cpp
   unit/test_golden_helper.cpp
   unit/test_fields.cpp
+  unit/test_guards.cpp
 )
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(unit_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)
@@ -128,4 +129,14 @@ if(TARGET tabletsim)
     "rm -rf ${CLI_OUT}/done && $<TARGET_FILE:tabletsim> run ${CONFIGS}/tiny_series.toml --out ${CLI_OUT}/done --quiet && ${EXPECT} 0 'already finished' -- $<TARGET_FILE:tabletsim> resume ${CLI_OUT}/done")
   cli_test(resume_not_a_run 2 "neither checkpoint.h5 nor config.resolved.toml" resume ${CONFIGS})
   set_tests_properties(cli.truncated_checkpoint cli.resume_finished_run PROPERTIES LABELS cli)
+endif()
+
+# Guards and setup checks (docs/cli.md): a diverging run stops with exit 4 and keeps its frames;
+# compression far below the bed's solid height is refused, near it only warned about.
+if(TARGET tabletsim)
+  add_test(NAME cli.diverged_run_stops COMMAND bash -c
+    "${EXPECT} 4 'error: the run diverged: particles' -- $<TARGET_FILE:tabletsim> run ${CONFIGS}/diverges.toml --out ${CLI_OUT}/diverges --overwrite --quiet && grep -q 'overlap by' <($<TARGET_FILE:tabletsim> run ${CONFIGS}/diverges.toml --out ${CLI_OUT}/diverges --overwrite --quiet 2>&1) && test -s ${CLI_OUT}/diverges/particles.pvd && test ! -e ${CLI_OUT}/diverges/summary.json")
+  cli_test(below_solid_height 2 "compression.min_separation = 0.002 m is 61.3497 % of the bed's expected solid height" check ${CONFIGS}/below_solid_height.toml)
+  cli_test(near_solid_height_warns 0 "warning: compression: h_min = 1.5 mm is" run ${CONFIGS}/near_solid_height.toml --out ${CLI_OUT}/near_solid --overwrite --quiet)
+  set_tests_properties(cli.diverged_run_stops PROPERTIES LABELS cli)
 endif()

@@ -161,6 +161,13 @@ struct StopOnSignal {
     }
 };
 
+/// The partial compaction report of a checkpoint, with the warnings its start gave.
+CompressionReport resumedReport(const Checkpoint& cp) {
+    CompressionReport r = cp.report;
+    r.warnings = cp.summary.value("compression_warnings", std::vector<std::string>{});
+    return r;
+}
+
 /// Fill (or adopt a saved fill, or continue from a checkpoint), compress, write fill_state.h5,
 /// checkpoint.h5, series.csv/h5 and frames into dir. Returns the summary keys of the die case;
 /// throws Interrupted (after writing a checkpoint) when a stop request ends the cycle early.
@@ -200,6 +207,7 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
         cp.progress = sim.compressionProgress();
         cp.report = sim.compressionReport();
         cp.summary = summary;
+        cp.summary["compression_warnings"] = sim.compressionReport().warnings;
         if (vtk) cp.outputs["vtk"] = vtk->save();
         if (fields) cp.outputs["fields"] = fields->save();
         writeCheckpoint(checkpointPath, cp, c.name);
@@ -242,10 +250,15 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
             for (const SeriesRow& row : resume->report.series) series.add(row);
         const SeriesFn onRow = [&](const SeriesRow& row) { series.add(row); };
         const CompressionReport comp =
-            resumeCycle ? sim.resumeCompression(resume->state, resume->progress, resume->report,
-                                                sinks, onRow, std::ref(progress))
+            resumeCycle ? sim.resumeCompression(resume->state, resume->progress,
+                                                resumedReport(*resume), sinks, onRow,
+                                                std::ref(progress))
                         : sim.compress(sinks, onRow, std::ref(progress));
         progress.done();
+        for (const std::string& w : comp.warnings) {
+            warnings.push_back(w);
+            std::fprintf(stderr, "warning: %s\n", w.c_str());
+        }
         if (comp.interrupted)
             throw Interrupted("stopped at t = " + std::to_string(sim.state().time) +
                               " s of the compaction (step " + std::to_string(sim.state().steps) +
@@ -256,6 +269,7 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
         summary.update(compressionSummary(comp, c.output.forceScale));
     }
     summary.erase("fill_warnings");
+    summary.erase("compression_warnings");
     writeCheckpointNow(RunPhase::kDone);
     summary["steps"] = sim.state().steps;
     summary["simulated_time_s"] = sim.state().time;

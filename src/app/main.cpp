@@ -76,6 +76,9 @@ int main(int argc, char** argv) {
         if (*checkCmd) return checkCommand(checkPath);
         if (*calCmd) return calibrateCommand(cal);
         if (*serCmd) return seriesCommand(ser);
+    } catch (const Diverged& e) {
+        std::fprintf(stderr, "\nerror: the run diverged: %s\n", e.what());
+        return kExitDiverged;
     } catch (const Interrupted& e) {
         std::fprintf(stderr, "\ninterrupted: %s\n", e.what());
         return kExitInterrupted;

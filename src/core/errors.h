@@ -32,6 +32,14 @@ class ModelError : public Error {
     using Error::Error;
 };
 
+/// The simulation blew up (non-finite values, impossible overlaps, particles through walls,
+/// exploding energy); the message names the particle, the time, the quantity and a likely cause
+/// (exit code 4).
+class Diverged : public Error {
+  public:
+    using Error::Error;
+};
+
 /// A stop request (SIGINT/SIGTERM) ended the run early; the message says how to resume (exit
 /// code 5).
 class Interrupted : public Error {

@@ -364,8 +364,11 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
         r.number("stiffness_factor", c.time.stiffnessFactor);
         r.number("velocity_factor", c.time.velocityFactor);
         r.number("growth_limit", c.time.growthLimit);
+        r.number("max_overlap_fraction", c.time.maxOverlapFraction);
+        r.number("energy_jump", c.time.energyJump);
         r.reportUnknown(
-            "[time] keys are max_step, stiffness_factor, velocity_factor, growth_limit");
+            "[time] keys are max_step, stiffness_factor, velocity_factor, growth_limit, "
+            "max_overlap_fraction, energy_jump");
     }
     {
         TableReader r(top.table("output"), "output", problems);
@@ -523,7 +526,9 @@ std::string resolvedConfigToml(const RunConfig& c, const ResolvedValues& r) {
       << "\ndamping_ratio = " << d(c.bonds.dampingRatio) << "\n";
     o << "\n[time]\nmax_step = " << d(r.maxStep) << "\nstiffness_factor = " << d(r.stiffnessFactor)
       << "\nvelocity_factor = " << d(c.time.velocityFactor)
-      << "\ngrowth_limit = " << d(c.time.growthLimit) << "\n";
+      << "\ngrowth_limit = " << d(c.time.growthLimit)
+      << "\nmax_overlap_fraction = " << d(c.time.maxOverlapFraction)
+      << "\nenergy_jump = " << d(c.time.energyJump) << "\n";
     o << "\n[output]\ninterval = " << d(c.output.interval)
       << "\nseries_interval = " << d(c.output.seriesInterval)
       << "\nforce_scale = " << d(c.output.forceScale)

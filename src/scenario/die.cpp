@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "core/errors.h"
+#include "engine/guards.h"
 #include "scenario/build.h"
 
 namespace tabletsim {
@@ -18,26 +19,6 @@ std::string fmt(double v, int precision = 3) {
     os.precision(precision);
     os << v;
     return os.str();
-}
-
-double meanSphereVolume(const ParticlesConfig& p) {
-    switch (p.distribution) {
-        case SizeDistribution::kMonodisperse:
-            return kPi / 6.0 * p.diameter * p.diameter * p.diameter;
-        case SizeDistribution::kUniform: {
-            // E[d³] for d uniform in [lo, hi] = (hi⁴ − lo⁴) / (4·(hi − lo)).
-            const double lo = p.diameterMin, hi = p.diameterMax;
-            const double d3 =
-                hi > lo ? (std::pow(hi, 4) - std::pow(lo, 4)) / (4.0 * (hi - lo)) : lo * lo * lo;
-            return kPi / 6.0 * d3;
-        }
-        case SizeDistribution::kFile: {
-            double v = 0.0;
-            for (double d : p.diameterList) v += kPi / 6.0 * d * d * d;
-            return p.diameterList.empty() ? 0.0 : v / static_cast<double>(p.diameterList.size());
-        }
-    }
-    return 0.0;
 }
 
 }  // namespace
@@ -168,6 +149,7 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
                               " s; the fill has no checkpoint and is rerun from the start (it "
                               "is deterministic)");
         step(mModel, mState, mWs);
+        guard();
         if (interval > 0.0 && mState.time >= frameClock + interval) {
             frameClock += interval * std::floor((mState.time - frameClock) / interval);
             emit(sinks, phase, "");
@@ -312,6 +294,22 @@ SeriesRow DieSimulation::row() const {
     return r;
 }
 
+void DieSimulation::guard() {
+    constexpr int kGuardInterval = 100;
+    if (mState.steps % kGuardInterval != 0) return;
+    const EnergySummary e = kineticEnergy(mState, mWs);
+    const double energy = e.translational + e.rotational;
+    double mass = 0.0;
+    for (double m : mState.particles.mass) mass += m;
+    // No jump is reported below the energy of every particle moving at 10 cm/s: far faster than
+    // a punch (≤ 12 mm/s here), slower than a fall through a die's depth.
+    const GuardLimits limits{mConfig.time.maxOverlapFraction, mConfig.time.energyJump,
+                             0.5 * mass * 0.1 * 0.1};
+    const auto d = findDivergence(mState, limits, energy, mGuardEnergy);
+    mGuardEnergy = energy;
+    if (d) throw Diverged(d->message);
+}
+
 void DieSimulation::record(const SeriesFn& onRow) {
     // One row per instant: events and the periodic clock may coincide.
     if (!mReport.series.empty() && mReport.series.back().time == mState.time) return;
@@ -330,6 +328,24 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks,
         bedTop = std::max(bedTop, mState.particles.position(2, i) + mState.particles.radius[i]);
     mReport.startZ = std::max(tableZ(), bedTop + cc.startGap);
     mReport.minSeparation = cc.minSeparation;
+    // Setup check against the bed's solid height (sphere volume / die area), now known exactly.
+    double sphereVolumeSum = 0.0;
+    for (double r : mState.particles.radius) sphereVolumeSum += sphereVolume(r);
+    const double solidHeight = sphereVolumeSum / (kPi * dieRadius() * dieRadius());
+    if (cc.minSeparation < kMinSeparationOfSolidHeight * solidHeight)
+        throw ConfigError(
+            "compression.min_separation = " + fmt(cc.minSeparation) + " m is " +
+            fmt(100.0 * cc.minSeparation / solidHeight) + " % of the bed's solid height (" +
+            fmt(1e3 * solidHeight) + " mm = sphere volume / die area); below " +
+            fmt(100.0 * kMinSeparationOfSolidHeight) +
+            " % the overlaps are beyond the contact model. Raise it or use fewer particles");
+    if (cc.minSeparation < solidHeight)
+        mReport.warnings.push_back(
+            "compression: h_min = " + fmt(1e3 * cc.minSeparation) + " mm is " +
+            fmt(100.0 * cc.minSeparation / solidHeight) + " % of the bed's solid height (" +
+            fmt(1e3 * solidHeight) +
+            " mm): the tablet ends denser than its spheres, which the overlap model allows "
+            "(the paper's 3.17 mm tablet is at ~97 %)");
     Wall& upper = mState.walls[kUpperPunch];
     upper.enabled = true;
     upper.motion.kind = WallMotion::Kind::kSinusoid;
@@ -412,6 +428,7 @@ CompressionReport DieSimulation::runCompression(const std::vector<FrameSink*>& s
         report.minStep = std::min(report.minStep, mState.dt);
         report.maxStep = std::max(report.maxStep, mState.dt);
         step(mModel, mState, mWs);
+        guard();
         const Wall& up = mState.walls[kUpperPunch];
         if (up.normalForce > report.maxUpperForce) {
             report.maxUpperForce = up.normalForce;

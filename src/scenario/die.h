@@ -65,6 +65,7 @@ struct CompressionReport {
     double minStep = 0.0, maxStep = 0.0;  ///< Δt range during the compaction [s]
     std::vector<SeriesRow> series;
     bool interrupted = false;  ///< a stop request ended the cycle early (resumable)
+    std::vector<std::string> warnings;
 };
 
 /// Where a compaction cycle stands: every loop variable it needs to continue (checkpointed with
@@ -159,6 +160,8 @@ class DieSimulation {
               const std::string& event);
     SeriesRow row() const;
     void record(const SeriesFn& onRow);
+    /// Every kGuardInterval steps: throws Diverged when findDivergence reports a problem.
+    void guard();
     CompressionReport runCompression(const std::vector<FrameSink*>& sinks, const SeriesFn& onRow,
                                      const ProgressFn& progress);
 
@@ -166,6 +169,7 @@ class DieSimulation {
     RunControl mControl;
     CompressionProgress mProgress;
     CompressionReport mReport;
+    double mGuardEnergy = -1.0;  ///< kinetic energy at the last guard check [J]
     Model mModel;
     State mState;
     Workspace mWs;

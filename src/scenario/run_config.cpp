@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/vec.h"
+
 namespace tabletsim {
 
 double defaultStiffnessFactor(Unloading unloading) {
@@ -72,6 +74,13 @@ std::vector<ConfigProblem> validate(const RunConfig& c) {
     }
     ck.positive("time.velocity_factor", c.time.velocityFactor, "typical 0.01–0.05");
     ck.nonNegative("time.max_step", c.time.maxStep, "use 0 for the automatic bound");
+    ck.positive("time.max_overlap_fraction", c.time.maxOverlapFraction,
+                "overlap / smaller radius that stops a run as diverged (default 1; the paper's "
+                "3.17 mm tablet reaches 0.6)");
+    if (!(c.time.energyJump > 1.0))
+        ck.fail("time.energy_jump", "time.energy_jump = " + num(c.time.energyJump) +
+                                        ": expected > 1; the kinetic-energy growth within 100 "
+                                        "steps that stops a run as diverged (default 1e4)");
     ck.range("time.stiffness_factor", c.time.stiffnessFactor, 0.0, 1.0,
              "use 0 for the default (0.10 plastic, 0.02 paper)");
     if (c.time.growthLimit < 1.0)
@@ -194,6 +203,21 @@ std::vector<ConfigProblem> validate(const RunConfig& c) {
         ck.nonNegative("compression.stop_after_release", c.compression.stopAfterRelease,
                        "seconds; 0 runs the full cycle");
     }
+    if (c.compression.enabled && c.particles.fillMode == FillMode::kCount && c.die.diameter > 0.0 &&
+        c.compression.minSeparation > 0.0) {
+        // The expected solid height; the exact one is checked again after the fill.
+        const double solid = c.particles.count * meanSphereVolume(c.particles) /
+                             (kPi * 0.25 * c.die.diameter * c.die.diameter);
+        if (solid > 0.0 && c.compression.minSeparation < kMinSeparationOfSolidHeight * solid)
+            ck.fail("compression.min_separation",
+                    "compression.min_separation = " + num(c.compression.minSeparation) + " m is " +
+                        num(100.0 * c.compression.minSeparation / solid) +
+                        " % of the bed's expected solid height (" + num(solid) +
+                        " m = sphere volume / die area); below " +
+                        num(100.0 * kMinSeparationOfSolidHeight) +
+                        " % the overlaps are beyond the contact model. Raise it or use fewer "
+                        "particles");
+    }
     ck.nonNegative("bonds.min_force", c.bonds.minForce,
                    "F_mb in N: pairs pressed harder than this bond");
     ck.nonNegative("bonds.coefficient", c.bonds.coefficient,
@@ -205,6 +229,26 @@ std::vector<ConfigProblem> validate(const RunConfig& c) {
     ck.nonNegative("bonds.damping_ratio", c.bonds.dampingRatio,
                    "fraction of critical damping (default 0.1)");
     return ck.problems;
+}
+
+double meanSphereVolume(const ParticlesConfig& p) {
+    switch (p.distribution) {
+        case SizeDistribution::kMonodisperse:
+            return kPi / 6.0 * p.diameter * p.diameter * p.diameter;
+        case SizeDistribution::kUniform: {
+            // E[d³] for d uniform in [lo, hi] = (hi⁴ − lo⁴) / (4·(hi − lo)).
+            const double lo = p.diameterMin, hi = p.diameterMax;
+            const double d3 =
+                hi > lo ? (std::pow(hi, 4) - std::pow(lo, 4)) / (4.0 * (hi - lo)) : lo * lo * lo;
+            return kPi / 6.0 * d3;
+        }
+        case SizeDistribution::kFile: {
+            double v = 0.0;
+            for (double d : p.diameterList) v += kPi / 6.0 * d * d * d;
+            return p.diameterList.empty() ? 0.0 : v / static_cast<double>(p.diameterList.size());
+        }
+    }
+    return 0.0;
 }
 
 }  // namespace tabletsim

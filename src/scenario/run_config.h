@@ -77,10 +77,12 @@ struct BondConfig {
 };
 
 struct TimeConfig {
-    double maxStep = 0.0;          ///< Δt_max [s]; 0 = auto (stiffness rule at first touch)
-    double stiffnessFactor = 0.0;  ///< C_c [-]; 0 = auto: 0.10 (plastic), 0.02 (paper)
-    double velocityFactor = 0.02;  ///< C_v [-]
-    double growthLimit = 1.05;     ///< largest growth of Δt per step [-]
+    double maxStep = 0.0;             ///< Δt_max [s]; 0 = auto (stiffness rule at first touch)
+    double stiffnessFactor = 0.0;     ///< C_c [-]; 0 = auto: 0.10 (plastic), 0.02 (paper)
+    double velocityFactor = 0.02;     ///< C_v [-]
+    double growthLimit = 1.05;        ///< largest growth of Δt per step [-]
+    double maxOverlapFraction = 1.0;  ///< guard: overlap / smaller radius that stops a run [-]
+    double energyJump = 1e4;  ///< guard: kinetic-energy growth within 100 steps that stops it [-]
 };
 
 struct OutputConfig {
@@ -166,6 +168,13 @@ struct ConfigProblem {
 
 /// Checks ranges and consistency; returns every problem, empty when the config can run.
 std::vector<ConfigProblem> validate(const RunConfig& config);
+
+/// Expected volume of one sphere of the configured size distribution [m³].
+double meanSphereVolume(const ParticlesConfig& particles);
+
+/// h_min below this fraction of the bed's solid height (sphere volume / die area) is refused; up
+/// to the solid height it is a warning.
+constexpr double kMinSeparationOfSolidHeight = 0.8;
 
 /// Default stiffness factor C_c of each unloading variant (restitution within 1e-3 of √B).
 double defaultStiffnessFactor(Unloading unloading);

@@ -1,6 +1,7 @@
 // tests/io/test_die_outputs.cpp — a small die run's bonds, particles, OpenVDB fields and (r, h)
 // maps read back and checked against the state that wrote them.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkFieldData.h>
@@ -48,7 +49,10 @@ std::vector<std::string> pvdFiles(const fs::path& pvd) {
 
 /// One small die run with every writer, shared by the tests below (60 pellets, a 20 ms stroke).
 struct SmallDieRun {
-    fs::path dir = fs::temp_directory_path() / "tabletsim_die_outputs";
+    // One directory per process: ctest runs each test of this file as its own process, in
+    // parallel.
+    fs::path dir =
+        fs::temp_directory_path() / ("tabletsim_die_outputs_" + std::to_string(::getpid()));
     RunConfig config;
     std::unique_ptr<DieSimulation> sim;
     int vtkFrames = 0, fieldFrames = 0;
@@ -69,6 +73,7 @@ struct SmallDieRun {
         vtkFrames = vtk.framesWritten();
         fieldFrames = fields.framesWritten();
     }
+    ~SmallDieRun() { fs::remove_all(dir); }
     static SmallDieRun& get() {
         static SmallDieRun run;
         return run;

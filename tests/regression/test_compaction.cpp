@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "analysis/fields.h"
+#include "analysis/statistics.h"
 #include "scenario/calibration.h"
 #include "scenario/die.h"
 #include "support/golden.h"
@@ -36,17 +37,14 @@ RunConfig smallCase() {
     return c;
 }
 
-}  // namespace
-
-// Tolerances are stored in the golden file: on this machine the run is bitwise reproducible; they
-// allow for other compilers and flags, where a granular run diverges like a slightly different
-// packing (forces 5 %, bonds and S_t 3 %, the loading curve 5 % + 1 mN).
-TEST(Compaction, SmallCycleMatchesGolden) {
-    DieSimulation sim(smallCase());
+/// The golden quantities of one run of a case: scalars, the loading curve at fixed punch
+/// positions, and the final tablet's field integral and (r, h) map as radial band means (inner,
+/// middle and outer third of the radius, all heights). Tolerances: see below.
+std::vector<GoldenQuantity> goldenQuantities(const RunConfig& c, CompressionReport* out = nullptr) {
+    DieSimulation sim(c);
     sim.fill({});
     const CompressionReport r = sim.compress({});
-    ASSERT_GT(r.maxUpperForce, 0.0);
-    ASSERT_GT(r.bondsAtMax, 0);
+    if (out) *out = r;
     std::vector<double> z, f;
     for (const SeriesRow& row : r.series) {
         if (row.time > r.timeOfMaxForce) break;  // the loading branch only
@@ -56,17 +54,6 @@ TEST(Compaction, SmallCycleMatchesGolden) {
     std::vector<double> curve;
     for (double at : {3.8e-3, 3.5e-3, 3.3e-3, 3.1e-3, 3.0e-3})
         curve.push_back(forceAtPosition(z, f, at));
-    std::vector<GoldenQuantity> quantities = {
-        {"max_upper_force_N", {r.maxUpperForce}, 0.05, 0.0},
-        {"max_lower_force_N", {r.maxLowerForce}, 0.05, 0.0},
-        {"bonds_at_max", {static_cast<double>(r.bondsAtMax)}, 0.03, 0.0},
-        {"bonds_final", {static_cast<double>(r.bondsFinal)}, 0.03, 0.0},
-        {"S_t_final_N", {r.strengthFinal}, 0.03, 0.0},
-        {"loading_force_at_3.8_3.5_3.3_3.1_3.0_mm_N", curve, 0.05, 1e-3},
-    };
-    // The fields and the (r, h) map of the final tablet, as radial band means (inner, middle and
-    // outer third of the radius, all heights): the map's picture at a resolution that survives a
-    // slightly different packing (mean strength 5 %, nearest-bonds 8 %, solid fraction 3 %).
     const State& s = sim.state();
     const BondFields fields = coarseGrain(s, {});
     double top = 0.0;
@@ -84,13 +71,33 @@ TEST(Compaction, SmallCycleMatchesGolden) {
         for (int b = 0; b < 3; ++b) sum[b] /= n[b];
         return sum;
     };
-    quantities.push_back({"rh_mean_bond_strength_inner_middle_outer_N", bands(2), 0.05, 0.0});
-    quantities.push_back({"rh_nearest_bonds_strength_inner_middle_outer_N", bands(4), 0.08, 0.0});
-    quantities.push_back({"rh_solid_fraction_inner_middle_outer", bands(3), 0.03, 0.0});
-    quantities.push_back({"field_integral_bond_strength_N",
-                          {integrate(fields.grid, fields.bondStrengthDensity)},
-                          0.03,
-                          0.0});
+    // rtol = 3 × the relative sd over a round-off ensemble (GoldenSpreadStudy below: gravity
+    // changed by 1e-13 … 5e-13, which a granular run amplifies like another compiler would),
+    // rounded up to a percent; the largest element's sd for vectors.
+    return {
+        {"max_upper_force_N", {r.maxUpperForce}, 0.12, 0.0},
+        {"max_lower_force_N", {r.maxLowerForce}, 0.14, 0.0},
+        {"bonds_at_max", {static_cast<double>(r.bondsAtMax)}, 0.11, 0.0},
+        {"bonds_final", {static_cast<double>(r.bondsFinal)}, 0.10, 0.0},
+        {"S_t_final_N", {r.strengthFinal}, 0.07, 0.0},
+        {"loading_force_at_3.8_3.5_3.3_3.1_3.0_mm_N", curve, 0.17, 1e-3},
+        {"rh_mean_bond_strength_inner_middle_outer_N", bands(2), 0.08, 0.0},
+        {"rh_nearest_bonds_strength_inner_middle_outer_N", bands(4), 0.11, 0.0},
+        {"rh_solid_fraction_inner_middle_outer", bands(3), 0.07, 0.0},
+        {"field_integral_bond_strength_N",
+         {integrate(fields.grid, fields.bondStrengthDensity)},
+         0.07,
+         0.0},
+    };
+}
+
+}  // namespace
+
+TEST(Compaction, SmallCycleMatchesGolden) {
+    CompressionReport r;
+    const std::vector<GoldenQuantity> quantities = goldenQuantities(smallCase(), &r);
+    ASSERT_GT(r.maxUpperForce, 0.0);
+    ASSERT_GT(r.bondsAtMax, 0);
     const auto problems =
         compareGolden(TABLETSIM_SOURCE_DIR "/tests/golden/compaction_small.json", quantities);
     for (const std::string& p : problems) ADD_FAILURE() << p;
@@ -99,6 +106,29 @@ TEST(Compaction, SmallCycleMatchesGolden) {
         "s\n",
         r.maxUpperForce, r.bondsAtMax, r.bondsFinal, r.strengthFinal,
         static_cast<long long>(r.steps), r.wallTime);
+}
+
+// How the golden tolerances were set (not part of the suite: ~1 min). Run with
+//   build/tests/regression_tests --gtest_also_run_disabled_tests --gtest_filter='*Spread*'
+// It prints each quantity's relative sd over 6 runs whose gravity differs by round-off.
+TEST(Compaction, DISABLED_GoldenSpreadStudy) {
+    std::vector<std::vector<GoldenQuantity>> runs;
+    for (int k = 0; k < 6; ++k) {
+        RunConfig c = smallCase();
+        c.gravity *= 1.0 + 1e-13 * k;
+        runs.push_back(goldenQuantities(c));
+    }
+    for (size_t q = 0; q < runs[0].size(); ++q) {
+        double worst = 0.0;
+        for (size_t e = 0; e < runs[0][q].values.size(); ++e) {
+            std::vector<double> x;
+            for (const auto& run : runs) x.push_back(run[q].values[e]);
+            const MeanSd m = meanSd(x);
+            worst = std::max(worst, m.mean != 0.0 ? m.sd / std::abs(m.mean) : 0.0);
+        }
+        std::printf("%-48s relative sd %.3f  (3 sd = %.3f, rtol %.2f)\n", runs[0][q].name.c_str(),
+                    worst, 3 * worst, runs[0][q].rtol);
+    }
 }
 
 // Physics sanity: along the loading stroke the punch force and the bond count only rise.

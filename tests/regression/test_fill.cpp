@@ -75,25 +75,60 @@ TEST(DieFill, VolumeModeScrapesOffAboveTheTable) {
 }
 
 // A fixed count whose bed stands above the table is reported with the numbers.
+namespace {
+/// Sphere volume / die area: the height of the bed at 100 % solid fraction [m].
+double solidHeight(const DieSimulation& sim) {
+    double v = 0.0;
+    for (double r : sim.state().particles.radius) v += sphereVolume(r);
+    return v / (kPi * sim.dieRadius() * sim.dieRadius());
+}
+}  // namespace
+
 TEST(DieFill, BedAboveTheTableWarnsWithNumbers) {
     RunConfig c;
     c.particles.count = 150;
     c.die.diameter = 5e-3;
-    c.die.depth = 2.0e-3;
-    c.compression.minSeparation = 1.5e-3;
-    c.compression.halfPeriod = 0.004;  // a quick stroke: only its start is checked
+    c.die.depth = 2.5e-3;
+    c.compression.minSeparation = 2.3e-3;  // 88 % of the solid height (2.62 mm): allowed
+    c.compression.halfPeriod = 0.004;      // a quick stroke: only its start is checked
     DieSimulation sim(c);
     const FillReport r = sim.fill({});
     ASSERT_TRUE(r.bedAboveTable);
     ASSERT_EQ(r.warnings.size(), 1u);
     EXPECT_NE(r.warnings[0].find("above the die table"), std::string::npos) << r.warnings[0];
-    EXPECT_NE(r.warnings[0].find("die.depth = 2 mm"), std::string::npos) << r.warnings[0];
+    EXPECT_NE(r.warnings[0].find("die.depth = 2.5 mm"), std::string::npos) << r.warnings[0];
     // The compaction then starts the upper punch just above the bed, never inside particles.
     const CompressionReport cr = sim.compress({});
     EXPECT_DOUBLE_EQ(cr.startZ, r.bedTop + c.compression.startGap);
     ASSERT_FALSE(cr.series.empty());
     EXPECT_EQ(cr.series.front().upperForce, 0.0);
     EXPECT_GT(cr.startZ, c.die.depth);
+    // Pressed to 88 % of the spheres' solid height: allowed, with a warning giving the numbers.
+    ASSERT_EQ(cr.warnings.size(), 1u);
+    char expected[128];
+    std::snprintf(expected, sizeof expected, "h_min = 2.3 mm is %.3g %% of the bed's solid height",
+                  100.0 * 2.3e-3 / solidHeight(sim));
+    EXPECT_NE(cr.warnings[0].find(expected), std::string::npos) << cr.warnings[0];
+}
+
+// Far below the solid height the compaction is refused before it starts (exit code 2 in the CLI).
+TEST(DieFill, CompressionFarBelowTheSolidHeightIsRefused) {
+    RunConfig c;
+    c.particles.count = 150;
+    c.die.diameter = 5e-3;
+    c.die.depth = 2.5e-3;
+    c.compression.minSeparation = 2.0e-3;  // 76 % of 2.62 mm
+    DieSimulation sim(c);
+    sim.fill({});
+    char expected[128];
+    std::snprintf(expected, sizeof expected, "is %.3g %% of the bed's solid height",
+                  100.0 * 2.0e-3 / solidHeight(sim));
+    try {
+        sim.compress({});
+        FAIL() << "expected a ConfigError";
+    } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
 }
 
 // Generation that cannot fit the particles fails with a message naming the keys to change.

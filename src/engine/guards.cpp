@@ -1,0 +1,78 @@
+// engine/guards.cpp — divergence checks on a State.
+#include "engine/guards.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace tabletsim {
+
+namespace {
+
+std::string num(double v) {
+    char s[32];
+    std::snprintf(s, sizeof s, "%.4g", v);
+    return s;
+}
+
+const char* kStepHint =
+    "likely cause: a time step too large for the stiffness (lower time.stiffness_factor or "
+    "time.max_step) or contact constants far stiffer than the rest of the config";
+
+}  // namespace
+
+std::optional<Divergence> findDivergence(const State& s, const GuardLimits& limits, double energy,
+                                         double previousEnergy) {
+    const ParticleStore& p = s.particles;
+    const std::string at = " at t = " + num(s.time) + " s (step " + std::to_string(s.steps) + ")";
+    for (int i = 0; i < p.size(); ++i) {
+        const bool finite = p.position.col(i).allFinite() && p.velocity.col(i).allFinite() &&
+                            p.angularVelocity.col(i).allFinite() && p.force.col(i).allFinite();
+        if (!finite)
+            return Divergence{"non-finite state", p.id[i],
+                              "particle " + std::to_string(p.id[i]) +
+                                  " has a non-finite position, velocity or force" + at + "; " +
+                                  kStepHint};
+    }
+    const PairList& pl = s.pairs;
+    for (int c = 0; c < pl.size(); ++c) {
+        const int i = pl.first[c], j = pl.second[c];
+        if (i >= p.size() || j >= p.size()) continue;
+        const double overlap =
+            p.radius[i] + p.radius[j] - (p.position.col(i) - p.position.col(j)).norm();
+        const double smaller = std::min(p.radius[i], p.radius[j]);
+        if (overlap > limits.maxOverlapFraction * smaller)
+            return Divergence{"overlap", p.id[i],
+                              "particles " + std::to_string(p.id[i]) + " and " +
+                                  std::to_string(p.id[j]) + " overlap by " +
+                                  num(overlap / smaller) + " of the smaller radius" + at +
+                                  " (limit " + num(limits.maxOverlapFraction) + "); " + kStepHint};
+    }
+    for (const Wall& w : s.walls) {
+        if (!w.enabled) continue;
+        for (int i = 0; i < p.size(); ++i) {
+            const Vec3 x = p.position.col(i);
+            bool through = false;
+            if (w.kind == Wall::Kind::kPlane) {
+                through = (x - w.point).dot(w.normal) < 0.0;
+            } else if (x.z() >= w.zMin && x.z() <= w.zMax) {
+                const Vec3 d = x - w.point;
+                through = (d - d.dot(w.normal) * w.normal).norm() > w.radius;
+            }
+            if (through)
+                return Divergence{"outside the die", p.id[i],
+                                  "particle " + std::to_string(p.id[i]) + " passed through the " +
+                                      w.name + " (centre at " + num(1e3 * x.x()) + ", " +
+                                      num(1e3 * x.y()) + ", " + num(1e3 * x.z()) + " mm)" + at +
+                                      "; " + kStepHint};
+        }
+    }
+    if (previousEnergy >= 0.0 && energy > limits.energyFloor &&
+        energy > limits.energyJump * std::max(previousEnergy, limits.energyFloor))
+        return Divergence{"kinetic energy", -1,
+                          "the kinetic energy jumped from " + num(previousEnergy) + " J to " +
+                              num(energy) + " J" + at + " (more than ×" + num(limits.energyJump) +
+                              " between two checks); " + kStepHint};
+    return std::nullopt;
+}
+
+}  // namespace tabletsim
