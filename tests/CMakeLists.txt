@@ -140,3 +140,13 @@ if(TARGET tabletsim)
   cli_test(near_solid_height_warns 0 "warning: compression: h_min = 1.5 mm is" run ${CONFIGS}/near_solid_height.toml --out ${CLI_OUT}/near_solid --overwrite --quiet)
   set_tests_properties(cli.diverged_run_stops PROPERTIES LABELS cli)
 endif()
+
+# The config loader under libFuzzer + ASan + UBSan for 60 s (tests/fuzz/run_fuzz.sh builds it with
+# clang in build-fuzz/; scripts/setup installs clang and libclang-rt-14-dev).
+find_program(CLANGXX clang++)
+if(CLANGXX)
+  add_test(NAME fuzz.config_loader COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.sh 60)
+  set_tests_properties(fuzz.config_loader PROPERTIES LABELS fuzz TIMEOUT 600)
+else()
+  message(WARNING "clang++ not found: the config fuzz test is left out (scripts/setup installs clang).")
+endif()
