@@ -203,8 +203,9 @@ std::vector<ConfigProblem> validate(const RunConfig& c) {
         ck.nonNegative("compression.stop_after_release", c.compression.stopAfterRelease,
                        "seconds; 0 runs the full cycle");
     }
-    if (c.compression.enabled && c.particles.fillMode == FillMode::kCount && c.die.diameter > 0.0 &&
-        c.compression.minSeparation > 0.0) {
+    // Derived from several keys: only meaningful once each of them is valid.
+    if (ck.problems.empty() && c.compression.enabled && c.particles.fillMode == FillMode::kCount &&
+        c.die.diameter > 0.0 && c.compression.minSeparation > 0.0) {
         // The expected solid height; the exact one is checked again after the fill.
         const double solid = c.particles.count * meanSphereVolume(c.particles) /
                              (kPi * 0.25 * c.die.diameter * c.die.diameter);

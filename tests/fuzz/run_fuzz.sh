@@ -14,4 +14,4 @@ find "$root/examples" "$root/tests/cli/configs" "$root/tests/viz" -name '*.toml'
 cd "$out"
 # -rss_limit_mb: the loader must never need much memory; -timeout: a hang is a failure.
 "$out/fuzz_config" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -dict="$root/tests/fuzz/toml.dict" 2>&1 | tail -25
+    -print_final_stats=1 -dict="$root/tests/fuzz/toml.dict" 2>&1 | grep -E "DONE|ERROR|SUMMARY|crash|timeout|stat::|INFO: Seed" | tail -20
