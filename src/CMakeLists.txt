@@ -10,6 +10,7 @@ add_library(tabletsim_core STATIC
   scenario/calibration.cpp
   analysis/bed_metrics.cpp
   analysis/fields.cpp
+  analysis/compaction.cpp
 )
 target_include_directories(tabletsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tabletsim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

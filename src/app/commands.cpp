@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "analysis/compaction.h"
 #include "analysis/statistics.h"
 #include "core/errors.h"
 #include "io/checkpoint.h"
@@ -161,6 +162,78 @@ struct StopOnSignal {
     }
 };
 
+/// The compaction analyses of docs/model.md ("Compaction analysis") as summary keys, in
+/// press-equivalent units: Heckel, Kawakita, works, elastic recovery, transmission, bond
+/// statistics.
+nlohmann::json compactionAnalysisSummary(const CompressionReport& r, const State& s,
+                                         double forceScale, double dieRadius) {
+    nlohmann::json j;
+    const double area = kPi * dieRadius * dieRadius;
+    std::vector<CompactionPoint> loading;
+    std::vector<double> z, f;
+    double maxDensity = 0.0;
+    for (const SeriesRow& row : r.series) {
+        z.push_back(row.upperPunchZ);
+        f.push_back(row.upperForce / forceScale);
+        maxDensity = std::max(maxDensity, row.relativeDensity);
+        if (row.time <= r.timeOfMaxForce)
+            loading.push_back(
+                {row.upperPunchZ, row.upperForce / forceScale / area, row.relativeDensity});
+    }
+    const HeckelResult h = heckel(loading);
+    const KawakitaResult k = kawakita(loading);
+    const CompactionWork w = compactionWork(z, f);
+    j["relative_density_max"] = maxDensity;
+    j["heckel_yield_pressure_MPa"] = h.yieldPressure / 1e6;
+    j["heckel_intercept"] = h.line.intercept;
+    j["heckel_r2"] = h.line.r2;
+    j["heckel_points"] = h.line.points;
+    j["kawakita_a"] = k.a;
+    j["kawakita_1_over_b_MPa"] = k.oneOverB / 1e6;
+    j["kawakita_r2"] = k.line.r2;
+    j["work_loading_J"] = w.loading;
+    j["work_unloading_J"] = w.unloading;
+    j["work_net_J"] = w.net;
+    j["plasticity"] = w.plasticity;
+    j["transmission_lower_over_upper"] =
+        r.maxUpperForce > 0 ? r.maxLowerForce / r.maxUpperForce : 0;
+    // Elastic recovery in the die: how far the tablet pushed the punch back before letting go.
+    if (r.releaseTime >= 0.0) {
+        double zRelease = r.minSeparation;
+        for (const SeriesRow& row : r.series)
+            if (row.time <= r.releaseTime) zRelease = row.upperPunchZ;
+        j["elastic_recovery_in_die"] = (zRelease - r.minSeparation) / r.minSeparation;
+    }
+    // Bonds at the end: strength distribution, bonds per particle, where bonding began (the
+    // first-formed 10 %, at their current midpoints).
+    const BondStore& b = s.bonds;
+    std::vector<int> live = b.byKey();
+    std::vector<double> strengths;
+    for (int q : live) strengths.push_back(b.breakForce[q]);
+    const MeanSd st = meanSd(strengths);
+    j["bond_strength_mean_N"] = st.mean;
+    j["bond_strength_sd_N"] = st.sd;
+    j["bonds_per_particle"] = s.particles.size() > 0 ? 2.0 * live.size() / s.particles.size() : 0.0;
+    j["reformings_per_bond_formed"] =
+        b.formed > 0 ? static_cast<double>(b.reformed) / b.formed : 0.0;
+    std::stable_sort(live.begin(), live.end(),
+                     [&](int x, int y) { return b.formTime[x] < b.formTime[y]; });
+    const std::size_t first = std::max<std::size_t>(1, live.size() / 10);
+    if (!live.empty()) {
+        const std::vector<int> byId = indexById(s.particles);
+        double rSum = 0.0, hSum = 0.0;
+        for (std::size_t q = 0; q < first && q < live.size(); ++q) {
+            const Vec3 mid = 0.5 * (s.particles.position.col(byId[b.idA[live[q]]]) +
+                                    s.particles.position.col(byId[b.idB[live[q]]]));
+            rSum += std::hypot(mid.x(), mid.y());
+            hSum += mid.z();
+        }
+        j["first_bonds_mean_r_m"] = rSum / first;
+        j["first_bonds_mean_h_m"] = hSum / first;
+    }
+    return j;
+}
+
 /// The partial compaction report of a checkpoint, with the warnings its start gave.
 CompressionReport resumedReport(const Checkpoint& cp) {
     CompressionReport r = cp.report;
@@ -250,10 +323,10 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
             for (const SeriesRow& row : resume->report.series) series.add(row);
         const SeriesFn onRow = [&](const SeriesRow& row) { series.add(row); };
         const CompressionReport comp =
-            resumeCycle ? sim.resumeCompression(resume->state, resume->progress,
-                                                resumedReport(*resume), sinks, onRow,
-                                                std::ref(progress))
-                        : sim.compress(sinks, onRow, std::ref(progress));
+            resumeCycle
+                ? sim.resumeCompression(resume->state, resume->progress, resumedReport(*resume),
+                                        sinks, onRow, std::ref(progress))
+                : sim.compress(sinks, onRow, std::ref(progress));
         progress.done();
         for (const std::string& w : comp.warnings) {
             warnings.push_back(w);
@@ -267,6 +340,8 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
         series.finish();
         writeBrokenBonds(dir + "/broken_bonds.csv", sim.state().bonds.brokenLog);
         summary.update(compressionSummary(comp, c.output.forceScale));
+        summary.update(
+            compactionAnalysisSummary(comp, sim.state(), c.output.forceScale, sim.dieRadius()));
     }
     summary.erase("fill_warnings");
     summary.erase("compression_warnings");

@@ -25,7 +25,7 @@ std::vector<double> rowValues(const SeriesRow& r) {
             r.strength,
             r.dt,
             r.kineticEnergy,
-            0.0,
+            r.relativeDensity,
             0.0};
 }
 
@@ -44,6 +44,7 @@ SeriesRow rowFrom(const double* v) {
     r.strength = v[10];
     r.dt = v[11];
     r.kineticEnergy = v[12];
+    r.relativeDensity = v[13];
     return r;
 }
 

@@ -42,6 +42,7 @@ const std::vector<Column>& columns() {
         {"S_t", "N", [](const SeriesRow& r, double) { return r.strength; }},
         {"dt", "s", [](const SeriesRow& r, double) { return r.dt; }},
         {"kinetic_energy", "J", [](const SeriesRow& r, double) { return r.kineticEnergy; }},
+        {"relative_density", "1", [](const SeriesRow& r, double) { return r.relativeDensity; }},
     };
     return cols;
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "analysis/compaction.h"
 #include "core/errors.h"
 #include "engine/guards.h"
 #include "scenario/build.h"
@@ -291,6 +292,12 @@ SeriesRow DieSimulation::row() const {
     r.dt = mState.dt;
     const EnergySummary e = kineticEnergy(mState, mWs);
     r.kineticEnergy = e.translational + e.rotational;
+    // Overlap-corrected (lenses and wall caps removed), so it stays below 1 (docs/model.md).
+    const double R = dieRadius();
+    if (walls[kUpperPunch].enabled && r.upperPunchZ > 0.0)
+        r.relativeDensity =
+            solidVolumeInDie(mState, R, walls[kLowerPunch].point.z(), r.upperPunchZ) /
+            (kPi * R * R * (r.upperPunchZ - walls[kLowerPunch].point.z()));
     return r;
 }
 

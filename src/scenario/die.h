@@ -42,6 +42,7 @@ struct SeriesRow {
     double strength = 0.0;       ///< S_t = Σ F_BMax / N (Eq. 6) [N]
     double dt = 0.0;             ///< [s]
     double kineticEnergy = 0.0;  ///< translational + rotational [J]
+    double relativeDensity = 0.0;  ///< solid volume in the die / (die area × punch separation) [-]
 };
 
 /// What the compaction reports (summary.json keys in docs/outputs.md).

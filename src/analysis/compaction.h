@@ -1,0 +1,71 @@
+// analysis/compaction.h — what pharmaceutical scientists read off a press: relative density with
+// the overlap correction, Heckel, Kawakita, work of compaction, elastic recovery, transmission.
+#pragma once
+
+#include <vector>
+
+#include "engine/engine.h"
+
+namespace tabletsim {
+
+/// Volume of the lens where two spheres of radii r1, r2 at centre distance d overlap [m³]; 0 when
+/// they do not touch, the smaller sphere's volume when one contains the other.
+double lensVolume(double r1, double r2, double d);
+
+/// Volume of the cap of a sphere of radius r that lies beyond a plane it penetrates by depth h
+/// [m³] (0 ≤ h ≤ 2r).
+double capVolume(double r, double h);
+
+/// Solid volume inside the die: Σ sphere volumes − Σ lens volumes of overlapping pairs − the
+/// caps beyond the punches and the die wall (the wall's cap taken as a plane's) [m³]. Counts
+/// each overlap once; triple overlaps are rare and small, so the result is ≤ the union of the
+/// spheres to within their volume.
+double solidVolumeInDie(const State& state, double dieRadius, double floorZ, double topZ);
+
+/// One point of a compaction curve, in press-equivalent units.
+struct CompactionPoint {
+    double punchPosition = 0.0;    ///< upper punch above the lower punch [m]
+    double pressure = 0.0;         ///< upper punch force / die area, press-equivalent [Pa]
+    double relativeDensity = 0.0;  ///< solid volume / (die area × punch separation) [-]
+};
+
+/// A straight line y = slope·x + intercept fitted by least squares, with its R².
+struct LineFit {
+    double slope = 0.0, intercept = 0.0, r2 = 0.0;
+    int points = 0;
+};
+LineFit fitLine(const std::vector<double>& x, const std::vector<double>& y);
+
+/// Which part of the loading curve the Heckel and Kawakita fits use [choice]: pressures between
+/// these fractions of the maximum pressure — above the rearrangement at the start, below the
+/// end where the density saturates.
+struct FitWindow {
+    double lowFraction = 0.3, highFraction = 0.9;
+};
+
+/// Heckel: ln(1/(1 − D)) = K·P + A on the loading branch; yield pressure P_y = 1/K [Pa].
+struct HeckelResult {
+    LineFit line;
+    double yieldPressure = 0.0;  ///< [Pa]
+};
+HeckelResult heckel(const std::vector<CompactionPoint>& loading, const FitWindow& window = {});
+
+/// Kawakita: C = (V0 − V)/V0 = a·b·P/(1 + b·P), fitted as P/C = P/a + 1/(a·b) on the loading
+/// branch; V ∝ punch separation, V0 at the first point.
+struct KawakitaResult {
+    LineFit line;
+    double a = 0.0;         ///< limiting volume reduction [-]
+    double oneOverB = 0.0;  ///< pressure at half of a [Pa]
+};
+KawakitaResult kawakita(const std::vector<CompactionPoint>& loading, const FitWindow& window = {});
+
+/// Works of one force–displacement cycle of the upper punch (press-equivalent) [J]: loading
+/// ∫F dz while the punch descends, elastic (unloading) ∫F dz while it rises, net = their
+/// difference; plasticity = net / loading (trapezoidal rule on the recorded points).
+struct CompactionWork {
+    double loading = 0.0, unloading = 0.0, net = 0.0, plasticity = 0.0;
+};
+CompactionWork compactionWork(const std::vector<double>& punchPosition,
+                              const std::vector<double>& force);
+
+}  // namespace tabletsim
