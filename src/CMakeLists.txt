@@ -46,5 +46,7 @@ if(TABLETSIM_WITH_IO)
 
   add_executable(tabletsim app/main.cpp app/commands.cpp)
   target_link_libraries(tabletsim PRIVATE tabletsim_io CLI11::CLI11)
+  # `tabletsim report` runs the repository's viz/report.py.
+  target_compile_definitions(tabletsim PRIVATE TABLETSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(tabletsim PRIVATE ${TABLETSIM_WARNINGS})
 endif()

@@ -151,3 +151,26 @@ if(CLANGXX)
 else()
   message(WARNING "clang++ not found: the config fuzz test is left out (scripts/setup installs clang).")
 endif()
+
+# `tabletsim report` on the viz run, rendered by a real browser (headless Chromium, installed by
+# scripts/setup): five embedded figures, a non-blank page, and the plots' lines and bars drawn
+# (matplotlib's C0 blue, the histogram's red).
+find_program(CHROMIUM chromium)
+if(TARGET tabletsim AND CHROMIUM AND PVBATCH)
+  add_test(NAME report.renders_in_chromium COMMAND bash -c
+    "$<TARGET_FILE:tabletsim> report ${VIZ_RUN} && test $(grep -o 'data:image/png;base64' ${VIZ_RUN}/report.html | wc -l) -eq 5 \
+     && grep -q 'Heckel yield pressure' ${VIZ_RUN}/report.md \
+     && ${CHROMIUM} --headless --no-sandbox --disable-gpu --hide-scrollbars --screenshot=${CMAKE_CURRENT_BINARY_DIR}/report.png --window-size=1200,4000 file://${VIZ_RUN}/report.html \
+     && ${CHECK_PNG} ${CMAKE_CURRENT_BINARY_DIR}/report.png --min-fraction 0.05 --rgb 31,119,180 \
+     && ${CHECK_PNG} ${CMAKE_CURRENT_BINARY_DIR}/report.png --min-fraction 0.05 --rgb 181,72,42 --min-rgb-fraction 0.005")
+  set_tests_properties(report.renders_in_chromium PROPERTIES FIXTURES_REQUIRED viz_run LABELS "viz;report")
+endif()
+if(TARGET tabletsim AND PVBATCH)
+  # A user's press curve (columns punch_position_mm, force_kN; this one is synthetic) shown against
+  # the simulation: a sixth figure. A file without those columns is refused with their names.
+  add_test(NAME report.measured_press_curve COMMAND bash -c
+    "$<TARGET_FILE:tabletsim> report ${VIZ_RUN} --measured-curve ${CMAKE_CURRENT_SOURCE_DIR}/viz/press_curve_example.csv && test $(grep -o 'data:image/png;base64' ${VIZ_RUN}/report.html | wc -l) -eq 6 && test -s ${VIZ_RUN}/figures/press_curve.png \
+     && { ! $<TARGET_FILE:tabletsim> report ${VIZ_RUN} --measured-curve ${CMAKE_CURRENT_SOURCE_DIR}/cli/configs/bad_measured.csv 2> ${CMAKE_CURRENT_BINARY_DIR}/bad_curve.log; } && grep -q 'needs columns punch_position_mm, force_kN' ${CMAKE_CURRENT_BINARY_DIR}/bad_curve.log")
+  set_tests_properties(report.measured_press_curve PROPERTIES FIXTURES_REQUIRED viz_run LABELS "viz;report"
+    DEPENDS report.renders_in_chromium)
+endif()

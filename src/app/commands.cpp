@@ -2,11 +2,13 @@
 #include "app/commands.h"
 
 #include <omp.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -362,6 +364,22 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
 }
 
 }  // namespace
+
+int reportCommand(const std::string& directory, const std::string& measuredCurve) {
+    const std::string python = "/usr/bin/python3";
+    const std::string script = std::string(TABLETSIM_SOURCE_DIR) + "/viz/report.py";
+    if (!std::filesystem::exists(python) || !std::filesystem::exists(script))
+        throw ConfigError("report: needs " + python + " (Debian's, with python3-matplotlib) and " +
+                          script + "; run scripts/setup");
+    std::vector<std::string> args{python, script, directory};
+    if (!measuredCurve.empty()) args.insert(args.end(), {"--measured-curve", measuredCurve});
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::fflush(stdout);
+    execv(python.c_str(), argv.data());
+    throw IoError("report: cannot start " + python + " (" + std::strerror(errno) + ")");
+}
 
 int checkCommand(const std::string& configPath) {
     const RunConfig c = loadConfig(configPath);

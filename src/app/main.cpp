@@ -26,6 +26,13 @@ int main(int argc, char** argv) {
                      "testing: stop as on SIGTERM when the step counter reaches N")
         ->group("");
 
+    std::string reportDir, measuredCurve;
+    CLI::App* reportCmd = app.add_subcommand(
+        "report", "report.html and report.md for a run or series directory (viz/report.py)");
+    reportCmd->add_option("directory", reportDir, "run or series directory")->required();
+    reportCmd->add_option("--measured-curve", measuredCurve,
+                          "press curve CSV (punch_position_mm, force_kN) shown with the run");
+
     RunOptions resume;
     CLI::App* resumeCmd = app.add_subcommand(
         "resume", "continue an interrupted run from its checkpoint.h5 (bitwise the same result)");
@@ -73,6 +80,7 @@ int main(int argc, char** argv) {
     try {
         if (*runCmd) return runCommand(run);
         if (*resumeCmd) return resumeCommand(resume);
+        if (*reportCmd) return reportCommand(reportDir, measuredCurve);
         if (*checkCmd) return checkCommand(checkPath);
         if (*calCmd) return calibrateCommand(cal);
         if (*serCmd) return seriesCommand(ser);

@@ -25,6 +25,8 @@ def main():
     p.add_argument("--min-fraction", type=float, default=0.02)
     p.add_argument("--colormap")
     p.add_argument("--min-colormap-fraction", type=float, default=0.01)
+    p.add_argument("--rgb", help="R,G,B (0-255) a figure must contain, e.g. matplotlib's C0")
+    p.add_argument("--min-rgb-fraction", type=float, default=0.001)
     a = p.parse_args()
     rgb = mpimg.imread(a.image)[..., :3].astype(float)
     if rgb.max() > 1.0:
@@ -46,6 +48,13 @@ def main():
         print("  %.1f %% of the central pixels in %s colours" % (100 * coloured, a.colormap))
         if coloured < a.min_colormap_fraction:
             print("FAIL: need %.1f %%" % (100 * a.min_colormap_fraction))
+            ok = False
+    if a.rgb:
+        want = np.array([float(x) for x in a.rgb.split(",")]) / 255.0
+        share = np.mean(np.all(np.abs(rgb - want) < 12 / 255.0, axis=-1))
+        print("  %.2f %% of the pixels are %s" % (100 * share, a.rgb))
+        if share < a.min_rgb_fraction:
+            print("FAIL: need %.2f %%" % (100 * a.min_rgb_fraction))
             ok = False
     sys.exit(0 if ok else 1)
 
