@@ -174,3 +174,10 @@ if(TARGET tabletsim AND PVBATCH)
   set_tests_properties(report.measured_press_curve PROPERTIES FIXTURES_REQUIRED viz_run LABELS "viz;report"
     DEPENDS report.renders_in_chromium)
 endif()
+if(TARGET tabletsim)
+  # Periodic checkpoints (every 0.3 s here) must not disturb the wall-time bookkeeping: the
+  # compaction's wall time stays below the whole run's.
+  add_test(NAME cli.checkpoints_keep_wall_time COMMAND bash -c
+    "$<TARGET_FILE:tabletsim> run ${CONFIGS}/resume_case.toml --out ${CLI_OUT}/walltime --overwrite --quiet && /usr/bin/python3 -c \"import json,sys; s=json.load(open('${CLI_OUT}/walltime/summary.json')); print(s['compression_wall_time_s'], s['wall_time_s']); sys.exit(0 if 0 < s['compression_wall_time_s'] < s['wall_time_s'] else 1)\"")
+  set_tests_properties(cli.checkpoints_keep_wall_time PROPERTIES LABELS cli)
+endif()

@@ -426,8 +426,12 @@ CompressionReport DieSimulation::runCompression(const std::vector<FrameSink*>& s
         if (mControl.checkpoint && mControl.checkpointInterval > 0.0 &&
             std::chrono::duration<double>(Clock::now() - lastCheckpoint).count() >=
                 mControl.checkpointInterval) {
+            // The checkpoint records the wall time so far; the loop keeps counting from its
+            // own start, so the value is restored afterwards.
+            const double before = g.wallTimeBefore;
             g.wallTimeBefore = wallSoFar();
             mControl.checkpoint();
+            g.wallTimeBefore = before;
             lastCheckpoint = Clock::now();
         }
         if (!g.turned && mState.time + mState.dt > g.tTurn)
