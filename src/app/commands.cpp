@@ -727,7 +727,8 @@ int seriesCommand(const RunOptions& o) {
     const auto measured = readTable(base.series.measuredTable);
     std::ofstream csv(dir + "/series_table.csv");
     csv << "thickness_mm,n,max_force_kN,max_force_sd_kN,bonds,bonds_sd,S_t_N,S_t_sd_N,S_t_rel,S_t_"
-           "rel_sd\n";
+           "rel_sd,heckel_yield_pressure_MPa,heckel_yield_pressure_sd_MPa,plasticity,"
+           "plasticity_sd\n";
     std::ostringstream md;
     md << "# " << base.name << ": " << base.series.seeds.size() << " packings × "
        << base.series.thicknesses.size()
@@ -739,18 +740,28 @@ int seriesCommand(const RunOptions& o) {
        << "|---|---|---|---|---|---|---|---|---|---|\n";
     std::vector<double> thicknesses = base.series.thicknesses;
     std::sort(thicknesses.rbegin(), thicknesses.rend());
+    std::ostringstream analysis;  // compaction analysis per thickness (docs/model.md)
+    analysis << "\n| thickness mm | Heckel P_y MPa | plasticity |\n|---|---|---|\n";
     for (double h : thicknesses) {
-        std::vector<double> force, bonds, strength, rel;
+        std::vector<double> force, bonds, strength, rel, yield, plasticity;
         for (size_t j = 0; j < jobs.size(); ++j) {
             if (jobs[j].h != h) continue;
+            yield.push_back(results[j].value("heckel_yield_pressure_MPa", 0.0));
+            plasticity.push_back(results[j].value("plasticity", 0.0));
             force.push_back(results[j]["max_upper_force_press_kN"].get<double>());
             bonds.push_back(results[j]["bonds_final"].get<double>());
             strength.push_back(results[j]["S_t"].get<double>());
             rel.push_back(scaled[j]);
         }
         const MeanSd f = meanSd(force), b = meanSd(bonds), st = meanSd(strength), sr = meanSd(rel);
+        const MeanSd py = meanSd(yield), pl = meanSd(plasticity);
         csv << 1e3 * h << "," << f.n << "," << f.mean << "," << f.sd << "," << b.mean << "," << b.sd
-            << "," << st.mean << "," << st.sd << "," << sr.mean << "," << sr.sd << "\n";
+            << "," << st.mean << "," << st.sd << "," << sr.mean << "," << sr.sd << "," << py.mean
+            << "," << py.sd << "," << pl.mean << "," << pl.sd << "\n";
+        char hRow[16];
+        std::snprintf(hRow, sizeof hRow, "%.2f", 1e3 * h);
+        analysis << "| " << hRow << " | " << pm(py.mean, py.sd, 0) << " | " << pm(pl.mean, pl.sd, 3)
+                 << " |\n";
         char hText[16];
         std::snprintf(hText, sizeof hText, "%.2f", 1e3 * h);
         md << "| " << hText << " | " << pm(f.mean, f.sd, 2) << " | " << pm(b.mean, b.sd, 0) << " | "
@@ -769,6 +780,7 @@ int seriesCommand(const RunOptions& o) {
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    md << analysis.str();
     md << "\nWall time of the series: " << std::lround(wall) << " s with " << workers
        << " runs at a time.\n";
     writeFileAtomically(dir + "/series_table.md", md.str());
