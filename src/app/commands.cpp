@@ -281,6 +281,7 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
         cp.state = sim.state();
         cp.progress = sim.compressionProgress();
         cp.report = sim.compressionReport();
+        cp.rng = sim.rng().state();
         cp.summary = summary;
         cp.summary["compression_warnings"] = sim.compressionReport().warnings;
         if (vtk) cp.outputs["vtk"] = vtk->save();
@@ -300,6 +301,7 @@ nlohmann::json runDieCase(const RunConfig& c, const std::string& dir, const Stat
     sim.setControl(control);
 
     const bool resumeCycle = resume && resume->phase == RunPhase::kCompressing;
+    if (resume) sim.rng().setState(resume->rng);
     if (!resumeCycle) {
         const FillReport fr =
             resume ? sim.adoptFill(resume->state)

@@ -2,6 +2,8 @@
 // report, config and output counters.
 #include "io/checkpoint.h"
 
+#include <sstream>
+
 #include "core/errors.h"
 #include "io/state_file.h"
 
@@ -95,6 +97,10 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c, const std::st
         rows.insert(rows.end(), v.begin(), v.end());
     }
     x.texts["config_toml"] = c.configToml;
+    // 64-bit words as text: doubles would lose bits.
+    std::string rng;
+    for (std::uint64_t w : c.rng) rng += std::to_string(w) + " ";
+    x.texts["rng"] = rng;
     x.texts["summary_json"] = c.summary.dump();
     x.texts["outputs_json"] = c.outputs.dump();
     writeStateFile(path, c.state, runName, &x);
@@ -103,7 +109,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c, const std::st
 Checkpoint readCheckpoint(const std::string& path) {
     StateFileExtras x;
     for (const char* name : {"phase", "progress", "report", "series"}) x.doubles[name];
-    for (const char* name : {"config_toml", "summary_json", "outputs_json"}) x.texts[name];
+    for (const char* name : {"config_toml", "summary_json", "outputs_json", "rng"}) x.texts[name];
     Checkpoint c;
     c.state = readStateFile(path, &x);
     auto need = [&](const char* name, std::size_t n) -> const std::vector<double>& {
@@ -139,6 +145,10 @@ Checkpoint readCheckpoint(const std::string& path) {
     for (std::size_t k = 0; k + kSeriesColumns <= rows.size(); k += kSeriesColumns)
         rep.series.push_back(rowFrom(&rows[k]));
     c.configToml = x.texts.at("config_toml");
+    std::istringstream words(x.texts.at("rng"));
+    for (std::uint64_t& w : c.rng)
+        if (!(words >> w))
+            throw IoError(path + ": checkpoint dataset extra/rng is damaged (expected 4 words)");
     try {
         c.summary = nlohmann::json::parse(x.texts.at("summary_json"));
         c.outputs = nlohmann::json::parse(x.texts.at("outputs_json"));

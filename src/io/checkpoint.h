@@ -1,6 +1,8 @@
 // io/checkpoint.h — checkpoint.h5: everything a run needs to continue bitwise where it stopped.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -21,6 +23,7 @@ struct Checkpoint {
     CompressionReport report;      ///< kCompressing: the partial report, series rows included
     nlohmann::json summary;        ///< summary keys known so far (fill, run)
     nlohmann::json outputs;        ///< the writers' counters and indexes (frames, events, …)
+    std::array<std::uint64_t, 4> rng{};  ///< the scenario's generator state
 };
 
 /// Writes checkpoint.h5 atomically (temp file + rename): an interrupted write leaves the previous

@@ -39,9 +39,9 @@ struct SeriesRow {
     double dieAxialForce = 0.0;   ///< z component of the force on the die wall (wall friction) [N]
     int bonds = 0;
     std::int64_t bondsFormed = 0, bondsReformed = 0, bondsBroken = 0;
-    double strength = 0.0;       ///< S_t = Σ F_BMax / N (Eq. 6) [N]
-    double dt = 0.0;             ///< [s]
-    double kineticEnergy = 0.0;  ///< translational + rotational [J]
+    double strength = 0.0;         ///< S_t = Σ F_BMax / N (Eq. 6) [N]
+    double dt = 0.0;               ///< [s]
+    double kineticEnergy = 0.0;    ///< translational + rotational [J]
     double relativeDensity = 0.0;  ///< solid volume in the die / (die area × punch separation) [-]
 };
 
@@ -142,6 +142,9 @@ class DieSimulation {
     int startFill();
 
     Workspace& workspace() { return mWs; }
+    /// The generator of particle sizes and positions (checkpointed with the state).
+    Rng& rng() { return mRng; }
+    const Rng& rng() const { return mRng; }
 
     const Model& model() const { return mModel; }
     const State& state() const { return mState; }
