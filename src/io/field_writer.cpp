@@ -18,6 +18,7 @@
 #include "core/errors.h"
 #include "io/run_directory.h"
 #include "io/vdb_file.h"
+#include "io/vtk_xml.h"
 #include "scenario/die.h"
 
 namespace tabletsim {
@@ -53,20 +54,7 @@ void writeRhMapVti(const std::string& path, const RhMap& map, double time,
     name->InsertNextValue(runName);
     image->GetFieldData()->AddArray(name);
 
-    const std::string tmp = path + ".tmp";
-    vtkNew<vtkXMLImageDataWriter> w;
-    w->SetFileName(tmp.c_str());
-    w->SetInputData(image);
-    w->SetDataModeToAppended();
-    w->EncodeAppendedDataOff();
-    w->SetCompressorTypeToZLib();
-    if (w->Write() != 1)
-        throw IoError(path +
-                      ": VTK could not write the file; check free disk space and permissions");
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec)
-        throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
+    writeVtkXmlAtomically<vtkXMLImageDataWriter>(image, path);
 }
 
 void writeRhMapCsv(const std::string& path, const RhMap& map) {

@@ -23,6 +23,7 @@
 
 #include "core/errors.h"
 #include "io/run_directory.h"
+#include "io/vtk_xml.h"
 
 namespace tabletsim {
 
@@ -66,20 +67,7 @@ void addFieldData(vtkPolyData* pd, const Frame& frame, const std::string& runNam
 }
 
 void writePolyData(vtkPolyData* pd, const std::string& path) {
-    const std::string tmp = path + ".tmp";
-    vtkNew<vtkXMLPolyDataWriter> w;
-    w->SetFileName(tmp.c_str());
-    w->SetInputData(pd);
-    w->SetDataModeToAppended();
-    w->EncodeAppendedDataOff();
-    w->SetCompressorTypeToZLib();
-    if (w->Write() != 1)
-        throw IoError(path +
-                      ": VTK could not write the file; check free disk space and permissions");
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec)
-        throw IoError(path + ": cannot move the finished frame into place (" + ec.message() + ")");
+    writeVtkXmlAtomically<vtkXMLPolyDataWriter>(pd, path);
 }
 
 vtkNew<vtkDoubleArray> vectorArray(const char* name, const Matrix3X& m) {
