@@ -127,23 +127,20 @@ nlohmann::json FieldFrameWriter::save() const {
 }
 
 void FieldFrameWriter::restore(const nlohmann::json& j) {
-    using Entries = std::vector<std::pair<double, std::string>>;
     mFrame = j.at("frame").get<int>();
     mNext = j.at("next").get<double>();
     mSeconds = j.at("seconds").get<double>();
-    mMaps.setEntries(j.at("maps").get<Entries>());
-    mVdbFiles = j.at("vdb").get<Entries>();
+    mMaps.setEntries(j.at("maps").get<PvdEntries>());
+    mVdbFiles = j.at("vdb").get<PvdEntries>();
     writeSeriesIndex();
 }
 
 void FieldFrameWriter::writeSeriesIndex() const {
-    std::ostringstream o;
-    o << "{\n  \"file-series-version\" : \"1.0\",\n  \"files\" : [\n" << std::setprecision(17);
-    for (std::size_t k = 0; k < mVdbFiles.size(); ++k)
-        o << "    { \"name\" : \"" << mVdbFiles[k].second << "\", \"time\" : " << mVdbFiles[k].first
-          << " }" << (k + 1 < mVdbFiles.size() ? "," : "") << "\n";
-    o << "  ]\n}\n";
-    writeFileAtomically(mDir + "/fields.vdbseries", o.str());
+    // ParaView's JSON file-series layout.
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& [time, name] : mVdbFiles) files.push_back({{"name", name}, {"time", time}});
+    const nlohmann::json index{{"file-series-version", "1.0"}, {"files", files}};
+    writeFileAtomically(mDir + "/fields.vdbseries", index.dump(2) + "\n");
 }
 
 }  // namespace tabletsim

@@ -40,7 +40,7 @@ class FieldFrameWriter : public FrameSink {
     FieldSettings mSettings;
     double mInterval, mNext = 0.0;
     PvdIndex mMaps;
-    std::vector<std::pair<double, std::string>> mVdbFiles;
+    PvdEntries mVdbFiles;
     int mFrame = 0;
     double mSeconds = 0.0;
 };

@@ -354,22 +354,17 @@ void VtkFrameWriter::restore(const nlohmann::json& j) {
     mEvents.clear();
     for (const auto& e : j.at("events"))
         mEvents.push_back({e.at(0).get<std::string>(), e.at(1).get<double>(), e.at(2).get<int>()});
-    using Entries = std::vector<std::pair<double, std::string>>;
-    mParticles.setEntries(j.at("particles").get<Entries>());
-    mBonds.setEntries(j.at("bonds").get<Entries>());
-    mWalls.setEntries(j.at("walls").get<Entries>());
+    mParticles.setEntries(j.at("particles").get<PvdEntries>());
+    mBonds.setEntries(j.at("bonds").get<PvdEntries>());
+    mWalls.setEntries(j.at("walls").get<PvdEntries>());
     writeEventIndex();
 }
 
 void VtkFrameWriter::writeEventIndex() const {
-    std::ostringstream o;
-    o << "{\n  \"events\": [\n" << std::setprecision(17);
-    for (std::size_t k = 0; k < mEvents.size(); ++k)
-        o << "    {\"event\": \"" << mEvents[k].name << "\", \"time\": " << mEvents[k].time
-          << ", \"frame\": " << mEvents[k].frame << "}" << (k + 1 < mEvents.size() ? "," : "")
-          << "\n";
-    o << "  ]\n}\n";
-    writeFileAtomically(mDir + "/events.json", o.str());
+    nlohmann::json events = nlohmann::json::array();
+    for (const Event& e : mEvents)
+        events.push_back({{"event", e.name}, {"time", e.time}, {"frame", e.frame}});
+    writeFileAtomically(mDir + "/events.json", nlohmann::json{{"events", events}}.dump(2) + "\n");
 }
 
 }  // namespace tabletsim

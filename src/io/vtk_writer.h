@@ -9,6 +9,9 @@
 
 namespace tabletsim {
 
+/// (time, file relative to the index) of each frame of a time series.
+using PvdEntries = std::vector<std::pair<double, std::string>>;
+
 /// A .pvd collection written next to its frames with relative paths; rewritten (atomically) after
 /// each frame so an interrupted run still opens in ParaView.
 class PvdIndex {
@@ -16,16 +19,16 @@ class PvdIndex {
     PvdIndex(std::string directory, std::string name);
     void add(double time, const std::string& relativeFile);
     void write() const;
-    const std::vector<std::pair<double, std::string>>& entries() const { return mEntries; }
+    const PvdEntries& entries() const { return mEntries; }
     /// Replaces the entries (a resumed run continues the index it had at its checkpoint).
-    void setEntries(std::vector<std::pair<double, std::string>> entries) {
+    void setEntries(PvdEntries entries) {
         mEntries = std::move(entries);
         write();
     }
 
   private:
     std::string mDirectory, mName;
-    std::vector<std::pair<double, std::string>> mEntries;
+    PvdEntries mEntries;
 };
 
 /// Writes particles/, bonds/ and walls/ frames (_NNNNNN.vtp) for every frame, with particles.pvd,
