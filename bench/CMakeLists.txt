@@ -2,3 +2,5 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_engine bench_engine.cpp)
 target_link_libraries(bench_engine PRIVATE tabletsim_core benchmark::benchmark)
+add_executable(bench_die bench_die.cpp)
+target_link_libraries(bench_die PRIVATE tabletsim_core)

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -563,6 +564,18 @@ std::vector<PressPoint> readPressTable(const std::string& path) {
 int calibrateCommand(const CalibrateOptions& o) {
     RunConfig c = loadConfig(o.configPath);
     const std::vector<PressPoint> measured = readPressTable(o.measuredPath);
+    CalibrationGrid grid;
+    auto takeGrid = [](const char* option, const std::vector<double>& given,
+                       std::vector<double>& into) {
+        for (double v : given)
+            if (!(v > 0.0) || !std::isfinite(v))
+                throw ConfigError(std::string("calibrate ") + option + ": " + std::to_string(v) +
+                                  " is not a positive number; give positive values separated by "
+                                  "commas, e.g. " + option + " 20000,30000");
+        if (!given.empty()) into = given;
+    };
+    takeGrid("--a", o.gridA, grid.a);
+    takeGrid("--share", o.gridShare, grid.expShare);
     const std::string dir = o.outDir.empty() ? "runs/" + c.name + "_calibration" : o.outDir;
     prepareRunDirectory(dir, true);
     ProgressLine progress(o.quiet);
@@ -576,7 +589,11 @@ int calibrateCommand(const CalibrateOptions& o) {
     } else {
         fill = readStateFile(o.fromFill);
     }
-    const int parallel = std::max(1, omp_get_num_procs());
+    if (o.jobs < 0)
+        throw ConfigError("calibrate --jobs: " + std::to_string(o.jobs) +
+                          " is negative; give the number of trials to run at once (0 = one per "
+                          "core)");
+    const int parallel = o.jobs > 0 ? o.jobs : std::max(1, omp_get_num_procs());
     std::ofstream csv(dir + "/calibration.csv");
     csv << "a_per_m,exp_share,k_N_per_m,A_N,logrms";
     for (const PressPoint& p : measured) csv << ",F_" << 1e3 * p.thickness << "mm_kN";
@@ -596,7 +613,7 @@ int calibrateCommand(const CalibrateOptions& o) {
         }
     };
     const CalibrationResult r =
-        calibrateContactLaw(c, fill, measured, CalibrationGrid{}, parallel, report);
+        calibrateContactLaw(c, fill, measured, grid, parallel, report);
     const CalibrationCandidate& best = r.candidates[r.best];
     nlohmann::json j = {{"measured_thickness_m", nlohmann::json::array()},
                         {"measured_force_N", nlohmann::json::array()},

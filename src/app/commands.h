@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace tabletsim {
 
@@ -25,6 +26,9 @@ struct CalibrateOptions {
     std::string measuredPath;  ///< CSV with thickness_mm and max_force_kN columns
     std::string fromFill;
     std::string outDir;
+    std::vector<double> gridA;      ///< exponential rates a to try [1/m]; empty: the default grid
+    std::vector<double> gridShare;  ///< A·a/k shares to try [-]; empty: the default grid
+    int jobs = 0;                   ///< trials run at once; 0: one per core
     bool quiet = false;
 };
 int calibrateCommand(const CalibrateOptions& options);

@@ -409,9 +409,6 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     ws.pairForce.resize(3, nPairs);
     ws.pairTorqueAxis.resize(3, nPairs);
     ws.pairTouching.resize(nPairs);
-    ws.wallForceOnParticle.resize(nWalls);
-    for (auto& m : ws.wallForceOnParticle) m.resize(3, n);
-    ws.wallNormalOnParticle.resize(static_cast<size_t>(n) * nWalls);
     ws.coordination.resize(n);
     const int nThreads = omp_get_max_threads();
     ws.stepLimitPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
@@ -419,6 +416,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     ws.formedPerThread.resize(nThreads);
     ws.brokenPerThread.resize(nThreads);
     ws.reformedPerThread.assign(nThreads, 0);
+    ws.wallTouchesPerThread.resize(nThreads);
 
 #pragma omp parallel if (n + nPairs > kParallelThreshold)
     {
@@ -430,6 +428,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         formed.clear();
         broken.clear();
         std::int64_t reformed = 0;
+        std::vector<Workspace::WallTouch>& wallTouches = ws.wallTouchesPerThread[t];
+        wallTouches.clear();
 #pragma omp for schedule(static)
         for (int c = 0; c < nPairs; ++c) {
             const int i = pl.first[c], j = pl.second[c];
@@ -503,8 +503,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                                 s.wallHistory[static_cast<size_t>(i) * nWalls + w]);
                 f += r.force;
                 torque += p.radius[i] * r.torqueAxis;
-                ws.wallForceOnParticle[w].col(i) = -r.force;
-                ws.wallNormalOnParticle[static_cast<size_t>(i) * nWalls + w] = r.normalForce;
+                if (r.normalForce != 0.0 || !r.force.isZero())
+                    wallTouches.push_back({p.id[i], w, -r.force, r.normalForce});
                 limit = std::min(limit, r.stepLimit);
             }
             f += p.mass[i] * model.gravity;
@@ -524,19 +524,24 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     applyBondEvents(model, s, ws);
 
     // 3. Wall totals, summed in id order so they do not depend on storage order or threads.
-    for (int w = 0; w < nWalls; ++w) {
-        Wall& wall = s.walls[w];
+    // Only the particles touching a wall are listed, so this costs O(wall contacts).
+    ws.wallTouches.clear();
+    for (const auto& touches : ws.wallTouchesPerThread)
+        ws.wallTouches.insert(ws.wallTouches.end(), touches.begin(), touches.end());
+    std::sort(ws.wallTouches.begin(), ws.wallTouches.end(),
+              [](const Workspace::WallTouch& a, const Workspace::WallTouch& b) {
+                  return a.wall != b.wall ? a.wall < b.wall : a.id < b.id;
+              });
+    for (Wall& wall : s.walls) {
         wall.force.setZero();
         wall.normalForce = 0.0;
         wall.contacts = 0;
-        for (int i : ws.indexOfId) {
-            if (i < 0) continue;
-            const double fn = ws.wallNormalOnParticle[static_cast<size_t>(i) * nWalls + w];
-            if (fn == 0.0 && ws.wallForceOnParticle[w].col(i).isZero()) continue;
-            wall.force += ws.wallForceOnParticle[w].col(i);
-            wall.normalForce += fn;
-            ++wall.contacts;
-        }
+    }
+    for (const Workspace::WallTouch& touch : ws.wallTouches) {
+        Wall& wall = s.walls[touch.wall];
+        wall.force += touch.force;
+        wall.normalForce += touch.normal;
+        ++wall.contacts;
     }
 }
 

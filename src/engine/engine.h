@@ -62,8 +62,15 @@ struct Workspace {
     Matrix3X pairForce;          ///< (3 x pairs) force on `first` [N]
     Matrix3X pairTorqueAxis;     ///< (3 x pairs) n × F_t; torque on a side = R·(n × F_t) [N]
     std::vector<std::uint8_t> pairTouching;     ///< 1 where the pair is in contact
-    std::vector<Matrix3X> wallForceOnParticle;  ///< per wall (3 x N) [N]
-    std::vector<double> wallNormalOnParticle;   ///< (N x walls) [N]
+    /// One particle touching one wall in the last force evaluation.
+    struct WallTouch {
+        ParticleId id;
+        int wall;
+        Vec3 force;     ///< on the wall [N]
+        double normal;  ///< normal force magnitude [N]
+    };
+    std::vector<std::vector<WallTouch>> wallTouchesPerThread;  ///< found by each thread
+    std::vector<WallTouch> wallTouches;  ///< all of them, sorted by (wall, id) for the totals
     std::vector<int> coordination;              ///< particle–particle contacts per particle
     std::vector<int> indexOfId;                 ///< storage index of each id, −1 where absent
     std::vector<int> cellStart, cellParticles;

@@ -1,0 +1,281 @@
+// bench/bench_die.cpp — the die-compaction benchmark case on tabletsim's engine, and the packed bed
+// it shares with LIGGGHTS and LAMMPS (bench/compare_peers).
+//
+//   bench_die bed N OUT.data [--seed S]        build and relax a bed; write it as a LAMMPS data file
+//   bench_die run BED.data --law linear|eq1 --steps S --dt DT --travel D [--threads T]
+//                                               press it; print one JSON line of timings and forces
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "core/rng.h"
+#include "engine/engine.h"
+
+using namespace tabletsim;
+
+namespace {
+
+constexpr double kDensity = 1530.0;  // [kg/m³]
+constexpr double kFriction = 0.3;    // μ [-]
+
+/// The peers' law: Eq. 1 with A = 0 (a linear spring k = 900 N/m) and B = 1 (no normal
+/// dissipation; LIGGGHTS/LAMMPS: zero normal damping), Coulomb friction with tangential history,
+/// k_t = 2/7·k. Identical in all three codes, so their punch forces must agree.
+ContactLaw linearLaw() { return ContactLaw{900.0, 60000.0, 0.0, 1.0}; }
+/// tabletsim's own law: the calibrated Eq. 1 (exponential on) with plastic unloading, B = 0.1.
+ContactLaw eq1Law() { return ContactLaw{20.7, 20000.0, 0.003105, 0.1}; }
+
+struct Bed {
+    ParticleStore particles;
+    double dieRadius = 0.0;  // [m]
+    double top = 0.0;        // highest sphere top [m]
+};
+
+/// Writes the bed as a LAMMPS/LIGGGHTS data file (atom_style sphere / granular: id type diameter
+/// density x y z); the die radius is in the header comment so `run` can read it back.
+void writeBed(const std::string& path, const ParticleStore& p, double dieRadius) {
+    double top = 0.0;
+    for (int i = 0; i < p.size(); ++i) top = std::max(top, p.position(2, i) + p.radius[i]);
+    std::ofstream out(path);
+    out.precision(17);
+    out << "tabletsim bench bed: die_radius " << dieRadius << " top " << top << "\n\n"
+        << p.size() << " atoms\n1 atom types\n\n"
+        << -1.05 * dieRadius << " " << 1.05 * dieRadius << " xlo xhi\n"
+        << -1.05 * dieRadius << " " << 1.05 * dieRadius << " ylo yhi\n"
+        << -1e-3 << " " << top + 2e-3 << " zlo zhi\n\nAtoms\n\n";
+    for (int i = 0; i < p.size(); ++i)
+        out << i + 1 << " 1 " << 2.0 * p.radius[i] << " " << kDensity << " " << p.position(0, i)
+            << " " << p.position(1, i) << " " << p.position(2, i) << "\n";
+    if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+Bed readBed(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot read " + path);
+    Bed bed;
+    std::string line, word;
+    std::getline(in, line);
+    std::istringstream head(line.substr(line.find("die_radius")));
+    head >> word >> bed.dieRadius >> word >> bed.top;
+    while (std::getline(in, line) && line != "Atoms") {
+    }
+    int id, type;
+    double d, rho, x, y, z;
+    while (in >> id >> type >> d >> rho >> x >> y >> z)
+        bed.particles.add(id - 1, Vec3(x, y, z), 0.5 * d, rho, 0);
+    if (bed.particles.size() == 0 || bed.dieRadius <= 0.0)
+        throw std::runtime_error(path + ": not a bench bed (no atoms or no die radius)");
+    return bed;
+}
+
+void setMaterial(Model& model, const ContactLaw& law) {
+    Material m;
+    m.law = law;
+    m.friction = kFriction;
+    m.density = kDensity;
+    model.materials = {m};
+    model.unloading = Unloading::kPlastic;
+}
+
+/// bed: pellets (0.71–1.00 mm, seed) placed at random without overlap at a packing of 0.33 in a
+/// die about as wide as the settled bed is high, then settled with the benchmark's elastic linear
+/// law under a quench (velocities × q after every step): a fall at 100 g (q = 0.999), a stop at
+/// 100 g (q = 0.95, 2000 steps) and a relaxation at 1 g (q = 0.9, 1500 steps).
+int makeBed(int n, const std::string& out, std::uint64_t seed) {
+    Model model;
+    setMaterial(model, linearLaw());
+    State s;
+    Rng rng(seed);
+    const double meanVolume = kPi / 24.0 * (std::pow(1.00e-3, 4) - std::pow(0.71e-3, 4)) /
+                              (1.00e-3 - 0.71e-3);  // E[d³]·π/6 for d uniform [m³]
+    const double solid = n * meanVolume;
+    // Settled at ~0.6 packing the bed is as high as the die is wide: π·R²·2R·0.6 = solid.
+    const double dieR = std::cbrt(solid / (0.6 * 2.0 * kPi));
+    const double looseHeight = solid / (0.33 * kPi * dieR * dieR);
+    const double cell = 1.0e-3;  // ≥ the largest diameter
+    const int nx = static_cast<int>(2 * dieR / cell) + 1, nz = static_cast<int>(looseHeight / cell) + 2;
+    std::vector<std::vector<int>> grid(static_cast<size_t>(nx) * nx * nz);
+    auto cellOf = [&](const Vec3& x, int& ix, int& iy, int& iz) {
+        ix = std::clamp(static_cast<int>((x.x() + dieR) / cell), 0, nx - 1);
+        iy = std::clamp(static_cast<int>((x.y() + dieR) / cell), 0, nx - 1);
+        iz = std::clamp(static_cast<int>(x.z() / cell), 0, nz - 1);
+    };
+    for (long trial = 0; s.particles.size() < n; ++trial) {
+        if (trial > 1000L * n) throw std::runtime_error("bed: random placement jammed");
+        const double r = 0.5 * rng.uniform(0.71e-3, 1.00e-3);
+        const double rho = (dieR - r) * std::sqrt(rng.uniform01()), phi = 2 * kPi * rng.uniform01();
+        const Vec3 x(rho * std::cos(phi), rho * std::sin(phi), rng.uniform(r, looseHeight - r));
+        int ix, iy, iz;
+        cellOf(x, ix, iy, iz);
+        bool free = true;
+        for (int z = std::max(0, iz - 1); free && z <= std::min(nz - 1, iz + 1); ++z)
+            for (int y = std::max(0, iy - 1); free && y <= std::min(nx - 1, iy + 1); ++y)
+                for (int xx = std::max(0, ix - 1); free && xx <= std::min(nx - 1, ix + 1); ++xx)
+                    for (int j : grid[(static_cast<size_t>(z) * nx + y) * nx + xx])
+                        if ((s.particles.position.col(j) - x).norm() < r + s.particles.radius[j]) {
+                            free = false;
+                            break;
+                        }
+        if (!free) continue;
+        grid[(static_cast<size_t>(iz) * nx + iy) * nx + ix].push_back(s.particles.size());
+        s.particles.add(s.particles.size(), x, r, kDensity, 0);
+    }
+    Wall die;
+    die.kind = Wall::Kind::kCylinder;
+    die.name = "die";
+    die.radius = dieR;
+    Wall floor;
+    floor.name = "lower_punch";
+    s.walls = {die, floor};
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    auto settle = [&](int steps, double gravity, double quench) {
+        model.gravity = Vec3(0, 0, -gravity);
+        initialize(model, s, ws);
+        for (int k = 0; k < steps; ++k) {
+            step(model, s, ws);
+            s.particles.velocity *= quench;
+            s.particles.angularVelocity *= quench;
+            if (std::getenv("BED_TRACE") && k % 500 == 0)
+                std::fprintf(stderr, "g %.0f q %.3f k %d floorF %.4g vmax %.3g\n", gravity, quench,
+                             k, -s.walls[1].force.z(), s.maxSpeed);
+        }
+    };
+    const double fallTime = std::sqrt(2.0 * looseHeight / (100 * 9.81));  // [s]
+    const int fallSteps = static_cast<int>(1.5 * fallTime / model.timeStep.maxStep) + 1;
+    settle(fallSteps, 100 * 9.81, 0.999);
+    settle(2000, 100 * 9.81, 0.95);
+    settle(3000, 9.81, 0.99);
+    settle(1500, 9.81, 0.9);
+    long touching = 0;
+    for (std::uint8_t t : ws.pairTouching) touching += t;
+    writeBed(out, s.particles, dieR);
+    double top = 0.0;
+    for (int i = 0; i < n; ++i) top = std::max(top, s.particles.position(2, i) + s.particles.radius[i]);
+    std::printf("{\"N\": %d, \"die_radius_m\": %.6g, \"bed_height_m\": %.6g, \"settle_steps\": %d, "
+                "\"max_speed_m_s\": %.3g, \"contacts_per_particle\": %.3f}\n",
+                n, dieR, top, fallSteps + 3500, s.maxSpeed, 2.0 * touching / n);
+    return 0;
+}
+
+long peakRssKb() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_maxrss;
+}
+
+/// run: die cylinder, fixed lower punch at z = 0, upper punch from the bed top down by `travel`
+/// along MODEL.md §5's half cosine over the whole run (rest to rest); fixed Δt.
+int runBed(const std::string& path, const std::string& lawName, long steps, double dt,
+           double travel, int threads) {
+    omp_set_num_threads(threads);
+    Bed bed = readBed(path);
+    Model model;
+    if (lawName == "linear")
+        setMaterial(model, linearLaw());
+    else if (lawName == "eq1")
+        setMaterial(model, eq1Law());
+    else
+        throw std::runtime_error("--law " + lawName + ": expected linear or eq1");
+    // A fixed step: Δt_max = dt and the adaptive limits out of reach (the peers use fixed steps).
+    model.timeStep.maxStep = dt;
+    model.timeStep.stiffnessFactor = 1e9;
+    model.timeStep.velocityFactor = 1e9;
+    double rMax = 0.0;
+    for (double r : bed.particles.radius) rMax = std::max(rMax, r);
+    model.skin = 0.2 * rMax;
+    State s;
+    s.particles = std::move(bed.particles);
+    Wall die;
+    die.kind = Wall::Kind::kCylinder;
+    die.name = "die";
+    die.radius = bed.dieRadius;
+    Wall lower;
+    lower.name = "lower_punch";
+    Wall upper;
+    upper.name = "upper_punch";
+    upper.normal = -Vec3::UnitZ();
+    upper.point = Vec3(0, 0, bed.top);
+    upper.motion.kind = WallMotion::Kind::kSinusoid;
+    upper.motion.start = bed.top;
+    upper.motion.turn = bed.top - travel;
+    upper.motion.halfPeriod = steps * dt;
+    s.walls = {die, lower, upper};
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    double maxForce = 0.0;
+    const auto start = std::chrono::steady_clock::now();
+    for (long k = 0; k < steps; ++k) {
+        step(model, s, ws);
+        maxForce = std::max(maxForce, s.walls[2].force.z());
+        if (std::getenv("BED_TRACE") && k % (steps / 10) == 0) {
+            double top = 0.0;
+            for (int i = 0; i < s.particles.size(); ++i)
+                top = std::max(top, s.particles.position(2, i) + s.particles.radius[i]);
+            std::fprintf(stderr, "k %ld punch %.6g top %.6g F %.4g lowerF %.4g vmax %.3g\n", k,
+                         s.walls[2].point.z(), top, s.walls[2].force.z(), -s.walls[1].force.z(),
+                         s.maxSpeed);
+        }
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    long touching = 0;
+    for (std::uint8_t t : ws.pairTouching) touching += t;
+    const int n = s.particles.size();
+    std::printf(
+        "{\"code\": \"tabletsim\", \"law\": \"%s\", \"N\": %d, \"threads\": %d, \"steps\": %ld, "
+        "\"dt_s\": %.6g, \"wall_s\": %.4f, \"particle_steps_per_s\": %.6g, "
+        "\"upper_force_end_N\": %.6g, \"upper_force_max_N\": %.6g, \"lower_force_end_N\": %.6g, "
+        "\"contacts_per_particle\": %.3f, \"neighbor_builds\": %lld, \"peak_rss_kb\": %ld, "
+        "\"final_dt_s\": %.6g}\n",
+        lawName.c_str(), n, threads, steps, dt, wall, n * double(steps) / wall,
+        s.walls[2].force.z(), maxForce, -s.walls[1].force.z(), 2.0 * touching / n,
+        static_cast<long long>(s.neighborBuilds), peakRssKb(), s.dt);
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        if (argc >= 4 && std::string(argv[1]) == "bed") {
+            std::uint64_t seed = 1;
+            for (int k = 4; k + 1 < argc; k += 2)
+                if (std::string(argv[k]) == "--seed") seed = std::stoull(argv[k + 1]);
+            return makeBed(std::stoi(argv[2]), argv[3], seed);
+        }
+        if (argc >= 3 && std::string(argv[1]) == "run") {
+            std::string law = "linear";
+            long steps = 1000;
+            double dt = 5e-7, travel = 0.0;
+            int threads = 1;
+            for (int k = 3; k + 1 < argc; k += 2) {
+                const std::string key = argv[k], value = argv[k + 1];
+                if (key == "--law") law = value;
+                else if (key == "--steps") steps = std::stol(value);
+                else if (key == "--dt") dt = std::stod(value);
+                else if (key == "--travel") travel = std::stod(value);
+                else if (key == "--threads") threads = std::stoi(value);
+                else throw std::runtime_error("unknown option " + key);
+            }
+            return runBed(argv[2], law, steps, dt, travel, threads);
+        }
+        std::fprintf(stderr,
+                     "usage: bench_die bed N OUT.data [--seed S]\n"
+                     "       bench_die run BED.data --law linear|eq1 --steps S --dt DT "
+                     "--travel D [--threads T]\n");
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_die: %s\n", e.what());
+        return 1;
+    }
+}
