@@ -11,7 +11,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <fstream>
+#include <vector>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -26,10 +28,14 @@ namespace {
 constexpr double kDensity = 1530.0;  // [kg/m³]
 constexpr double kFriction = 0.3;    // μ [-]
 
-/// The peers' law: Eq. 1 with A = 0 (a linear spring k = 900 N/m) and B = 1 (no normal
-/// dissipation; LIGGGHTS/LAMMPS: zero normal damping), Coulomb friction with tangential history,
-/// k_t = 2/7·k. Identical in all three codes, so their punch forces must agree.
-ContactLaw linearLaw() { return ContactLaw{900.0, 60000.0, 0.0, 1.0}; }
+/// The comparison law: Eq. 1 with A = 0, a linear spring k = 900 N/m, and B = 0.1 (plastic
+/// unloading: restitution √B = 0.316); Coulomb friction μ = 0.3 with tangential history, k_t =
+/// 2/7·k. The peers use the same spring and friction and a viscous normal damping with the same
+/// restitution for the mean pair (bench/peers/*.in), so their punch forces must be comparable.
+ContactLaw linearLaw() { return ContactLaw{900.0, 60000.0, 0.0, 0.1}; }
+/// The settling law: the same spring without normal dissipation (the quench dissipates), so the
+/// bed rests without plastic memory that the peers could not be given.
+ContactLaw elasticLaw() { return ContactLaw{900.0, 60000.0, 0.0, 1.0}; }
 /// tabletsim's own law: the calibrated Eq. 1 (exponential on) with plastic unloading, B = 0.1.
 ContactLaw eq1Law() { return ContactLaw{20.7, 20000.0, 0.003105, 0.1}; }
 
@@ -42,11 +48,16 @@ struct Bed {
 /// Writes the bed as a LAMMPS/LIGGGHTS data file (atom_style sphere / granular: id type diameter
 /// density x y z); the die radius is in the header comment so `run` can read it back.
 void writeBed(const std::string& path, const ParticleStore& p, double dieRadius) {
-    double top = 0.0;
-    for (int i = 0; i < p.size(); ++i) top = std::max(top, p.position(2, i) + p.radius[i]);
+    std::vector<double> tops(p.size());
+    for (int i = 0; i < p.size(); ++i) tops[i] = p.position(2, i) + p.radius[i];
+    std::sort(tops.begin(), tops.end());
+    const double top = tops.back();
+    // The surface the punch must reach before it presses the bed, not a last loose pellet.
+    const double surface = tops[static_cast<size_t>(0.95 * (tops.size() - 1))];
     std::ofstream out(path);
     out.precision(17);
-    out << "tabletsim bench bed: die_radius " << dieRadius << " top " << top << "\n\n"
+    out << "tabletsim bench bed: die_radius " << dieRadius << " top " << top << " surface "
+        << surface << "\n\n"
         << p.size() << " atoms\n1 atom types\n\n"
         << -1.05 * dieRadius << " " << 1.05 * dieRadius << " xlo xhi\n"
         << -1.05 * dieRadius << " " << 1.05 * dieRadius << " ylo yhi\n"
@@ -85,48 +96,34 @@ void setMaterial(Model& model, const ContactLaw& law) {
     model.unloading = Unloading::kPlastic;
 }
 
-/// bed: pellets (0.71–1.00 mm, seed) placed at random without overlap at a packing of 0.33 in a
-/// die about as wide as the settled bed is high, then settled with the benchmark's elastic linear
-/// law under a quench (velocities × q after every step): a fall at 100 g (q = 0.999), a stop at
-/// 100 g (q = 0.95, 2000 steps) and a relaxation at 1 g (q = 0.9, 1500 steps).
+/// bed: pellets (0.71–1.00 mm, seed) on the sites of a close-packed (ABC) lattice 0.90 mm apart
+/// in a die about as wide as the bed is high (a quarter of the neighbour pairs overlap, by at most
+/// 0.1 mm), then settled with the elastic linear law under a quench (velocities × q after every
+/// step): 1500 steps without gravity (q = 0.9) push the overlaps apart, 1500 at 100 g (q = 0.999)
+/// let every pellet drop into contact, 1000 at 100 g (q = 0.95) stop the motion, 3000 at 1 g
+/// (q = 0.99) and 1500 at 1 g (q = 0.9) relax the bed to its weight. The cost does not grow with
+/// the bed's height.
 int makeBed(int n, const std::string& out, std::uint64_t seed) {
     Model model;
-    setMaterial(model, linearLaw());
+    setMaterial(model, elasticLaw());
     State s;
     Rng rng(seed);
-    const double meanVolume = kPi / 24.0 * (std::pow(1.00e-3, 4) - std::pow(0.71e-3, 4)) /
-                              (1.00e-3 - 0.71e-3);  // E[d³]·π/6 for d uniform [m³]
-    const double solid = n * meanVolume;
-    // Settled at ~0.6 packing the bed is as high as the die is wide: π·R²·2R·0.6 = solid.
-    const double dieR = std::cbrt(solid / (0.6 * 2.0 * kPi));
-    const double looseHeight = solid / (0.33 * kPi * dieR * dieR);
-    const double cell = 1.0e-3;  // ≥ the largest diameter
-    const int nx = static_cast<int>(2 * dieR / cell) + 1, nz = static_cast<int>(looseHeight / cell) + 2;
-    std::vector<std::vector<int>> grid(static_cast<size_t>(nx) * nx * nz);
-    auto cellOf = [&](const Vec3& x, int& ix, int& iy, int& iz) {
-        ix = std::clamp(static_cast<int>((x.x() + dieR) / cell), 0, nx - 1);
-        iy = std::clamp(static_cast<int>((x.y() + dieR) / cell), 0, nx - 1);
-        iz = std::clamp(static_cast<int>(x.z() / cell), 0, nz - 1);
-    };
-    for (long trial = 0; s.particles.size() < n; ++trial) {
-        if (trial > 1000L * n) throw std::runtime_error("bed: random placement jammed");
-        const double r = 0.5 * rng.uniform(0.71e-3, 1.00e-3);
-        const double rho = (dieR - r) * std::sqrt(rng.uniform01()), phi = 2 * kPi * rng.uniform01();
-        const Vec3 x(rho * std::cos(phi), rho * std::sin(phi), rng.uniform(r, looseHeight - r));
-        int ix, iy, iz;
-        cellOf(x, ix, iy, iz);
-        bool free = true;
-        for (int z = std::max(0, iz - 1); free && z <= std::min(nz - 1, iz + 1); ++z)
-            for (int y = std::max(0, iy - 1); free && y <= std::min(nx - 1, iy + 1); ++y)
-                for (int xx = std::max(0, ix - 1); free && xx <= std::min(nx - 1, ix + 1); ++xx)
-                    for (int j : grid[(static_cast<size_t>(z) * nx + y) * nx + xx])
-                        if ((s.particles.position.col(j) - x).norm() < r + s.particles.radius[j]) {
-                            free = false;
-                            break;
-                        }
-        if (!free) continue;
-        grid[(static_cast<size_t>(iz) * nx + iy) * nx + ix].push_back(s.particles.size());
-        s.particles.add(s.particles.size(), x, r, kDensity, 0);
+    const double site = 0.90e-3;  // [m]
+    const double siteVolume = site * site * site / std::sqrt(2.0);  // per close-packed site [m³]
+    // π·R²·2R = n·siteVolume: the lattice is as high as the die is wide.
+    const double dieR = std::cbrt(n * siteVolume / (2.0 * kPi)) + 0.5 * site;
+    const double dy = site * std::sqrt(3.0) / 2.0, dz = site * std::sqrt(2.0 / 3.0);
+    const int across = static_cast<int>(2.0 * dieR / site) + 2;
+    for (int layer = 0; s.particles.size() < n; ++layer) {
+        const double shiftX = (layer % 3) * 0.5 * site, shiftY = (layer % 3) * dy / 3.0;
+        for (int row = -across; row <= across && s.particles.size() < n; ++row)
+            for (int col = -across; col <= across && s.particles.size() < n; ++col) {
+                const double x = col * site + (row & 1) * 0.5 * site + shiftX;
+                const double y = row * dy + shiftY;
+                if (std::hypot(x, y) > dieR - 0.5 * site) continue;
+                s.particles.add(s.particles.size(), Vec3(x, y, 0.5 * site + layer * dz),
+                                0.5 * rng.uniform(0.71e-3, 1.00e-3), kDensity, 0);
+            }
     }
     Wall die;
     die.kind = Wall::Kind::kCylinder;
@@ -149,10 +146,9 @@ int makeBed(int n, const std::string& out, std::uint64_t seed) {
                              k, -s.walls[1].force.z(), s.maxSpeed);
         }
     };
-    const double fallTime = std::sqrt(2.0 * looseHeight / (100 * 9.81));  // [s]
-    const int fallSteps = static_cast<int>(1.5 * fallTime / model.timeStep.maxStep) + 1;
-    settle(fallSteps, 100 * 9.81, 0.999);
-    settle(2000, 100 * 9.81, 0.95);
+    settle(1500, 0.0, 0.9);
+    settle(1500, 100 * 9.81, 0.999);
+    settle(1000, 100 * 9.81, 0.95);
     settle(3000, 9.81, 0.99);
     settle(1500, 9.81, 0.9);
     long touching = 0;
@@ -162,7 +158,7 @@ int makeBed(int n, const std::string& out, std::uint64_t seed) {
     for (int i = 0; i < n; ++i) top = std::max(top, s.particles.position(2, i) + s.particles.radius[i]);
     std::printf("{\"N\": %d, \"die_radius_m\": %.6g, \"bed_height_m\": %.6g, \"settle_steps\": %d, "
                 "\"max_speed_m_s\": %.3g, \"contacts_per_particle\": %.3f}\n",
-                n, dieR, top, fallSteps + 3500, s.maxSpeed, 2.0 * touching / n);
+                n, dieR, top, 8500, s.maxSpeed, 2.0 * touching / n);
     return 0;
 }
 

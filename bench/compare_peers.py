@@ -1,0 +1,184 @@
+#!/usr/bin/python3
+"""bench/compare_peers.py — the same die compaction in tabletsim, LIGGGHTS and LAMMPS, side by side.
+
+For each N: bench_die builds and settles one bed and writes it as a LAMMPS data file; every code
+presses that bed with the same punch motion, law (linear spring, plastic/viscous normal
+dissipation with e = 0.316, Coulomb friction with tangential history), gravity, time step and
+number of steps; tabletsim also runs its own Eq. 1 law. Prints one line per (N, threads):
+particle-steps/s of each code and our ratio to the better peer, and checks that the punch forces
+agree. Installs the Debian packages liggghts, lammps and openmpi-bin if missing (as root, or
+through sudo).
+
+  bench/compare_peers.py [--build build] [--out build/bench_compare] [--sizes 616,20000,200000]
+                         [--threads 1,2]
+"""
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DT = 5e-7            # s, the same fixed step in every code
+SKIN = 1e-4          # m, neighbor skin (tabletsim's default 0.2 × the largest radius)
+KN = 900.0           # N/m
+RESTITUTION = math.sqrt(0.1)
+# Steps per N: a slow press for the paper's bed, shorter runs for the big ones.
+STEPS = {616: 20000, 20000: 4000, 200000: 1000}
+FORCE_TOLERANCE = 0.25  # the peers' max punch forces within 25 % of ours
+
+
+def ensure_packages():
+    missing = [p for p, exe in (("liggghts", "liggghts"), ("lammps", "lmp"),
+                                ("openmpi-bin", "mpirun")) if shutil.which(exe) is None]
+    if not missing:
+        return
+    sudo = [] if os.geteuid() == 0 else ["sudo"]
+    print("installing Debian packages:", " ".join(missing), flush=True)
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    subprocess.run(sudo + ["apt-get", "install", "-y", "--no-install-recommends"] + missing,
+                   check=True, env=env)
+
+
+MEAN_MASS = 1530.0 * math.pi / 6 * (1.00e-3 ** 4 - 0.71e-3 ** 4) / (4 * (1.00e-3 - 0.71e-3))  # kg
+
+
+def mean_pair_damping():
+    """Viscous damping per unit effective mass [1/s] giving restitution e for the mean pair."""
+    m_eff = MEAN_MASS / 2
+    ln_e = math.log(RESTITUTION)
+    zeta = -ln_e / math.sqrt(math.pi ** 2 + ln_e ** 2)
+    return 2 * zeta * math.sqrt(KN / m_eff)
+
+
+def read_header(bed):
+    with open(bed) as f:
+        words = f.readline().split()
+    return {words[i]: float(words[i + 1]) for i in range(3, len(words) - 1, 2)}
+
+
+def write_punch_stl(path, radius, z):
+    r = 1.2 * radius
+    corners = [(-r, -r), (r, -r), (r, r), (-r, r)]
+    with open(path, "w") as f:
+        f.write("solid punch\n")
+        for tri in ((0, 1, 2), (0, 2, 3)):
+            f.write(" facet normal 0 0 -1\n  outer loop\n")
+            for k in tri:
+                f.write("   vertex %.9e %.9e %.9e\n" % (corners[k][0], corners[k][1], z))
+            f.write("  endloop\n endfacet\n")
+        f.write("endsolid punch\n")
+
+
+def mpi(threads):
+    if threads == 1:
+        return []
+    return ["mpirun", "--allow-run-as-root", "--oversubscribe", "--bind-to", "none",
+            "-np", str(threads)]
+
+
+def run_peer(exe, script, variables, threads, log):
+    cmd = mpi(threads) + [exe, "-in", script, "-log", "none"]
+    for k, v in variables.items():
+        cmd += ["-var", k, str(v)]
+    start = time.time()
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.time() - start
+    with open(log, "w") as f:
+        f.write(" ".join(cmd) + "\n" + out.stdout + out.stderr)
+    if out.returncode != 0:
+        raise RuntimeError("%s failed (exit %d); see %s" % (exe, out.returncode, log))
+    loop = re.search(r"Loop time of ([0-9.eE+-]+) on", out.stdout)
+    forces = []
+    for line in out.stdout.splitlines():
+        parts = line.split()
+        if len(parts) >= 3 and parts[0].isdigit():
+            try:
+                forces.append(float(parts[-1]))
+            except ValueError:
+                pass
+    return {"loop_s": float(loop.group(1)), "process_s": wall,
+            "upper_force_end_N": forces[-1], "upper_force_max_N": max(forces)}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--sizes", default="616,20000,200000")
+    ap.add_argument("--threads", default="1,2")
+    args = ap.parse_args()
+    out = args.out or os.path.join(args.build, "bench_compare")
+    os.makedirs(out, exist_ok=True)
+    ensure_packages()
+    subprocess.run(["cmake", "--build", args.build, "--target", "bench_die"], check=True,
+                   stdout=subprocess.DEVNULL)
+    bench_die = os.path.join(args.build, "bench", "bench_die")
+    damp = mean_pair_damping()
+    rows = []
+    print("viscous damping of the peers: %.4g 1/s × m_eff (restitution %.3f for the mean pair)"
+          % (damp, RESTITUTION), flush=True)
+    for n in [int(x) for x in args.sizes.split(",")]:
+        bed = os.path.join(out, "bed%d.data" % n)
+        if not os.path.exists(bed):
+            t0 = time.time()
+            info = subprocess.run([bench_die, "bed", str(n), bed], check=True,
+                                  capture_output=True, text=True).stdout.strip()
+            print("bed N=%d built in %.0f s: %s" % (n, time.time() - t0, info), flush=True)
+        head = read_header(bed)
+        steps = STEPS.get(n, max(1000, int(1.2e7 / n)))
+        # Reach the bed's surface, then press 2 % of its height.
+        travel = head["top"] - head["surface"] + 0.02 * head["top"]
+        stl = os.path.join(out, "punch%d.stl" % n)
+        write_punch_stl(stl, head["die_radius"], head["top"])
+        peak_speed = travel * math.pi / 2 / (steps * DT)
+        common = {"bed": bed, "dieR": head["die_radius"], "top": head["top"], "travel": travel,
+                  "steps": steps, "dt": DT, "skin": SKIN, "damp": damp,
+                  "thermo": max(1, steps // 20)}
+        for threads in [int(x) for x in args.threads.split(",")]:
+            r = {"N": n, "threads": threads, "steps": steps, "travel_m": travel,
+                 "peak_punch_speed_m_s": peak_speed}
+            for law in ("linear", "eq1"):
+                res = subprocess.run([bench_die, "run", bed, "--law", law, "--steps", str(steps),
+                                      "--dt", str(DT), "--travel", str(travel), "--threads",
+                                      str(threads)], check=True, capture_output=True, text=True)
+                r["tabletsim_" + law] = json.loads(res.stdout)
+            r["liggghts"] = run_peer("liggghts", os.path.join(ROOT, "bench/peers/die_liggghts.in"),
+                                     dict(common, punch=stl), threads,
+                                     os.path.join(out, "liggghts_%d_%d.log" % (n, threads)))
+            r["lammps"] = run_peer("lmp", os.path.join(ROOT, "bench/peers/die_lammps.in"),
+                                   common, threads,
+                                   os.path.join(out, "lammps_%d_%d.log" % (n, threads)))
+            ps = n * steps
+            ours = r["tabletsim_linear"]["particle_steps_per_s"]
+            eq1 = r["tabletsim_eq1"]["particle_steps_per_s"]
+            lig = ps / r["liggghts"]["loop_s"]
+            lmp = ps / r["lammps"]["loop_s"]
+            best = max(lig, lmp)
+            # The presses must load the bed (10 × its weight) and agree with each other.
+            f_ours = r["tabletsim_linear"]["upper_force_max_N"]
+            weight = n * MEAN_MASS * 9.81
+            agree = f_ours > 10 * weight and all(
+                abs(r[p]["upper_force_max_N"] - f_ours) <= FORCE_TOLERANCE * f_ours
+                for p in ("liggghts", "lammps"))
+            r.update(ratio_linear=ours / best, ratio_eq1=eq1 / best, forces_agree=agree)
+            rows.append(r)
+            print("N=%-7d threads=%d steps=%-6d tabletsim %.3g (Eq.1 %.3g)  LIGGGHTS %.3g  "
+                  "LAMMPS %.3g particle-steps/s  ratio %.2f (Eq.1 %.2f)  max punch force "
+                  "%.4g / %.4g / %.4g N %s  peak RSS %.0f B/particle"
+                  % (n, threads, steps, ours, eq1, lig, lmp, ours / best, eq1 / best, f_ours,
+                     r["liggghts"]["upper_force_max_N"], r["lammps"]["upper_force_max_N"],
+                     "agree" if agree else "DISAGREE",
+                     1024.0 * r["tabletsim_linear"]["peak_rss_kb"] / n), flush=True)
+    with open(os.path.join(out, "compare.json"), "w") as f:
+        json.dump(rows, f, indent=1)
+    print("results: %s/compare.json" % out)
+    return 0 if all(r["forces_agree"] for r in rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
