@@ -2,6 +2,7 @@
 // Benchmark).
 #include <benchmark/benchmark.h>
 #include <omp.h>
+#include <sys/resource.h>
 
 #include "dense_bed.h"
 
@@ -24,9 +25,14 @@ static void BM_DenseBedStep(benchmark::State& bm) {
         benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
     bm.counters["contacts_per_particle"] = 2.0 * static_cast<double>(touching) / n;
     bm.counters["pairs_per_particle"] = static_cast<double>(s.pairs.size()) / n;
+    // Peak resident memory of the whole process per particle: meaningful when one case runs per
+    // process (--benchmark_filter), as bench/README.md does it.
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    bm.counters["peak_rss_bytes_per_particle"] = 1024.0 * static_cast<double>(usage.ru_maxrss) / n;
 }
 BENCHMARK(BM_DenseBedStep)
-    ->ArgsProduct({{616, 20000}, {1, 2}})
+    ->ArgsProduct({{616, 1000, 10000, 100000, 1000000}, {1, 2}})
     ->ArgNames({"N", "threads"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime()

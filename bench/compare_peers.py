@@ -10,7 +10,10 @@ agree. Installs the Debian packages liggghts, lammps and openmpi-bin if missing 
 through sudo).
 
   bench/compare_peers.py [--build build] [--out build/bench_compare] [--sizes 616,20000,200000]
-                         [--threads 1,2]
+                         [--threads 1,2] [--repeat 3]
+
+Each timing is the best of --repeat runs (this machine's speed drifts by up to 30 % between
+runs); N ≥ 100000 runs once.
 """
 import argparse
 import json
@@ -111,6 +114,7 @@ def main():
     ap.add_argument("--out", default=None)
     ap.add_argument("--sizes", default="616,20000,200000")
     ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     out = args.out or os.path.join(args.build, "bench_compare")
     os.makedirs(out, exist_ok=True)
@@ -142,17 +146,30 @@ def main():
         for threads in [int(x) for x in args.threads.split(",")]:
             r = {"N": n, "threads": threads, "steps": steps, "travel_m": travel,
                  "peak_punch_speed_m_s": peak_speed}
-            for law in ("linear", "eq1"):
+            repeat = args.repeat if n < 100000 else 1
+
+            def ours(law):
                 res = subprocess.run([bench_die, "run", bed, "--law", law, "--steps", str(steps),
                                       "--dt", str(DT), "--travel", str(travel), "--threads",
                                       str(threads)], check=True, capture_output=True, text=True)
-                r["tabletsim_" + law] = json.loads(res.stdout)
-            r["liggghts"] = run_peer("liggghts", os.path.join(ROOT, "bench/peers/die_liggghts.in"),
-                                     dict(common, punch=stl), threads,
-                                     os.path.join(out, "liggghts_%d_%d.log" % (n, threads)))
-            r["lammps"] = run_peer("lmp", os.path.join(ROOT, "bench/peers/die_lammps.in"),
-                                   common, threads,
-                                   os.path.join(out, "lammps_%d_%d.log" % (n, threads)))
+                return json.loads(res.stdout)
+
+            def best(runs, faster):
+                return max(runs, key=faster)
+
+            for law in ("linear", "eq1"):
+                r["tabletsim_" + law] = best([ours(law) for _ in range(repeat)],
+                                             lambda x: x["particle_steps_per_s"])
+            r["liggghts"] = best([run_peer("liggghts",
+                                           os.path.join(ROOT, "bench/peers/die_liggghts.in"),
+                                           dict(common, punch=stl), threads,
+                                           os.path.join(out, "liggghts_%d_%d.log" % (n, threads)))
+                                  for _ in range(repeat)], lambda x: -x["loop_s"])
+            r["lammps"] = best([run_peer("lmp", os.path.join(ROOT, "bench/peers/die_lammps.in"),
+                                         common, threads,
+                                         os.path.join(out, "lammps_%d_%d.log" % (n, threads)))
+                                for _ in range(repeat)], lambda x: -x["loop_s"])
+            r["repeat"] = repeat
             ps = n * steps
             ours = r["tabletsim_linear"]["particle_steps_per_s"]
             eq1 = r["tabletsim_eq1"]["particle_steps_per_s"]

@@ -152,6 +152,35 @@ void forEachNeighbor(const ParticleStore& p, const Grid& g, const Workspace& ws,
 
 }  // namespace
 
+/// Storage order along a Z-order (Morton) curve through cells of edge `cell`: new index k holds
+/// old index order[k]. Ties (same cell) keep id order, so the order depends on positions only.
+static std::vector<int> zOrder(const ParticleStore& p, double cell) {
+    const int n = p.size();
+    const Vec3 lo = p.position.rowwise().minCoeff();
+    // Spread the low 21 bits of v so that two zero bits separate each (bit interleaving).
+    auto spread = [](std::uint64_t v) {
+        v &= 0x1fffff;
+        v = (v | v << 32) & 0x1f00000000ffffULL;
+        v = (v | v << 16) & 0x1f0000ff0000ffULL;
+        v = (v | v << 8) & 0x100f00f00f00f00fULL;
+        v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+        v = (v | v << 2) & 0x1249249249249249ULL;
+        return v;
+    };
+    std::vector<std::pair<std::uint64_t, ParticleId>> key(n);
+    for (int i = 0; i < n; ++i) {
+        const Vec3 c = (p.position.col(i) - lo) / cell;
+        key[i] = {spread(static_cast<std::uint64_t>(c.x())) |
+                      spread(static_cast<std::uint64_t>(c.y())) << 1 |
+                      spread(static_cast<std::uint64_t>(c.z())) << 2,
+                  p.id[i]};
+    }
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+    return order;
+}
+
 /// Rebuilds the pair list from the grid, carrying each pair's history and bond across by id.
 /// Bonded partners stay listed at any distance (a stretched bond acts until it breaks).
 static void buildPairs(const Model& model, State& s, Workspace& ws) {
@@ -187,51 +216,60 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
     PairList next;
     next.rowStart.assign(n + 1, 0);
     next.rowOwnerId = p.id;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < n; ++i) {
-        int count = 0;
-        forEachNeighbor(p, grid, ws, i, model.skin, [&](int) { ++count; });
-        forEachDistantBond(i, [&](int) { ++count; });
-        next.rowStart[i + 1] = count;
-    }
-    std::partial_sum(next.rowStart.begin(), next.rowStart.end(), next.rowStart.begin());
-    const int nPairs = next.rowStart[n];
-    next.first.resize(nPairs);
-    next.second.resize(nPairs);
-    next.secondId.resize(nPairs);
-    next.history.assign(nPairs, ContactHistory{});
-    next.bond.assign(nPairs, -1);
-
-#pragma omp parallel
+    // One neighbour search: each thread keeps the sorted rows of its block of particles, then
+    // copies them into place once the row offsets are known. Rows depend on i only, so the list
+    // is the same for any thread count.
+    const int nThreads = omp_get_max_threads();
+    ws.rowsPerThread.resize(nThreads);
+#pragma omp parallel num_threads(nThreads)
     {
-        std::vector<std::pair<ParticleId, int>> row;
-#pragma omp for schedule(static)
-        for (int i = 0; i < n; ++i) {
-            row.clear();
-            auto add = [&](int j) { row.emplace_back(p.id[j], j); };
+        const int t = omp_get_thread_num(), team = omp_get_num_threads();
+        const int begin = static_cast<int>(static_cast<std::int64_t>(n) * t / team);
+        const int end = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
+        std::vector<std::pair<ParticleId, int>>& rows = ws.rowsPerThread[t];
+        rows.clear();
+        for (int i = begin; i < end; ++i) {
+            const size_t rowBegin = rows.size();
+            auto add = [&](int j) { rows.emplace_back(p.id[j], j); };
             forEachNeighbor(p, grid, ws, i, model.skin, add);
             forEachDistantBond(i, add);
-            std::sort(row.begin(), row.end());
-            const int begin = next.rowStart[i];
-            for (size_t k = 0; k < row.size(); ++k) {
-                next.first[begin + k] = i;
-                next.second[begin + k] = row[k].second;
-                next.secondId[begin + k] = row[k].first;
+            std::sort(rows.begin() + rowBegin, rows.end());
+            next.rowStart[i + 1] = static_cast<int>(rows.size() - rowBegin);
+        }
+#pragma omp barrier
+#pragma omp single
+        {
+            std::partial_sum(next.rowStart.begin(), next.rowStart.end(), next.rowStart.begin());
+            const int nPairs = next.rowStart[n];
+            next.first.resize(nPairs);
+            next.second.resize(nPairs);
+            next.secondId.resize(nPairs);
+            next.history.assign(nPairs, ContactHistory{});
+            next.bond.assign(nPairs, -1);
+        }  // implicit barrier
+        size_t k = 0;
+        for (int i = begin; i < end; ++i) {
+            const int rowBegin = next.rowStart[i], rowEnd = next.rowStart[i + 1];
+            for (int c = rowBegin; c < rowEnd; ++c, ++k) {
+                next.first[c] = i;
+                next.second[c] = rows[k].second;
+                next.secondId[c] = rows[k].first;
             }
             // Merge walk with the old row of the same owner id: both are sorted by partner id.
             const int r = oldRowOfId[p.id[i]];
             if (r < 0) continue;
-            int c = old.rowStart[r];
-            const int cEnd = old.rowStart[r + 1];
-            for (size_t k = 0; k < row.size() && c < cEnd; ++k) {
-                while (c < cEnd && old.secondId[c] < row[k].first) ++c;
-                if (c < cEnd && old.secondId[c] == row[k].first) {
-                    next.history[begin + k] = old.history[c];
-                    next.bond[begin + k] = old.bond[c];
+            int o = old.rowStart[r];
+            const int oEnd = old.rowStart[r + 1];
+            for (int c = rowBegin; c < rowEnd && o < oEnd; ++c) {
+                while (o < oEnd && old.secondId[o] < next.secondId[c]) ++o;
+                if (o < oEnd && old.secondId[o] == next.secondId[c]) {
+                    next.history[c] = old.history[o];
+                    next.bond[c] = old.bond[o];
                 }
             }
         }
     }
+    const int nPairs = next.rowStart[n];
 
     // Incoming lists: for each particle, the pairs where it is `second`, in owner-id order.
     next.incomingStart.assign(n + 1, 0);
@@ -263,7 +301,7 @@ struct ContactResult {
     Vec3 force = Vec3::Zero();       ///< [N]
     Vec3 torqueAxis = Vec3::Zero();  ///< n × F_t; torque = R·(n × F_t) [N]
     double normalForce = 0.0;        ///< [N]
-    double stepLimit = std::numeric_limits<double>::infinity();  ///< [s]
+    double massPerStiffness = std::numeric_limits<double>::infinity();  ///< m_eff/k_eff [s²]
     double loadingForce = 0.0;                                   ///< f(δ), for bond formation [N]
     bool bondBroke = false;
 };
@@ -286,7 +324,7 @@ struct ContactResult {
     out.force = -normal.force * n + ft;
     out.torqueAxis = n.cross(ft);
     out.normalForce = normal.force;
-    out.stepLimit = contactStepLimit(model.timeStep.stiffnessFactor, mEff, normal.stiffness);
+    out.massPerStiffness = massPerStiffness(mEff, normal.stiffness);
     out.loadingForce = normal.loadingForce;
     return out;
 }
@@ -308,7 +346,7 @@ struct ContactResult {
         const bool movingAwayFromRest = (r - shape.relaxedDistance) * rRate >= 0.0;
         applied *= movingAwayFromRest ? 1.0 : law.B;
     }
-    out.stepLimit = contactStepLimit(model.timeStep.stiffnessFactor, mEff, bf.stiffness);
+    out.massPerStiffness = massPerStiffness(mEff, bf.stiffness);
     if (bondBreaks(applied, shape.breakForce)) {
         out.bondBroke = true;
         bonds.force[b] = 0.0;
@@ -411,8 +449,9 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     ws.pairTouching.resize(nPairs);
     ws.coordination.resize(n);
     const int nThreads = omp_get_max_threads();
-    ws.stepLimitPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
-    std::vector<double> speedPerThread(nThreads, 0.0);
+    ws.massPerStiffnessPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
+    std::vector<double>& speedPerThread = ws.speedPerThread;
+    speedPerThread.assign(nThreads, 0.0);
     ws.formedPerThread.resize(nThreads);
     ws.brokenPerThread.resize(nThreads);
     ws.reformedPerThread.assign(nThreads, 0);
@@ -475,7 +514,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             ws.pairForce.col(c) = r.force;
             ws.pairTorqueAxis.col(c) = r.torqueAxis;
             ws.pairTouching[c] = 1;
-            limit = std::min(limit, r.stepLimit);
+            limit = std::min(limit, r.massPerStiffness);
         }
         ws.reformedPerThread[t] = reformed;
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
@@ -505,7 +544,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 torque += p.radius[i] * r.torqueAxis;
                 if (r.normalForce != 0.0 || !r.force.isZero())
                     wallTouches.push_back({p.id[i], w, -r.force, r.normalForce});
-                limit = std::min(limit, r.stepLimit);
+                limit = std::min(limit, r.massPerStiffness);
             }
             f += p.mass[i] * model.gravity;
             p.force.col(i) = f;
@@ -515,11 +554,14 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             p.angularVelocity.col(i) += kick * torque / p.inertia[i];
             vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
         }
-        ws.stepLimitPerThread[t] = limit;
+        ws.massPerStiffnessPerThread[t] = limit;
         speedPerThread[t] = vmax2;
     }
-    ws.contactStepLimit =
-        *std::min_element(ws.stepLimitPerThread.begin(), ws.stepLimitPerThread.end());
+    const double minMassPerStiffness =
+        *std::min_element(ws.massPerStiffnessPerThread.begin(), ws.massPerStiffnessPerThread.end());
+    ws.contactStepLimit = std::isfinite(minMassPerStiffness)
+                              ? model.timeStep.stiffnessFactor * std::sqrt(minMassPerStiffness)
+                              : std::numeric_limits<double>::infinity();
     s.maxSpeed = std::sqrt(*std::max_element(speedPerThread.begin(), speedPerThread.end()));
     applyBondEvents(model, s, ws);
 
@@ -588,7 +630,15 @@ void step(const Model& model, State& s, Workspace& ws) {
     s.time += dt;
     moveWalls(s.walls, s.time, dt);
     const double halfSkin = 0.5 * model.skin;
-    if (ws.needsRebuild || maxDisplacement2 > halfSkin * halfSkin) buildPairs(model, s, ws);
+    if (ws.needsRebuild || maxDisplacement2 > halfSkin * halfSkin) {
+        if (model.sortEveryBuilds > 0 && n >= model.sortMinParticles &&
+            s.neighborBuilds % model.sortEveryBuilds == 0) {
+            double rMax = 0.0;
+            for (double r : p.radius) rMax = std::max(rMax, r);
+            reorderParticles(s, ws, zOrder(p, 2.0 * rMax + model.skin));
+        }
+        buildPairs(model, s, ws);
+    }
     computeForcesAndKick(model, s, ws, dt, half);
     ++s.steps;
     s.dt = nextTimeStep(model.timeStep, dt, ws.contactStepLimit, ws.minRadius, s.maxSpeed);

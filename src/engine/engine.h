@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/vec.h"
@@ -31,6 +32,11 @@ struct Model {
     Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< [m/s²]
     double skin = 0.0;                     ///< Verlet skin [m]; resolved from the sizes when ≤ 0
     bool bondsEnabled = false;             ///< bonds form (MODEL.md §4); off during the die fill
+    /// From sortMinParticles particles on, storage is re-sorted along a Z-order curve every
+    /// sortEveryBuilds neighbor builds (0 = never), so that neighbours in space are neighbours in
+    /// memory. Results do not depend on storage order (tests/unit/test_determinism.cpp).
+    int sortMinParticles = 4096;
+    std::int64_t sortEveryBuilds = 16;
     BondParams bond;
 
     /// Pair law of two materials (mixed when they differ) and its friction coefficient.
@@ -74,7 +80,10 @@ struct Workspace {
     std::vector<int> coordination;              ///< particle–particle contacts per particle
     std::vector<int> indexOfId;                 ///< storage index of each id, −1 where absent
     std::vector<int> cellStart, cellParticles;
-    std::vector<double> stepLimitPerThread;
+    /// Neighbour rows (partner id, index) found by each thread during a rebuild.
+    std::vector<std::vector<std::pair<ParticleId, int>>> rowsPerThread;
+    std::vector<double> speedPerThread;  ///< max |v|² found by each thread [m²/s²]
+    std::vector<double> massPerStiffnessPerThread;  ///< min m_eff/k_eff found by each thread [s²]
     /// Bond events found by each thread during the pair loop, in contact order.
     struct BondEvent {
         int pair;

@@ -42,6 +42,12 @@ struct ContactLaw {
     }
 };
 
+/// exp(a·δ), or 1 for a linear law (A = 0), where it is multiplied by zero anyway: the results are
+/// the same bit for bit and a linear law costs no exponential.
+inline double exponentialTerm(const ContactLaw& law, double overlap) {
+    return law.A != 0.0 ? std::exp(law.a * overlap) : 1.0;
+}
+
 /// Normal force of one contact and the stiffness that bounds the time step.
 struct NormalForce {
     double force = 0.0;             ///< repulsive magnitude along the normal [N]
@@ -53,7 +59,7 @@ struct NormalForce {
 /// Paper variant (Eq. 1): F = B'·f(δ) with B' = 1 while the overlap grows (rate ≥ 0), B otherwise.
 inline NormalForce paperNormalForce(const ContactLaw& law, double overlap, double overlapRate) {
     if (overlap <= 0.0) return {};
-    const double e = std::exp(law.a * overlap);  // the one exponential of this contact and step
+    const double e = exponentialTerm(law, overlap);  // the one exponential of this contact and step
     const double f = law.k * overlap + law.A * (e - 1.0);
     const double stiffness = law.k + law.A * law.a * e;
     const double bPrime = overlapRate >= 0.0 ? 1.0 : law.B;
@@ -71,7 +77,7 @@ inline NormalForce plasticNormalForce(const ContactLaw& law, double overlap, dou
         maxOverlap = 0.0;
         return {};
     }
-    const double e = std::exp(law.a * overlap);
+    const double e = exponentialTerm(law, overlap);
     const double loadingStiffness = law.k + law.A * law.a * e;
     if (overlap >= maxOverlap) {  // loading along f; the next step may unload along the line
         maxOverlap = overlap;
@@ -79,7 +85,7 @@ inline NormalForce plasticNormalForce(const ContactLaw& law, double overlap, dou
         const double unloadSlope = f * f / (2.0 * law.B * law.workGivenExp(overlap, e));
         return {f, std::max(loadingStiffness, unloadSlope), loadingStiffness, f};
     }
-    const double eMax = std::exp(law.a * maxOverlap);
+    const double eMax = exponentialTerm(law, maxOverlap);
     const double fMax = law.k * maxOverlap + law.A * (eMax - 1.0);
     const double unloadSlope = fMax * fMax / (2.0 * law.B * law.workGivenExp(maxOverlap, eMax));
     const double force = std::max(0.0, fMax - unloadSlope * (maxOverlap - overlap));

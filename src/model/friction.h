@@ -19,8 +19,9 @@ inline double tangentialStiffness(double normalStiffness) {
 ///   F_t = −k_t·ξ, capped by Coulomb |F_t| ≤ μ·|F_n| (on slip ξ is rescaled to the cap).
 /// n: unit normal; vt: tangential velocity of the first body relative to the second at the contact
 /// point [m/s]; dt [s]; kt [N/m]; mu [-]; normalForce [N] (magnitude used).
-inline Vec3 tangentialForce(Vec3& xi, const Vec3& n, const Vec3& vt, double dt, double kt,
-                            double mu, double normalForce) {
+[[gnu::always_inline]] inline Vec3 tangentialForce(Vec3& xi, const Vec3& n, const Vec3& vt,
+                                                   double dt, double kt, double mu,
+                                                   double normalForce) {
     const double oldLength2 = xi.squaredNorm();
     if (oldLength2 > 0.0) {
         xi -= xi.dot(n) * n;

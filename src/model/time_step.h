@@ -22,6 +22,13 @@ inline double contactStepLimit(double stiffnessFactor, double effectiveMass, dou
                            : std::numeric_limits<double>::infinity();
 }
 
+/// m_eff/k_eff of one contact [s²]: the engine keeps the minimum over contacts and takes one square
+/// root, C_c·√(min m_eff/k_eff), which equals the minimum of contactStepLimit bit for bit (the
+/// rounded square root and the product are monotonic).
+inline double massPerStiffness(double effectiveMass, double stiffness) {
+    return stiffness > 0.0 ? effectiveMass / stiffness : std::numeric_limits<double>::infinity();
+}
+
 /// Effective mass of a pair m_i·m_j/(m_i + m_j) [kg]; a wall has infinite mass (pass m_j ≤ 0).
 inline double effectiveMass(double mi, double mj) {
     return mj > 0.0 ? mi * mj / (mi + mj) : mi;

@@ -40,9 +40,14 @@ RunConfig smallCase() {
 /// The golden quantities of one run of a case: scalars, the loading curve at fixed punch
 /// positions, and the final tablet's field integral and (r, h) map as radial band means (inner,
 /// middle and outer third of the radius, all heights). Tolerances: see below.
-std::vector<GoldenQuantity> goldenQuantities(const RunConfig& c, CompressionReport* out = nullptr) {
+/// `fill`: compress this saved fill instead of filling the die first.
+std::vector<GoldenQuantity> goldenQuantities(const RunConfig& c, CompressionReport* out = nullptr,
+                                             const State* fill = nullptr) {
     DieSimulation sim(c);
-    sim.fill({});
+    if (fill)
+        sim.adoptFill(*fill);
+    else
+        sim.fill({});
     const CompressionReport r = sim.compress({});
     if (out) *out = r;
     std::vector<double> z, f;
@@ -129,6 +134,32 @@ TEST(Compaction, DISABLED_GoldenSpreadStudy) {
         std::printf("%-48s relative sd %.3f  (3 sd = %.3f, rtol %.2f)\n", runs[0][q].name.c_str(),
                     worst, 3 * worst, runs[0][q].rtol);
     }
+}
+
+// MODEL.md §6: forces, bond counts and the tablet's strength converge as C_c is lowered. One fill,
+// compressed with C_c = 0.05 and 0.025 (half and a quarter of the plastic default): every golden
+// quantity must agree within the golden tolerance, i.e. 3 sd of what round-off alone does to this
+// chaotic cycle. At the default C_c = 0.10 this fast case (5 × the paper's punch speed) is not
+// converged in one quantity: 11 % fewer bonds survive the unloading (docs/model.md).
+TEST(Compaction, ResultsConvergeAsTheStiffnessFactorIsLowered) {
+    DieSimulation filled(smallCase());
+    filled.fill({});
+    auto compressedWith = [&](double stiffnessFactor) {
+        RunConfig c = smallCase();
+        c.time.stiffnessFactor = stiffnessFactor;
+        return goldenQuantities(c, nullptr, &filled.state());
+    };
+    const double base = defaultStiffnessFactor(smallCase().unloading);
+    const std::vector<GoldenQuantity> half = compressedWith(0.5 * base);
+    const std::vector<GoldenQuantity> quarter = compressedWith(0.25 * base);
+    ASSERT_EQ(half.size(), quarter.size());
+    for (size_t q = 0; q < half.size(); ++q)
+        for (size_t e = 0; e < half[q].values.size(); ++e)
+            EXPECT_TRUE(withinTolerance(quarter[q].values[e], half[q].values[e], half[q].rtol,
+                                        half[q].atol))
+                << half[q].name << "[" << e << "]: C_c = " << 0.5 * base << " gives "
+                << half[q].values[e] << ", C_c = " << 0.25 * base << " gives "
+                << quarter[q].values[e] << " (rtol " << half[q].rtol << ")";
 }
 
 // Physics sanity: along the loading stroke the punch force and the bond count only rise.

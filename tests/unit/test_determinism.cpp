@@ -39,11 +39,24 @@ bool bitwiseEqual(const std::vector<double>& a, const std::vector<double>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
-std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorderMidway) {
+/// How the engine keeps its neighbours: the default Verlet list with a skin, re-sorted storage, or
+/// the plain reference path (no skin: a fresh neighbour search at every step).
+enum class Neighbors { kVerlet, kVerletSorted, kSearchEveryStep };
+
+std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorderMidway,
+                         Neighbors neighbors = Neighbors::kVerlet) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
-    DieSimulation sim(smallPour(seed));
+    RunConfig config = smallPour(seed);
+    if (neighbors == Neighbors::kSearchEveryStep) config.skin = 1e-12;  // [m]: rebuilds each step
+    DieSimulation sim(config);
     sim.startFill();
+    Model model = sim.model();
+    if (neighbors == Neighbors::kVerletSorted) {
+        model.sortMinParticles = 0;  // the pour is below the default threshold
+        model.sortEveryBuilds = 3;
+    }
+    const std::int64_t buildsBefore = sim.state().neighborBuilds;
     for (int k = 0; k < steps; ++k) {
         if (reorderMidway && k == steps / 2) {
             // Reverse storage order, then a random-looking interleave: ids stay, storage changes.
@@ -52,9 +65,14 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
                 order[i] = static_cast<int>((i * 389) % order.size());
             reorderParticles(sim.state(), sim.workspace(), order);
         }
-        step(sim.model(), sim.state(), sim.workspace());
+        step(model, sim.state(), sim.workspace());
     }
     omp_set_num_threads(saved);
+    const std::int64_t builds = sim.state().neighborBuilds - buildsBefore;
+    if (neighbors == Neighbors::kSearchEveryStep)
+        EXPECT_EQ(builds, steps) << "the reference path searches neighbours at every step";
+    else
+        EXPECT_LT(builds, steps / 5) << "the Verlet list should outlive several steps";
     int touching = 0;
     for (std::uint8_t t : sim.workspace().pairTouching) touching += t;
     EXPECT_GT(touching, 300) << "the test should exercise many contacts";
@@ -67,14 +85,22 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
 constexpr int kSteps = 30000;  // the bed is landing and colliding by then: contacts everywhere
 
 TEST(Determinism, SameSeedSameState) {
-    EXPECT_TRUE(bitwiseEqual(pour(5, 2, kSteps, false), pour(5, 2, kSteps, false)));
-    EXPECT_FALSE(bitwiseEqual(pour(5, 2, kSteps, false), pour(6, 2, kSteps, false)));
+    const std::vector<double> first = pour(5, 2, kSteps, false);
+    EXPECT_TRUE(bitwiseEqual(first, pour(5, 2, kSteps, false)));
+    EXPECT_FALSE(bitwiseEqual(first, pour(6, 2, kSteps, false)));
 }
 
-TEST(Determinism, OneAndTwoThreadsGiveTheSameState) {
-    EXPECT_TRUE(bitwiseEqual(pour(3, 1, kSteps, false), pour(3, 2, kSteps, false)));
+TEST(Determinism, OneAndTwoThreadsAndZOrderResortingGiveTheSameState) {
+    const std::vector<double> reference = pour(3, 1, kSteps, false);
+    EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false)));
+    EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false, Neighbors::kVerletSorted)));
 }
 
-TEST(Determinism, ReorderingParticlesInMemoryChangesNothing) {
-    EXPECT_TRUE(bitwiseEqual(pour(3, 2, kSteps, false), pour(3, 2, kSteps, true)));
+// The plain reference path (a neighbour search at every step, no skin) against the Verlet list,
+// and an arbitrary storage permutation midway.
+TEST(Determinism, ReorderingAndTheVerletListChangeNothing) {
+    const std::vector<double> reference = pour(3, 2, kSteps, false, Neighbors::kSearchEveryStep);
+    EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false)));
+    EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, true)));
 }
+
