@@ -1,24 +1,24 @@
 // bench/bench_die.cpp — the die-compaction benchmark case on tabletsim's engine, and the packed bed
 // it shares with LIGGGHTS and LAMMPS (bench/compare_peers).
 //
-//   bench_die bed N OUT.data [--seed S]        build and relax a bed; write it as a LAMMPS data file
-//   bench_die run BED.data --law linear|eq1 --steps S --dt DT --travel D [--threads T]
+//   bench_die bed N OUT.data [--seed S]        build and relax a bed; write it as a LAMMPS data
+//   file bench_die run BED.data --law linear|eq1 --steps S --dt DT --travel D [--threads T]
 //                                               press it; print one JSON line of timings and forces
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <algorithm>
 #include <fstream>
-#include <vector>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/rng.h"
+#include "dense_bed.h"
 #include "engine/engine.h"
 
 using namespace tabletsim;
@@ -32,12 +32,18 @@ constexpr double kFriction = 0.3;    // μ [-]
 /// unloading: restitution √B = 0.316); Coulomb friction μ = 0.3 with tangential history, k_t =
 /// 2/7·k. The peers use the same spring and friction and a viscous normal damping with the same
 /// restitution for the mean pair (bench/peers/*.in), so their punch forces must be comparable.
-ContactLaw linearLaw() { return ContactLaw{900.0, 60000.0, 0.0, 0.1}; }
+ContactLaw linearLaw() {
+    return ContactLaw{900.0, 60000.0, 0.0, 0.1};
+}
 /// The settling law: the same spring without normal dissipation (the quench dissipates), so the
 /// bed rests without plastic memory that the peers could not be given.
-ContactLaw elasticLaw() { return ContactLaw{900.0, 60000.0, 0.0, 1.0}; }
+ContactLaw elasticLaw() {
+    return ContactLaw{900.0, 60000.0, 0.0, 1.0};
+}
 /// tabletsim's own law: the calibrated Eq. 1 (exponential on) with plastic unloading, B = 0.1.
-ContactLaw eq1Law() { return ContactLaw{20.7, 20000.0, 0.003105, 0.1}; }
+ContactLaw eq1Law() {
+    return ContactLaw{20.7, 20000.0, 0.003105, 0.1};
+}
 
 struct Bed {
     ParticleStore particles;
@@ -108,7 +114,7 @@ int makeBed(int n, const std::string& out, std::uint64_t seed) {
     setMaterial(model, elasticLaw());
     State s;
     Rng rng(seed);
-    const double site = 0.90e-3;  // [m]
+    const double site = 0.90e-3;                                    // [m]
     const double siteVolume = site * site * site / std::sqrt(2.0);  // per close-packed site [m³]
     // π·R²·2R = n·siteVolume: the lattice is as high as the die is wide.
     const double dieR = std::cbrt(n * siteVolume / (2.0 * kPi)) + 0.5 * site;
@@ -125,13 +131,7 @@ int makeBed(int n, const std::string& out, std::uint64_t seed) {
                                 0.5 * rng.uniform(0.71e-3, 1.00e-3), kDensity, 0);
             }
     }
-    Wall die;
-    die.kind = Wall::Kind::kCylinder;
-    die.name = "die";
-    die.radius = dieR;
-    Wall floor;
-    floor.name = "lower_punch";
-    s.walls = {die, floor};
+    s.walls = bench::dieAndLowerPunch(dieR);
     resolveModel(model, s.particles, s.walls);
     Workspace ws;
     auto settle = [&](int steps, double gravity, double quench) {
@@ -141,9 +141,6 @@ int makeBed(int n, const std::string& out, std::uint64_t seed) {
             step(model, s, ws);
             s.particles.velocity *= quench;
             s.particles.angularVelocity *= quench;
-            if (std::getenv("BED_TRACE") && k % 500 == 0)
-                std::fprintf(stderr, "g %.0f q %.3f k %d floorF %.4g vmax %.3g\n", gravity, quench,
-                             k, -s.walls[1].force.z(), s.maxSpeed);
         }
     };
     settle(1500, 0.0, 0.9);
@@ -155,10 +152,12 @@ int makeBed(int n, const std::string& out, std::uint64_t seed) {
     for (std::uint8_t t : ws.pairTouching) touching += t;
     writeBed(out, s.particles, dieR);
     double top = 0.0;
-    for (int i = 0; i < n; ++i) top = std::max(top, s.particles.position(2, i) + s.particles.radius[i]);
-    std::printf("{\"N\": %d, \"die_radius_m\": %.6g, \"bed_height_m\": %.6g, \"settle_steps\": %d, "
-                "\"max_speed_m_s\": %.3g, \"contacts_per_particle\": %.3f}\n",
-                n, dieR, top, 8500, s.maxSpeed, 2.0 * touching / n);
+    for (int i = 0; i < n; ++i)
+        top = std::max(top, s.particles.position(2, i) + s.particles.radius[i]);
+    std::printf(
+        "{\"N\": %d, \"die_radius_m\": %.6g, \"bed_height_m\": %.6g, \"settle_steps\": %d, "
+        "\"max_speed_m_s\": %.3g, \"contacts_per_particle\": %.3f}\n",
+        n, dieR, top, 8500, s.maxSpeed, 2.0 * touching / n);
     return 0;
 }
 
@@ -190,12 +189,7 @@ int runBed(const std::string& path, const std::string& lawName, long steps, doub
     model.skin = 0.2 * rMax;
     State s;
     s.particles = std::move(bed.particles);
-    Wall die;
-    die.kind = Wall::Kind::kCylinder;
-    die.name = "die";
-    die.radius = bed.dieRadius;
-    Wall lower;
-    lower.name = "lower_punch";
+    s.walls = bench::dieAndLowerPunch(bed.dieRadius);
     Wall upper;
     upper.name = "upper_punch";
     upper.normal = -Vec3::UnitZ();
@@ -204,7 +198,7 @@ int runBed(const std::string& path, const std::string& lawName, long steps, doub
     upper.motion.start = bed.top;
     upper.motion.turn = bed.top - travel;
     upper.motion.halfPeriod = steps * dt;
-    s.walls = {die, lower, upper};
+    s.walls.push_back(upper);
     resolveModel(model, s.particles, s.walls);
     Workspace ws;
     initialize(model, s, ws);
@@ -213,14 +207,6 @@ int runBed(const std::string& path, const std::string& lawName, long steps, doub
     for (long k = 0; k < steps; ++k) {
         step(model, s, ws);
         maxForce = std::max(maxForce, s.walls[2].force.z());
-        if (std::getenv("BED_TRACE") && k % (steps / 10) == 0) {
-            double top = 0.0;
-            for (int i = 0; i < s.particles.size(); ++i)
-                top = std::max(top, s.particles.position(2, i) + s.particles.radius[i]);
-            std::fprintf(stderr, "k %ld punch %.6g top %.6g F %.4g lowerF %.4g vmax %.3g\n", k,
-                         s.walls[2].point.z(), top, s.walls[2].force.z(), -s.walls[1].force.z(),
-                         s.maxSpeed);
-        }
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -256,12 +242,18 @@ int main(int argc, char** argv) {
             int threads = 1;
             for (int k = 3; k + 1 < argc; k += 2) {
                 const std::string key = argv[k], value = argv[k + 1];
-                if (key == "--law") law = value;
-                else if (key == "--steps") steps = std::stol(value);
-                else if (key == "--dt") dt = std::stod(value);
-                else if (key == "--travel") travel = std::stod(value);
-                else if (key == "--threads") threads = std::stoi(value);
-                else throw std::runtime_error("unknown option " + key);
+                if (key == "--law")
+                    law = value;
+                else if (key == "--steps")
+                    steps = std::stol(value);
+                else if (key == "--dt")
+                    dt = std::stod(value);
+                else if (key == "--travel")
+                    travel = std::stod(value);
+                else if (key == "--threads")
+                    threads = std::stoi(value);
+                else
+                    throw std::runtime_error("unknown option " + key);
             }
             return runBed(argv[2], law, steps, dt, travel, threads);
         }

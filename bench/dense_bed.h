@@ -2,12 +2,25 @@
 #pragma once
 
 #include <cmath>
+#include <vector>
 
 #include "core/rng.h"
 #include "engine/engine.h"
 #include "scenario/run_config.h"
 
 namespace tabletsim::bench {
+
+/// The benchmarks' die: a cylinder of the given radius [m] and a fixed lower punch at z = 0.
+inline std::vector<Wall> dieAndLowerPunch(double dieRadius) {
+    Wall die;
+    die.kind = Wall::Kind::kCylinder;
+    die.name = "die";
+    die.radius = dieRadius;
+    Wall floor;
+    floor.name = "lower_punch";
+    floor.normal = Vec3::UnitZ();
+    return {die, floor};
+}
 
 /// N pellets (0.71–1.00 mm, ρ = 1530) on a jittered simple-hexagonal lattice at ~0.6 packing in a
 /// die sized for a bed about as high as wide, slightly pressed together, under gravity. The paper's
@@ -38,14 +51,7 @@ inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1) 
                 s.particles.add(placed, Vec3(x, y, z), r, 1530.0, 0);
                 ++placed;
             }
-    Wall die;
-    die.kind = Wall::Kind::kCylinder;
-    die.name = "die";
-    die.radius = dieR;
-    Wall floor;
-    floor.name = "lower_punch";
-    floor.normal = Vec3::UnitZ();
-    s.walls = {die, floor};
+    s.walls = dieAndLowerPunch(dieR);
     resolveModel(model, s.particles, s.walls);
 }
 

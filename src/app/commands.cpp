@@ -571,7 +571,8 @@ int calibrateCommand(const CalibrateOptions& o) {
             if (!(v > 0.0) || !std::isfinite(v))
                 throw ConfigError(std::string("calibrate ") + option + ": " + std::to_string(v) +
                                   " is not a positive number; give positive values separated by "
-                                  "commas, e.g. " + option + " 20000,30000");
+                                  "commas, e.g. " +
+                                  option + " 20000,30000");
         if (!given.empty()) into = given;
     };
     takeGrid("--a", o.gridA, grid.a);
@@ -612,8 +613,7 @@ int calibrateCommand(const CalibrateOptions& o) {
             std::fprintf(stderr, " kN (%.0f s)\n", cand.wallTime);
         }
     };
-    const CalibrationResult r =
-        calibrateContactLaw(c, fill, measured, grid, parallel, report);
+    const CalibrationResult r = calibrateContactLaw(c, fill, measured, grid, parallel, report);
     const CalibrationCandidate& best = r.candidates[r.best];
     nlohmann::json j = {{"measured_thickness_m", nlohmann::json::array()},
                         {"measured_force_N", nlohmann::json::array()},

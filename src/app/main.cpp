@@ -65,11 +65,13 @@ int main(int argc, char** argv) {
     calCmd->add_option("--from-fill", cal.fromFill,
                        "fill_state.h5 to compress (default: fill first)");
     calCmd->add_option("--out", cal.outDir, "output directory (default: runs/<name>_calibration/)");
-    calCmd->add_option("--a", cal.gridA,
-                       "exponential rates a to try, 1/m (default 12000 20000 30000 45000)")
+    calCmd
+        ->add_option("--a", cal.gridA,
+                     "exponential rates a to try, 1/m (default 12000 20000 30000 45000)")
         ->delimiter(',');
-    calCmd->add_option("--share", cal.gridShare,
-                       "exponential shares A·a/k at first touch to try (default 0.3 3 30)")
+    calCmd
+        ->add_option("--share", cal.gridShare,
+                     "exponential shares A·a/k at first touch to try (default 0.3 3 30)")
         ->delimiter(',');
     calCmd->add_option("--jobs", cal.jobs, "trials run at once (default: one per core)");
     calCmd->add_flag("--quiet", cal.quiet, "no progress lines");

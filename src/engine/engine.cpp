@@ -302,7 +302,7 @@ struct ContactResult {
     Vec3 torqueAxis = Vec3::Zero();  ///< n × F_t; torque = R·(n × F_t) [N]
     double normalForce = 0.0;        ///< [N]
     double massPerStiffness = std::numeric_limits<double>::infinity();  ///< m_eff/k_eff [s²]
-    double loadingForce = 0.0;                                   ///< f(δ), for bond formation [N]
+    double loadingForce = 0.0;  ///< f(δ), for bond formation [N]
     bool bondBroke = false;
 };
 

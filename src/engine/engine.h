@@ -67,7 +67,7 @@ struct Workspace {
     Matrix3X referencePosition;  ///< positions at the last neighbor build [m]
     Matrix3X pairForce;          ///< (3 x pairs) force on `first` [N]
     Matrix3X pairTorqueAxis;     ///< (3 x pairs) n × F_t; torque on a side = R·(n × F_t) [N]
-    std::vector<std::uint8_t> pairTouching;     ///< 1 where the pair is in contact
+    std::vector<std::uint8_t> pairTouching;  ///< 1 where the pair is in contact
     /// One particle touching one wall in the last force evaluation.
     struct WallTouch {
         ParticleId id;
@@ -77,12 +77,12 @@ struct Workspace {
     };
     std::vector<std::vector<WallTouch>> wallTouchesPerThread;  ///< found by each thread
     std::vector<WallTouch> wallTouches;  ///< all of them, sorted by (wall, id) for the totals
-    std::vector<int> coordination;              ///< particle–particle contacts per particle
-    std::vector<int> indexOfId;                 ///< storage index of each id, −1 where absent
+    std::vector<int> coordination;       ///< particle–particle contacts per particle
+    std::vector<int> indexOfId;          ///< storage index of each id, −1 where absent
     std::vector<int> cellStart, cellParticles;
     /// Neighbour rows (partner id, index) found by each thread during a rebuild.
     std::vector<std::vector<std::pair<ParticleId, int>>> rowsPerThread;
-    std::vector<double> speedPerThread;  ///< max |v|² found by each thread [m²/s²]
+    std::vector<double> speedPerThread;             ///< max |v|² found by each thread [m²/s²]
     std::vector<double> massPerStiffnessPerThread;  ///< min m_eff/k_eff found by each thread [s²]
     /// Bond events found by each thread during the pair loop, in contact order.
     struct BondEvent {

@@ -103,4 +103,3 @@ TEST(Determinism, ReorderingAndTheVerletListChangeNothing) {
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false)));
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, true)));
 }
-
