@@ -20,6 +20,7 @@
 #include "core/rng.h"
 #include "dense_bed.h"
 #include "engine/engine.h"
+#include "scenario/run_config.h"
 
 using namespace tabletsim;
 

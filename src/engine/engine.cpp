@@ -186,9 +186,7 @@ static std::vector<int> zOrder(const ParticleStore& p, double cell) {
 static void buildPairs(const Model& model, State& s, Workspace& ws) {
     const ParticleStore& p = s.particles;
     const int n = p.size();
-    double rMax = 0.0;
-    for (double r : p.radius) rMax = std::max(rMax, r);
-    const Grid grid = binParticles(p, 2.0 * rMax + model.skin, ws);
+    const Grid grid = binParticles(p, 2.0 * ws.maxRadius + model.skin, ws);
     ws.indexOfId = indexById(p);
 
     const PairList& old = s.pairs;
@@ -596,9 +594,13 @@ void ensureSizes(State& s) {
 
 void initialize(const Model& model, State& s, Workspace& ws) {
     ensureSizes(s);
-    double rMin = std::numeric_limits<double>::infinity();
-    for (double r : s.particles.radius) rMin = std::min(rMin, r);
+    double rMin = std::numeric_limits<double>::infinity(), rMax = 0.0;
+    for (double r : s.particles.radius) {
+        rMin = std::min(rMin, r);
+        rMax = std::max(rMax, r);
+    }
     ws.minRadius = rMin;
+    ws.maxRadius = rMax;
     moveWalls(s.walls, s.time, 0.0);
     buildPairs(model, s, ws);
     // The evaluation must not touch the contact histories: even with Δt = 0 the friction update
@@ -633,9 +635,7 @@ void step(const Model& model, State& s, Workspace& ws) {
     if (ws.needsRebuild || maxDisplacement2 > halfSkin * halfSkin) {
         if (model.sortEveryBuilds > 0 && n >= model.sortMinParticles &&
             s.neighborBuilds % model.sortEveryBuilds == 0) {
-            double rMax = 0.0;
-            for (double r : p.radius) rMax = std::max(rMax, r);
-            reorderParticles(s, ws, zOrder(p, 2.0 * rMax + model.skin));
+            reorderParticles(s, ws, zOrder(p, 2.0 * ws.maxRadius + model.skin));
         }
         buildPairs(model, s, ws);
     }

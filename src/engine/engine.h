@@ -92,7 +92,8 @@ struct Workspace {
     std::vector<std::vector<BondEvent>> formedPerThread, brokenPerThread;
     std::vector<std::int64_t> reformedPerThread;
     double contactStepLimit = 0.0;
-    double minRadius = 0.0;
+    double minRadius = 0.0;  ///< smallest and largest radius, set by initialize() [m]
+    double maxRadius = 0.0;
     bool needsRebuild = true;
 };
 

@@ -6,8 +6,10 @@ set -euo pipefail
 seconds=${1:-60}
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 out="$root/build-fuzz"
-cmake -S "$root/tests/fuzz" -B "$out" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo > "$out.log" 2>&1 || { cat "$out.log"; exit 1; }
-cmake --build "$out" >> "$out.log" 2>&1 || { tail -30 "$out.log"; exit 1; }
+mkdir -p "$out"
+log="$out/build.log"
+cmake -S "$root/tests/fuzz" -B "$out" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo > "$log" 2>&1 || { cat "$log"; exit 1; }
+cmake --build "$out" >> "$log" 2>&1 || { tail -30 "$log"; exit 1; }
 corpus="$out/corpus"
 mkdir -p "$corpus"
 find "$root/examples" "$root/tests/cli/configs" "$root/tests/viz" -name '*.toml' -exec cp {} "$corpus/" \;
