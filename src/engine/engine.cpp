@@ -181,6 +181,19 @@ static std::vector<int> zOrder(const ParticleStore& p, double cell) {
     return order;
 }
 
+/// Frees what a neighbour rebuild makes stale — the per-pair force buffers (recomputed by the next
+/// force evaluation) and the old list's storage indices — so that a rebuild or a re-sort holds
+/// about as much memory as a step, not two pair lists at once.
+static void releaseStalePairBuffers(PairList& pl, Workspace& ws) {
+    ws.pairForce = Matrix3X();
+    ws.pairTorqueAxis = Matrix3X();
+    std::vector<std::uint8_t>().swap(ws.pairTouching);
+    std::vector<int>().swap(pl.first);
+    std::vector<int>().swap(pl.second);
+    std::vector<int>().swap(pl.incomingStart);
+    std::vector<int>().swap(pl.incoming);
+}
+
 /// Rebuilds the pair list from the grid, carrying each pair's history and bond across by id.
 /// Bonded partners stay listed at any distance (a stretched bond acts until it breaks).
 static void buildPairs(const Model& model, State& s, Workspace& ws) {
@@ -189,7 +202,9 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
     const Grid grid = binParticles(p, 2.0 * ws.maxRadius + model.skin, ws);
     ws.indexOfId = indexById(p);
 
-    const PairList& old = s.pairs;
+    PairList& old = s.pairs;
+    const size_t oldPairs = old.secondId.size();
+    releaseStalePairBuffers(old, ws);
     std::vector<int> oldRowOfId(ws.indexOfId.size(), -1);
     for (size_t r = 0; r < old.rowOwnerId.size(); ++r) {
         const ParticleId owner = old.rowOwnerId[r];
@@ -226,6 +241,8 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         const int end = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
         std::vector<std::pair<ParticleId, int>>& rows = ws.rowsPerThread[t];
         rows.clear();
+        // About as many pairs as last time, plus room to grow without a doubling copy.
+        rows.reserve(oldPairs * (end - begin) / std::max(n, 1) * 9 / 8 + 64);
         for (int i = begin; i < end; ++i) {
             const size_t rowBegin = rows.size();
             auto add = [&](int j) { rows.emplace_back(p.id[j], j); };
@@ -235,7 +252,8 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
             next.rowStart[i + 1] = static_cast<int>(rows.size() - rowBegin);
         }
 #pragma omp barrier
-#pragma omp single
+        // The calling thread allocates, so the list lives in its malloc arena whatever the team.
+#pragma omp masked
         {
             std::partial_sum(next.rowStart.begin(), next.rowStart.end(), next.rowStart.begin());
             const int nPairs = next.rowStart[n];
@@ -244,7 +262,8 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
             next.secondId.resize(nPairs);
             next.history.assign(nPairs, ContactHistory{});
             next.bond.assign(nPairs, -1);
-        }  // implicit barrier
+        }
+#pragma omp barrier
         size_t k = 0;
         for (int i = begin; i < end; ++i) {
             const int rowBegin = next.rowStart[i], rowEnd = next.rowStart[i + 1];
@@ -266,6 +285,7 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
                 }
             }
         }
+        std::vector<std::pair<ParticleId, int>>().swap(rows);
     }
     const int nPairs = next.rowStart[n];
 
@@ -435,8 +455,11 @@ inline ContactResult wallContact(const Model& model, const Wall& w, const Partic
 }
 
 /// Forces and torques on every particle and wall at the current positions, using the current
-/// (half-step) velocities for rates; history advances by dt. Then kicks velocities by dt/2.
-void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt, double kick) {
+/// (half-step) velocities for rates; history advances by dt unless advanceHistory is false (then
+/// every contact works on a copy and the stored histories keep their bits). Then kicks velocities
+/// by `kick` [s].
+void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt, double kick,
+                          bool advanceHistory) {
     ParticleStore& p = s.particles;
     PairList& pl = s.pairs;
     const int n = p.size();
@@ -473,7 +496,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             const Vec3 d = p.position.col(j) - p.position.col(i);
             const double sumR = p.radius[i] + p.radius[j];
             const double dist2 = d.squaredNorm();
-            ContactHistory& h = pl.history[c];
+            ContactHistory scratch;
+            ContactHistory& h = advanceHistory ? pl.history[c] : (scratch = pl.history[c]);
             const int bond = pl.bond[c];
             if ((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0) {
                 h = ContactHistory{};
@@ -535,9 +559,10 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             }
             Vec3 torque = p.radius[i] * axisSum;
             for (int w = 0; w < nWalls; ++w) {
-                const ContactResult r =
-                    wallContact(model, s.walls[w], p, i, dt,
-                                s.wallHistory[static_cast<size_t>(i) * nWalls + w]);
+                ContactHistory& stored = s.wallHistory[static_cast<size_t>(i) * nWalls + w];
+                ContactHistory scratch;
+                const ContactResult r = wallContact(model, s.walls[w], p, i, dt,
+                                                    advanceHistory ? stored : (scratch = stored));
                 f += r.force;
                 torque += p.radius[i] * r.torqueAxis;
                 if (r.normalForce != 0.0 || !r.force.isZero())
@@ -606,10 +631,7 @@ void initialize(const Model& model, State& s, Workspace& ws) {
     // The evaluation must not touch the contact histories: even with Δt = 0 the friction update
     // rotates ξ into the tangent plane and caps it, which would make a run continued from a
     // saved state differ in the last bits from one that never stopped.
-    const std::vector<ContactHistory> pairHistory = s.pairs.history, wallHistory = s.wallHistory;
-    computeForcesAndKick(model, s, ws, 0.0, 0.0);
-    s.pairs.history = pairHistory;
-    s.wallHistory = wallHistory;
+    computeForcesAndKick(model, s, ws, 0.0, 0.0, /*advanceHistory=*/false);
     s.dt = nextTimeStep(model.timeStep, 0.0, ws.contactStepLimit, ws.minRadius, s.maxSpeed);
 }
 
@@ -639,12 +661,14 @@ void step(const Model& model, State& s, Workspace& ws) {
         }
         buildPairs(model, s, ws);
     }
-    computeForcesAndKick(model, s, ws, dt, half);
+    computeForcesAndKick(model, s, ws, dt, half, /*advanceHistory=*/true);
     ++s.steps;
     s.dt = nextTimeStep(model.timeStep, dt, ws.contactStepLimit, ws.minRadius, s.maxSpeed);
 }
 
 void reorderParticles(State& s, Workspace& ws, const std::vector<int>& order) {
+    // The pair list's storage indices go stale; it is rebuilt before the next force evaluation.
+    releaseStalePairBuffers(s.pairs, ws);
     const size_t nWalls = s.walls.size();
     std::vector<ContactHistory> wallHistory;
     wallHistory.reserve(order.size() * nWalls);
@@ -652,12 +676,6 @@ void reorderParticles(State& s, Workspace& ws, const std::vector<int>& order) {
         for (size_t w = 0; w < nWalls; ++w) wallHistory.push_back(s.wallHistory[i * nWalls + w]);
     s.wallHistory.swap(wallHistory);
     s.particles.select(order);
-    // The pair list's storage indices are stale now; rebuild before the next force evaluation.
-    PairList& pl = s.pairs;
-    pl.first.clear();
-    pl.second.clear();
-    pl.incomingStart.clear();
-    pl.incoming.clear();
     ws.indexOfId = indexById(s.particles);
     ws.needsRebuild = true;
 }
