@@ -15,6 +15,11 @@ namespace tabletsim {
 /// Below this many particles + pairs a step runs on one thread: a parallel region costs more
 /// than it saves. Results are the same either way.
 constexpr int kParallelThreshold = 2000;
+/// Pairs and particles a thread takes at a time in the force loops: contacts cost more than
+/// candidates that do not touch, and a bed is pressed from one side, so equal static blocks leave
+/// one thread waiting. Results do not depend on who takes which chunk.
+constexpr int kPairChunk = 2048;
+constexpr int kParticleChunk = 512;
 
 std::vector<int> indexById(const ParticleStore& particles) {
     ParticleId maxId = -1;
@@ -395,30 +400,40 @@ void applyBondEvents(const Model& model, State& s, Workspace& ws) {
     PairList& pl = s.pairs;
     const ParticleStore& p = s.particles;
     for (std::int64_t n : ws.reformedPerThread) bonds.reformed += n;
-    for (const auto& events : ws.brokenPerThread)
-        for (const Workspace::BondEvent& e : events) {
-            const int b = pl.bond[e.pair];
-            const int i = pl.first[e.pair], j = pl.second[e.pair];
-            bonds.alive[b] = 0;
-            ++bonds.broken;
-            bonds.brokenLog.push_back({s.time, bonds.idA[b], bonds.idB[b],
-                                       0.5 * (p.position.col(i) + p.position.col(j)),
-                                       bonds.breakForce[b]});
-            pl.bond[e.pair] = -1;
-            // The pair goes on as an unbonded contact carrying no force at its current overlap.
-            const double overlap =
-                p.radius[i] + p.radius[j] - (p.position.col(j) - p.position.col(i)).norm();
-            pl.history[e.pair].maxOverlap =
-                overlap > 0.0
-                    ? maxOverlapForZeroForce(model.pairLaw(p.material[i], p.material[j]), overlap)
-                    : 0.0;
-        }
-    for (const auto& events : ws.formedPerThread)
-        for (const Workspace::BondEvent& e : events) {
-            const int i = pl.first[e.pair], j = pl.second[e.pair];
-            pl.bond[e.pair] = bonds.add(p.id[i], p.id[j], e.shape, s.time);
-            ++bonds.formed;
-        }
+    // Threads take chunks of pairs dynamically: the events go in pair order, whoever found them.
+    auto inPairOrder =
+        [](const std::vector<std::vector<Workspace::BondEvent>>& perThread,
+           std::vector<Workspace::BondEvent>& all) -> const std::vector<Workspace::BondEvent>& {
+        all.clear();
+        for (const auto& events : perThread) all.insert(all.end(), events.begin(), events.end());
+        std::sort(all.begin(), all.end(),
+                  [](const Workspace::BondEvent& a, const Workspace::BondEvent& b) {
+                      return a.pair < b.pair;
+                  });
+        return all;
+    };
+    for (const Workspace::BondEvent& e : inPairOrder(ws.brokenPerThread, ws.bondEvents)) {
+        const int b = pl.bond[e.pair];
+        const int i = pl.first[e.pair], j = pl.second[e.pair];
+        bonds.alive[b] = 0;
+        ++bonds.broken;
+        bonds.brokenLog.push_back({s.time, bonds.idA[b], bonds.idB[b],
+                                   0.5 * (p.position.col(i) + p.position.col(j)),
+                                   bonds.breakForce[b]});
+        pl.bond[e.pair] = -1;
+        // The pair goes on as an unbonded contact carrying no force at its current overlap.
+        const double overlap =
+            p.radius[i] + p.radius[j] - (p.position.col(j) - p.position.col(i)).norm();
+        pl.history[e.pair].maxOverlap =
+            overlap > 0.0
+                ? maxOverlapForZeroForce(model.pairLaw(p.material[i], p.material[j]), overlap)
+                : 0.0;
+    }
+    for (const Workspace::BondEvent& e : inPairOrder(ws.formedPerThread, ws.bondEvents)) {
+        const int i = pl.first[e.pair], j = pl.second[e.pair];
+        pl.bond[e.pair] = bonds.add(p.id[i], p.id[j], e.shape, s.time);
+        ++bonds.formed;
+    }
 }
 
 /// Contact of particle i with wall w, or none. Normal n points from the particle to the wall.
@@ -454,6 +469,11 @@ inline ContactResult wallContact(const Model& model, const Wall& w, const Partic
                         overlap, n, vRel, p.mass[i], dt, h);
 }
 
+/// Order of the wall totals' sums: by wall, then by particle id.
+inline bool byWallThenId(const Workspace::WallTouch& a, const Workspace::WallTouch& b) {
+    return a.wall != b.wall ? a.wall < b.wall : a.id < b.id;
+}
+
 /// Forces and torques on every particle and wall at the current positions, using the current
 /// (half-step) velocities for rates; history advances by dt unless advanceHistory is false (then
 /// every contact works on a copy and the stored histories keep their bits). Then kicks velocities
@@ -477,6 +497,13 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     ws.brokenPerThread.resize(nThreads);
     ws.reformedPerThread.assign(nThreads, 0);
     ws.wallTouchesPerThread.resize(nThreads);
+    // Cleared here, not by each thread: below the parallel threshold only thread 0 runs, and a
+    // list left from the last team step would be applied again.
+    for (int t = 0; t < nThreads; ++t) {
+        ws.formedPerThread[t].clear();
+        ws.brokenPerThread[t].clear();
+        ws.wallTouchesPerThread[t].clear();
+    }
 
 #pragma omp parallel if (n + nPairs > kParallelThreshold)
     {
@@ -485,12 +512,9 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         // 1. Pair forces, each computed once, on the lower-id particle.
         std::vector<Workspace::BondEvent>& formed = ws.formedPerThread[t];
         std::vector<Workspace::BondEvent>& broken = ws.brokenPerThread[t];
-        formed.clear();
-        broken.clear();
         std::int64_t reformed = 0;
         std::vector<Workspace::WallTouch>& wallTouches = ws.wallTouchesPerThread[t];
-        wallTouches.clear();
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, kPairChunk)
         for (int c = 0; c < nPairs; ++c) {
             const int i = pl.first[c], j = pl.second[c];
             const Vec3 d = p.position.col(j) - p.position.col(i);
@@ -541,7 +565,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         ws.reformedPerThread[t] = reformed;
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
         double vmax2 = 0.0;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, kParticleChunk)
         for (int i = 0; i < n; ++i) {
             Vec3 f = Vec3::Zero();
             Vec3 axisSum = Vec3::Zero();
@@ -579,6 +603,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         }
         ws.massPerStiffnessPerThread[t] = limit;
         speedPerThread[t] = vmax2;
+        std::sort(wallTouches.begin(), wallTouches.end(), byWallThenId);
     }
     const double minMassPerStiffness =
         *std::min_element(ws.massPerStiffnessPerThread.begin(), ws.massPerStiffnessPerThread.end());
@@ -589,14 +614,15 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     applyBondEvents(model, s, ws);
 
     // 3. Wall totals, summed in id order so they do not depend on storage order or threads.
-    // Only the particles touching a wall are listed, so this costs O(wall contacts).
+    // Only the particles touching a wall are listed, each thread's list sorted by the thread, so
+    // this merge costs O(wall contacts).
     ws.wallTouches.clear();
-    for (const auto& touches : ws.wallTouchesPerThread)
-        ws.wallTouches.insert(ws.wallTouches.end(), touches.begin(), touches.end());
-    std::sort(ws.wallTouches.begin(), ws.wallTouches.end(),
-              [](const Workspace::WallTouch& a, const Workspace::WallTouch& b) {
-                  return a.wall != b.wall ? a.wall < b.wall : a.id < b.id;
-              });
+    for (const auto& touches : ws.wallTouchesPerThread) {
+        ws.wallTouchesMerged.resize(ws.wallTouches.size() + touches.size());
+        std::merge(ws.wallTouches.begin(), ws.wallTouches.end(), touches.begin(), touches.end(),
+                   ws.wallTouchesMerged.begin(), byWallThenId);
+        ws.wallTouches.swap(ws.wallTouchesMerged);
+    }
     for (Wall& wall : s.walls) {
         wall.force.setZero();
         wall.normalForce = 0.0;

@@ -76,20 +76,22 @@ struct Workspace {
         double normal;  ///< normal force magnitude [N]
     };
     std::vector<std::vector<WallTouch>> wallTouchesPerThread;  ///< found by each thread
-    std::vector<WallTouch> wallTouches;  ///< all of them, sorted by (wall, id) for the totals
-    std::vector<int> coordination;       ///< particle–particle contacts per particle
-    std::vector<int> indexOfId;          ///< storage index of each id, −1 where absent
+    std::vector<WallTouch> wallTouches;        ///< all of them, sorted by (wall, id) for the totals
+    std::vector<WallTouch> wallTouchesMerged;  ///< merge scratch
+    std::vector<int> coordination;             ///< particle–particle contacts per particle
+    std::vector<int> indexOfId;                ///< storage index of each id, −1 where absent
     std::vector<int> cellStart, cellParticles;
     /// Neighbour rows (partner id, index) found by each thread during a rebuild.
     std::vector<std::vector<std::pair<ParticleId, int>>> rowsPerThread;
     std::vector<double> speedPerThread;             ///< max |v|² found by each thread [m²/s²]
     std::vector<double> massPerStiffnessPerThread;  ///< min m_eff/k_eff found by each thread [s²]
-    /// Bond events found by each thread during the pair loop, in contact order.
+    /// Bond events found by each thread during the pair loop (applied in pair order).
     struct BondEvent {
         int pair;
         BondShape shape;  ///< formation only
     };
     std::vector<std::vector<BondEvent>> formedPerThread, brokenPerThread;
+    std::vector<BondEvent> bondEvents;  ///< one kind of them from every thread, in pair order
     std::vector<std::int64_t> reformedPerThread;
     double contactStepLimit = 0.0;
     double minRadius = 0.0;  ///< smallest and largest radius, set by initialize() [m]

@@ -103,3 +103,93 @@ TEST(Determinism, ReorderingAndTheVerletListChangeNothing) {
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false)));
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, true)));
 }
+
+namespace {
+
+/// Walls' force totals and the state after a pour that loses most of its particles midway, so the
+/// engine goes from stepping on a team to stepping on one thread (below its parallel threshold).
+std::vector<double> pourThenShrink(int threads) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    DieSimulation sim(smallPour(3));
+    sim.startFill();
+    const Model model = sim.model();
+    for (int k = 0; k < kSteps / 2; ++k) step(model, sim.state(), sim.workspace());
+    std::vector<int> kept(200);
+    for (int i = 0; i < 200; ++i) kept[i] = 2 * i;  // every other of the lower storage indices
+    reorderParticles(sim.state(), sim.workspace(), kept);
+    std::vector<double> out;
+    for (int k = 0; k < 3; ++k) {
+        step(model, sim.state(), sim.workspace());
+        for (const Wall& w : sim.state().walls) {
+            for (int c = 0; c < 3; ++c) out.push_back(w.force[c]);
+            out.push_back(w.normalForce);
+            out.push_back(w.contacts);
+        }
+    }
+    omp_set_num_threads(saved);
+    EXPECT_LT(sim.state().particles.size() + sim.state().pairs.size(), 2000)
+        << "the shrunken bed should step on one thread";
+    EXPECT_GT(sim.state().walls[kDieWall].contacts + sim.state().walls[kLowerPunch].contacts, 10);
+    const std::vector<double> state = snapshot(sim.state());
+    out.insert(out.end(), state.begin(), state.end());
+    return out;
+}
+
+}  // namespace
+
+// Per-thread scratch (wall touches, bond events) filled while a team stepped must not be summed
+// again once the engine steps on one thread.
+TEST(Determinism, ATeamShrinkingToOneThreadLeavesNoStaleContributions) {
+    EXPECT_TRUE(bitwiseEqual(pourThenShrink(1), pourThenShrink(2)));
+}
+
+namespace {
+
+/// A pressed tablet's live bonds, break log and walls after one cycle of a fill, in key order.
+std::vector<double> compressOnThreads(const RunConfig& c, const State& fill, int threads) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    DieSimulation sim(c);
+    sim.adoptFill(fill);
+    const CompressionReport r = sim.compress({});
+    omp_set_num_threads(saved);
+    const State& s = sim.state();
+    std::vector<double> out = snapshot(s);
+    for (int b : s.bonds.byKey()) {
+        out.push_back(static_cast<double>(s.bonds.key[b]));
+        out.push_back(s.bonds.breakForce[b]);
+        out.push_back(s.bonds.force[b]);
+    }
+    for (const BrokenBond& b : s.bonds.brokenLog) {
+        out.push_back(b.time);
+        out.push_back(b.idA);
+        out.push_back(b.idB);
+        out.push_back(b.breakForce);
+    }
+    out.push_back(r.maxUpperForce);
+    EXPECT_GT(s.particles.size() + s.pairs.size(), 2000) << "the cycle should step on a team";
+    EXPECT_GT(r.bondsAtMax, 500) << "the test should form many bonds";
+    EXPECT_GT(s.bonds.broken, 10) << "the test should break bonds on unloading";
+    return out;
+}
+
+}  // namespace
+
+// Bonds form, re-form and break in pair order whatever thread found them: a bonded compaction
+// cycle above the parallel threshold ends bitwise the same on one and two threads.
+TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
+    RunConfig c;
+    c.seed = 11;
+    c.particles.count = 450;  // with its pairs above the engine's parallel threshold
+    c.die.diameter = 7e-3;
+    c.compression.minSeparation = 4.4e-3;  // 111 % of the solid height
+    c.compression.halfPeriod = 0.02;  // a fast cycle keeps the test short
+    c.bonds.minForce = 0.015;
+    c.bonds.coefficient = 3e4;  // weak bonds: some break as the tablet springs back
+    c.bonds.relaxation = 0.5;
+    DieSimulation filler(c);
+    filler.fill({});
+    const State fill = filler.state();
+    EXPECT_TRUE(bitwiseEqual(compressOnThreads(c, fill, 1), compressOnThreads(c, fill, 2)));
+}
