@@ -15,11 +15,6 @@ namespace tabletsim {
 /// Below this many particles + pairs a step runs on one thread: a parallel region costs more
 /// than it saves. Results are the same either way.
 constexpr int kParallelThreshold = 2000;
-/// Pairs and particles a thread takes at a time in the force loops: contacts cost more than
-/// candidates that do not touch, and a bed is pressed from one side, so equal static blocks leave
-/// one thread waiting. Results do not depend on who takes which chunk.
-constexpr int kPairChunk = 2048;
-constexpr int kParticleChunk = 512;
 
 std::vector<int> indexById(const ParticleStore& particles) {
     ParticleId maxId = -1;
@@ -400,7 +395,7 @@ void applyBondEvents(const Model& model, State& s, Workspace& ws) {
     PairList& pl = s.pairs;
     const ParticleStore& p = s.particles;
     for (std::int64_t n : ws.reformedPerThread) bonds.reformed += n;
-    // Threads take chunks of pairs dynamically: the events go in pair order, whoever found them.
+    // The events go in pair order, whichever thread found them.
     auto inPairOrder =
         [](const std::vector<std::vector<Workspace::BondEvent>>& perThread,
            std::vector<Workspace::BondEvent>& all) -> const std::vector<Workspace::BondEvent>& {
@@ -437,8 +432,9 @@ void applyBondEvents(const Model& model, State& s, Workspace& ws) {
 }
 
 /// Contact of particle i with wall w, or none. Normal n points from the particle to the wall.
-inline ContactResult wallContact(const Model& model, const Wall& w, const ParticleStore& p, int i,
-                                 double dt, ContactHistory& h) {
+[[gnu::always_inline]] inline ContactResult wallContact(const Model& model, const Wall& w,
+                                                        const ParticleStore& p, int i, double dt,
+                                                        ContactHistory& h) {
     if (!w.enabled) return {};
     const Vec3 x = p.position.col(i);
     const double r = p.radius[i];
@@ -449,12 +445,15 @@ inline ContactResult wallContact(const Model& model, const Wall& w, const Partic
         overlap = r - gap;
         n = -w.normal;
     } else {
-        if (x.z() < w.zMin || x.z() > w.zMax)
+        Vec3 radial = x - w.point;
+        radial.z() = 0.0;
+        const double rho2 = radial.squaredNorm();
+        // Clearly inside (a margin far above rounding): no contact, and no square root.
+        const double inside = (w.radius - r) * (1.0 - 1e-9);
+        if (x.z() < w.zMin || x.z() > w.zMax || (inside > 0.0 && rho2 < inside * inside))
             overlap = -1.0;
         else {
-            Vec3 radial = x - w.point;
-            radial.z() = 0.0;
-            const double rho = radial.norm();
+            const double rho = std::sqrt(rho2);
             overlap = r - (w.radius - rho);
             n = rho > 0.0 ? Vec3(radial / rho) : Vec3::UnitX();
         }
@@ -469,17 +468,30 @@ inline ContactResult wallContact(const Model& model, const Wall& w, const Partic
                         overlap, n, vRel, p.mass[i], dt, h);
 }
 
-/// Order of the wall totals' sums: by wall, then by particle id.
-inline bool byWallThenId(const Workspace::WallTouch& a, const Workspace::WallTouch& b) {
-    return a.wall != b.wall ? a.wall < b.wall : a.id < b.id;
+/// The contact history a force evaluation works on: the stored one, or a copy of it.
+template <bool kAdvanceHistory>
+[[gnu::always_inline]] inline ContactHistory& historyToUse(ContactHistory& stored,
+                                                           ContactHistory& scratch) {
+    if constexpr (kAdvanceHistory) {
+        return stored;
+    } else {
+        scratch = stored;
+        return scratch;
+    }
 }
 
+/// Order of the wall totals' sums: by wall, then by particle id (a function object, so that the
+/// sort inlines it).
+constexpr auto byWallThenId = [](const Workspace::WallTouch& a, const Workspace::WallTouch& b) {
+    return a.wall != b.wall ? a.wall < b.wall : a.id < b.id;
+};
+
 /// Forces and torques on every particle and wall at the current positions, using the current
-/// (half-step) velocities for rates; history advances by dt unless advanceHistory is false (then
+/// (half-step) velocities for rates; history advances by dt unless kAdvanceHistory is false (then
 /// every contact works on a copy and the stored histories keep their bits). Then kicks velocities
 /// by `kick` [s].
-void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt, double kick,
-                          bool advanceHistory) {
+template <bool kAdvanceHistory>
+void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt, double kick) {
     ParticleStore& p = s.particles;
     PairList& pl = s.pairs;
     const int n = p.size();
@@ -514,14 +526,14 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         std::vector<Workspace::BondEvent>& broken = ws.brokenPerThread[t];
         std::int64_t reformed = 0;
         std::vector<Workspace::WallTouch>& wallTouches = ws.wallTouchesPerThread[t];
-#pragma omp for schedule(static, kPairChunk)
+#pragma omp for schedule(static)
         for (int c = 0; c < nPairs; ++c) {
             const int i = pl.first[c], j = pl.second[c];
             const Vec3 d = p.position.col(j) - p.position.col(i);
             const double sumR = p.radius[i] + p.radius[j];
             const double dist2 = d.squaredNorm();
             ContactHistory scratch;
-            ContactHistory& h = advanceHistory ? pl.history[c] : (scratch = pl.history[c]);
+            ContactHistory& h = historyToUse<kAdvanceHistory>(pl.history[c], scratch);
             const int bond = pl.bond[c];
             if ((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0) {
                 h = ContactHistory{};
@@ -565,7 +577,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         ws.reformedPerThread[t] = reformed;
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
         double vmax2 = 0.0;
-#pragma omp for schedule(static, kParticleChunk)
+#pragma omp for schedule(static)
         for (int i = 0; i < n; ++i) {
             Vec3 f = Vec3::Zero();
             Vec3 axisSum = Vec3::Zero();
@@ -583,10 +595,11 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             }
             Vec3 torque = p.radius[i] * axisSum;
             for (int w = 0; w < nWalls; ++w) {
-                ContactHistory& stored = s.wallHistory[static_cast<size_t>(i) * nWalls + w];
                 ContactHistory scratch;
-                const ContactResult r = wallContact(model, s.walls[w], p, i, dt,
-                                                    advanceHistory ? stored : (scratch = stored));
+                const ContactResult r =
+                    wallContact(model, s.walls[w], p, i, dt,
+                                historyToUse<kAdvanceHistory>(
+                                    s.wallHistory[static_cast<size_t>(i) * nWalls + w], scratch));
                 f += r.force;
                 torque += p.radius[i] * r.torqueAxis;
                 if (r.normalForce != 0.0 || !r.force.isZero())
@@ -657,7 +670,7 @@ void initialize(const Model& model, State& s, Workspace& ws) {
     // The evaluation must not touch the contact histories: even with Δt = 0 the friction update
     // rotates ξ into the tangent plane and caps it, which would make a run continued from a
     // saved state differ in the last bits from one that never stopped.
-    computeForcesAndKick(model, s, ws, 0.0, 0.0, /*advanceHistory=*/false);
+    computeForcesAndKick</*kAdvanceHistory=*/false>(model, s, ws, 0.0, 0.0);
     s.dt = nextTimeStep(model.timeStep, 0.0, ws.contactStepLimit, ws.minRadius, s.maxSpeed);
 }
 
@@ -687,7 +700,7 @@ void step(const Model& model, State& s, Workspace& ws) {
         }
         buildPairs(model, s, ws);
     }
-    computeForcesAndKick(model, s, ws, dt, half, /*advanceHistory=*/true);
+    computeForcesAndKick</*kAdvanceHistory=*/true>(model, s, ws, dt, half);
     ++s.steps;
     s.dt = nextTimeStep(model.timeStep, dt, ws.contactStepLimit, ws.minRadius, s.maxSpeed);
 }

@@ -44,7 +44,7 @@ struct ContactLaw {
 
 /// exp(a·δ), or 1 for a linear law (A = 0), where it is multiplied by zero anyway: the results are
 /// the same bit for bit and a linear law costs no exponential.
-inline double exponentialTerm(const ContactLaw& law, double overlap) {
+[[gnu::always_inline]] inline double exponentialTerm(const ContactLaw& law, double overlap) {
     return law.A != 0.0 ? std::exp(law.a * overlap) : 1.0;
 }
 
@@ -57,7 +57,8 @@ struct NormalForce {
 };
 
 /// Paper variant (Eq. 1): F = B'·f(δ) with B' = 1 while the overlap grows (rate ≥ 0), B otherwise.
-inline NormalForce paperNormalForce(const ContactLaw& law, double overlap, double overlapRate) {
+[[gnu::always_inline]] inline NormalForce paperNormalForce(const ContactLaw& law, double overlap,
+                                                           double overlapRate) {
     if (overlap <= 0.0) return {};
     const double e = exponentialTerm(law, overlap);  // the one exponential of this contact and step
     const double f = law.k * overlap + law.A * (e - 1.0);
@@ -72,7 +73,8 @@ inline NormalForce paperNormalForce(const ContactLaw& law, double overlap, doubl
 /// continuous. Updates maxOverlap (the contact's history); it is reset when the contact opens (δ ≤
 /// 0). The stiffness is the steeper of f'(δ) and the unloading slope, which the next step may
 /// follow.
-inline NormalForce plasticNormalForce(const ContactLaw& law, double overlap, double& maxOverlap) {
+[[gnu::always_inline]] inline NormalForce plasticNormalForce(const ContactLaw& law, double overlap,
+                                                             double& maxOverlap) {
     if (overlap <= 0.0) {
         maxOverlap = 0.0;
         return {};
