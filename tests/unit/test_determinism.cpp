@@ -146,7 +146,8 @@ TEST(Determinism, ATeamShrinkingToOneThreadLeavesNoStaleContributions) {
 
 namespace {
 
-/// A pressed tablet's live bonds, break log and walls after one cycle of a fill, in key order.
+/// A pressed tablet after one cycle of a fill: its state, live bonds in key order, the break log
+/// and the max punch force.
 std::vector<double> compressOnThreads(const RunConfig& c, const State& fill, int threads) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
