@@ -312,6 +312,86 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
     ++s.neighborBuilds;
 }
 
+/// Reach of the wall contact list beyond contact [m]: between rebuilds of the pair list a particle
+/// moves at most half the skin, so by one built in between at most a skin; a wall moves at most
+/// half the skin before the wall list is rebuilt.
+static double wallReach(const Model& model) {
+    return 1.5 * model.skin;
+}
+
+/// Whether a particle of radius r at x may touch wall w after moving, relative to the wall, by less
+/// than `reach`: the overlap of wallContact (the same formulas) exceeds −reach.
+static bool withinReach(const Wall& w, const Vec3& x, double r, double reach) {
+    if (w.kind == Wall::Kind::kPlane) return r - (x - w.point).dot(w.normal) > -reach;
+    if (x.z() < w.zMin - reach || x.z() > w.zMax + reach) return false;
+    Vec3 radial = x - w.point;
+    radial.z() = 0.0;
+    return r - (w.radius - std::sqrt(radial.squaredNorm())) > -reach;
+}
+
+static Workspace::WallPlacement placementOf(const Wall& w) {
+    return {w.kind, w.enabled, w.point, w.normal, w.radius, w.zMin, w.zMax};
+}
+
+/// True when a wall moved more than half the skin since the wall list was built, or changed in
+/// any other way (enabled, kind, shape, extent, count).
+static bool wallsLeftTheirReach(const Model& model, const State& s, const Workspace& ws) {
+    if (ws.wallsAtBuild.size() != s.walls.size()) return true;
+    const double halfSkin = 0.5 * model.skin;
+    for (size_t w = 0; w < s.walls.size(); ++w) {
+        const Wall& now = s.walls[w];
+        const Workspace::WallPlacement& then = ws.wallsAtBuild[w];
+        if (now.kind != then.kind || now.enabled != then.enabled || now.normal != then.normal ||
+            now.radius != then.radius || now.zMin != then.zMin || now.zMax != then.zMax ||
+            (now.point - then.point).squaredNorm() > halfSkin * halfSkin)
+            return true;
+    }
+    return false;
+}
+
+/// Rebuilds the wall contact list: each particle lists the enabled walls within reach, carrying
+/// the history over; a disabled wall keeps a particle's non-zero history (it touches nothing and
+/// leaves the history as it was, as it always has). Unlisted pairs are out of reach until the next
+/// rebuild, so their history stays zero, as the force evaluation would have left it.
+static void buildWallContacts(const Model& model, State& s, Workspace& ws) {
+    const ParticleStore& p = s.particles;
+    const int n = p.size();
+    const int nWalls = static_cast<int>(s.walls.size());
+    const double reach = wallReach(model);
+    const WallContactList& old = s.wallContacts;
+    auto listed = [&](int i, int w) {
+        const Wall& wall = s.walls[w];
+        if (wall.enabled) return withinReach(wall, p.position.col(i), p.radius[i], reach);
+        const ContactHistory* h = old.find(i, w);
+        return h != nullptr && (h->maxOverlap != 0.0 || !h->tangential.isZero());
+    };
+    WallContactList next;
+    next.start.assign(n + 1, 0);
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
+    for (int i = 0; i < n; ++i) {
+        int count = 0;
+        for (int w = 0; w < nWalls; ++w) count += listed(i, w);
+        next.start[i + 1] = count;
+    }
+    std::partial_sum(next.start.begin(), next.start.end(), next.start.begin());
+    next.wall.resize(next.start[n]);
+    next.history.assign(next.start[n], ContactHistory{});
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
+    for (int i = 0; i < n; ++i) {
+        int k = next.start[i];
+        for (int w = 0; w < nWalls; ++w) {
+            if (!listed(i, w)) continue;
+            next.wall[k] = w;
+            if (const ContactHistory* h = old.find(i, w)) next.history[k] = *h;
+            ++k;
+        }
+    }
+    s.wallContacts = std::move(next);
+    ws.wallsAtBuild.clear();
+    for (const Wall& w : s.walls) ws.wallsAtBuild.push_back(placementOf(w));
+    ++ws.wallListBuilds;
+}
+
 namespace {
 
 /// Result of one body–body or body–wall contact, on the first body.
@@ -496,7 +576,6 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     PairList& pl = s.pairs;
     const int n = p.size();
     const int nPairs = pl.size();
-    const int nWalls = static_cast<int>(s.walls.size());
     ws.pairForce.resize(3, nPairs);
     ws.pairTorqueAxis.resize(3, nPairs);
     ws.pairTouching.resize(nPairs);
@@ -594,12 +673,13 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 touching += ws.pairTouching[c];
             }
             Vec3 torque = p.radius[i] * axisSum;
-            for (int w = 0; w < nWalls; ++w) {
+            // Only the walls within reach (the others are out of contact, with zero history).
+            for (int k = s.wallContacts.start[i]; k < s.wallContacts.start[i + 1]; ++k) {
+                const int w = s.wallContacts.wall[k];
                 ContactHistory scratch;
                 const ContactResult r =
                     wallContact(model, s.walls[w], p, i, dt,
-                                historyToUse<kAdvanceHistory>(
-                                    s.wallHistory[static_cast<size_t>(i) * nWalls + w], scratch));
+                                historyToUse<kAdvanceHistory>(s.wallContacts.history[k], scratch));
                 f += r.force;
                 torque += p.radius[i] * r.torqueAxis;
                 if (r.normalForce != 0.0 || !r.force.isZero())
@@ -649,9 +729,20 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     }
 }
 
+/// Particles appended since the last step start with no wall contacts listed; the next build lists
+/// those within reach.
 void ensureSizes(State& s) {
-    const size_t need = static_cast<size_t>(s.particles.size()) * s.walls.size();
-    if (s.wallHistory.size() != need) s.wallHistory.resize(need);
+    WallContactList& wc = s.wallContacts;
+    const size_t need = static_cast<size_t>(s.particles.size()) + 1;
+    if (wc.start.empty()) wc.start.push_back(0);
+    if (wc.start.size() == need) return;
+    if (wc.start.size() < need) {
+        wc.start.resize(need, wc.start.back());
+    } else {
+        wc.start.resize(need);
+        wc.wall.resize(wc.start.back());
+        wc.history.resize(wc.start.back());
+    }
 }
 
 }  // namespace
@@ -667,6 +758,7 @@ void initialize(const Model& model, State& s, Workspace& ws) {
     ws.maxRadius = rMax;
     moveWalls(s.walls, s.time, 0.0);
     buildPairs(model, s, ws);
+    buildWallContacts(model, s, ws);
     // The evaluation must not touch the contact histories: even with Δt = 0 the friction update
     // rotates ξ into the tangent plane and caps it, which would make a run continued from a
     // saved state differ in the last bits from one that never stopped.
@@ -699,6 +791,9 @@ void step(const Model& model, State& s, Workspace& ws) {
             reorderParticles(s, ws, zOrder(p, 2.0 * ws.maxRadius + model.skin));
         }
         buildPairs(model, s, ws);
+        buildWallContacts(model, s, ws);
+    } else if (wallsLeftTheirReach(model, s, ws)) {
+        buildWallContacts(model, s, ws);
     }
     computeForcesAndKick</*kAdvanceHistory=*/true>(model, s, ws, dt, half);
     ++s.steps;
@@ -708,12 +803,18 @@ void step(const Model& model, State& s, Workspace& ws) {
 void reorderParticles(State& s, Workspace& ws, const std::vector<int>& order) {
     // The pair list's storage indices go stale; it is rebuilt before the next force evaluation.
     releaseStalePairBuffers(s.pairs, ws);
-    const size_t nWalls = s.walls.size();
-    std::vector<ContactHistory> wallHistory;
-    wallHistory.reserve(order.size() * nWalls);
-    for (int i : order)
-        for (size_t w = 0; w < nWalls; ++w) wallHistory.push_back(s.wallHistory[i * nWalls + w]);
-    s.wallHistory.swap(wallHistory);
+    ensureSizes(s);
+    const WallContactList& old = s.wallContacts;
+    WallContactList wallContacts;
+    wallContacts.start.reserve(order.size() + 1);
+    for (int i : order) {
+        for (int k = old.start[i]; k < old.start[i + 1]; ++k) {
+            wallContacts.wall.push_back(old.wall[k]);
+            wallContacts.history.push_back(old.history[k]);
+        }
+        wallContacts.start.push_back(wallContacts.size());
+    }
+    s.wallContacts = std::move(wallContacts);
     s.particles.select(order);
     ws.indexOfId = indexById(s.particles);
     ws.needsRebuild = true;

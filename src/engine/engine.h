@@ -52,7 +52,7 @@ struct Model {
 struct State {
     ParticleStore particles;
     std::vector<Wall> walls;
-    std::vector<ContactHistory> wallHistory;  ///< (N x walls) history, index i·W + w
+    WallContactList wallContacts;  ///< particle–wall pairs within reach, with their history
     PairList pairs;
     BondStore bonds;
     double time = 0.0;  ///< simulated time [s]
@@ -93,6 +93,16 @@ struct Workspace {
     std::vector<std::vector<BondEvent>> formedPerThread, brokenPerThread;
     std::vector<BondEvent> bondEvents;  ///< one kind of them from every thread, in pair order
     std::vector<std::int64_t> reformedPerThread;
+    /// The walls' geometry when the wall contact list was last built: the list is rebuilt when a
+    /// wall moved more than half the skin since, or changed otherwise.
+    struct WallPlacement {
+        Wall::Kind kind;
+        bool enabled;
+        Vec3 point, normal;
+        double radius, zMin, zMax;
+    };
+    std::vector<WallPlacement> wallsAtBuild;
+    std::int64_t wallListBuilds = 0;  ///< wall contact lists built so far
     double contactStepLimit = 0.0;
     double minRadius = 0.0;  ///< smallest and largest radius, set by initialize() [m]
     double maxRadius = 0.0;

@@ -171,7 +171,11 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
         std::vector<double> wh;
         for (int i : order)
             for (hsize_t w = 0; w < nw; ++w) {
-                const ContactHistory& h = s.wallHistory[static_cast<size_t>(i) * nw + w];
+                const ContactHistory* listed =
+                    static_cast<size_t>(i) + 1 < s.wallContacts.start.size()
+                        ? s.wallContacts.find(i, static_cast<int>(w))
+                        : nullptr;
+                const ContactHistory h = listed ? *listed : ContactHistory{};
                 wh.insert(wh.end(),
                           {h.tangential.x(), h.tangential.y(), h.tangential.z(), h.maxOverlap});
             }
@@ -295,9 +299,20 @@ State readStateFile(const std::string& path, StateFileExtras* extras) {
             s.walls.push_back(wall);
         }
         const std::vector<double> wh = f.doubles("walls/history", 4 * n * nw);
-        s.wallHistory.resize(n * nw);
-        for (hsize_t k = 0; k < n * nw; ++k)
-            s.wallHistory[k] = {Vec3(wh[4 * k], wh[4 * k + 1], wh[4 * k + 2]), wh[4 * k + 3]};
+        // The file keeps every particle × wall; the list keeps the non-zero histories, and the
+        // engine's next build adds the walls within reach.
+        s.wallContacts = WallContactList{};
+        for (hsize_t i = 0; i < n; ++i) {
+            for (hsize_t w = 0; w < nw; ++w) {
+                const hsize_t k = i * nw + w;
+                const ContactHistory h{Vec3(wh[4 * k], wh[4 * k + 1], wh[4 * k + 2]),
+                                       wh[4 * k + 3]};
+                if (h.maxOverlap == 0.0 && h.tangential.isZero()) continue;
+                s.wallContacts.wall.push_back(static_cast<int>(w));
+                s.wallContacts.history.push_back(h);
+            }
+            s.wallContacts.start.push_back(s.wallContacts.size());
+        }
 
         // Pair histories and bonds go into a one-row-per-owner pair list; the engine's next
         // neighbor build carries them over by id.

@@ -33,4 +33,22 @@ struct PairList {
     int size() const { return static_cast<int>(first.size()); }
 };
 
+/// The walls each particle may touch before the list is next rebuilt, with their contact history:
+/// the entries of storage index i are start[i] … start[i + 1] − 1, in wall order. A particle–wall
+/// pair that is not listed is out of reach and its history is zero, so the die's walls cost memory
+/// and time only for the particles next to them.
+struct WallContactList {
+    std::vector<int> start = {0};  ///< (N + 1) offsets into wall/history, by storage index
+    std::vector<int> wall;         ///< wall index of each entry
+    std::vector<ContactHistory> history;
+
+    int size() const { return static_cast<int>(wall.size()); }
+    /// History of particle i with wall w, or nullptr when the pair is not listed.
+    const ContactHistory* find(int i, int w) const {
+        for (int k = start[i]; k < start[i + 1]; ++k)
+            if (wall[k] == w) return &history[k];
+        return nullptr;
+    }
+};
+
 }  // namespace tabletsim

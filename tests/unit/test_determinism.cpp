@@ -194,3 +194,64 @@ TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     const State fill = filler.state();
     EXPECT_TRUE(bitwiseEqual(compressOnThreads(c, fill, 1), compressOnThreads(c, fill, 2)));
 }
+
+namespace {
+
+/// A short compaction of one fill with the given skin [m] (≤ 0: the default): the state, the
+/// walls' totals and the max punch force; also how the wall contact list was kept.
+struct PressedWithSkin {
+    std::vector<double> values;
+    std::int64_t pairBuilds = 0, wallListBuilds = 0;
+    int wallEntries = 0, wallPairs = 0;
+};
+
+PressedWithSkin compressWithSkin(RunConfig c, const State& fill, double skin) {
+    if (skin > 0.0) c.skin = skin;
+    DieSimulation sim(c);
+    sim.adoptFill(fill);
+    const std::int64_t pairBuildsBefore = sim.state().neighborBuilds;
+    const std::int64_t wallBuildsBefore = sim.workspace().wallListBuilds;
+    const CompressionReport r = sim.compress({});
+    PressedWithSkin out;
+    out.values = snapshot(sim.state());
+    for (const Wall& w : sim.state().walls) {
+        for (int k = 0; k < 3; ++k) out.values.push_back(w.force[k]);
+        out.values.push_back(w.normalForce);
+        out.values.push_back(w.contacts);
+    }
+    out.values.push_back(r.maxUpperForce);
+    out.values.push_back(r.maxLowerForce);
+    out.pairBuilds = sim.state().neighborBuilds - pairBuildsBefore;
+    out.wallListBuilds = sim.workspace().wallListBuilds - wallBuildsBefore;
+    out.wallEntries = sim.state().wallContacts.size();
+    out.wallPairs = sim.state().particles.size() * static_cast<int>(sim.state().walls.size());
+    EXPECT_GT(r.maxUpperForce, 0.0) << "the punch should press the bed";
+    return out;
+}
+
+}  // namespace
+
+// The engine evaluates a wall only for the particles listed within its reach; the list is rebuilt
+// when the particles' Verlet list is, and when a wall (the moving punch) has moved half the skin.
+// A compaction with the default skin ends bitwise where the reference path (no skin: both lists
+// rebuilt at every step) does.
+TEST(Determinism, TheWallContactListChangesNothingAsThePunchMoves) {
+    RunConfig c;
+    c.seed = 4;
+    c.particles.count = 250;
+    c.die.diameter = 6e-3;
+    c.compression.minSeparation = 3.0e-3;
+    c.compression.halfPeriod = 0.005;  // a fast stroke: the punch outruns the particles' rebuilds
+    DieSimulation filler(c);
+    filler.fill({});
+    const State fill = filler.state();
+    const PressedWithSkin verlet = compressWithSkin(c, fill, 0.0);
+    const PressedWithSkin reference = compressWithSkin(c, fill, 1e-12);
+    EXPECT_TRUE(bitwiseEqual(reference.values, verlet.values));
+    EXPECT_EQ(reference.wallListBuilds, reference.pairBuilds)
+        << "the reference path rebuilds both lists at every step";
+    EXPECT_GT(verlet.wallListBuilds, verlet.pairBuilds)
+        << "the moving punch should trigger rebuilds of its own";
+    EXPECT_LT(verlet.wallEntries, verlet.wallPairs / 2)
+        << "most particle–wall pairs are out of reach";
+}
