@@ -234,6 +234,15 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
     // is the same for any thread count.
     const int nThreads = omp_get_max_threads();
     ws.rowsPerThread.resize(nThreads);
+    // About as many pairs as last time, plus room to grow without a doubling copy; reserved by the
+    // calling thread, so that the rows live in its malloc arena and their memory is reused after
+    // the rebuild (another thread's arena keeps it).
+    for (int t = 0; t < nThreads; ++t) {
+        const std::int64_t share = static_cast<std::int64_t>(n) * (t + 1) / nThreads -
+                                   static_cast<std::int64_t>(n) * t / nThreads;
+        ws.rowsPerThread[t].clear();
+        ws.rowsPerThread[t].reserve(oldPairs * share / std::max(n, 1) * 9 / 8 + 64);
+    }
 #pragma omp parallel num_threads(nThreads)
     {
         const int t = omp_get_thread_num(), team = omp_get_num_threads();
@@ -241,8 +250,6 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         const int end = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
         std::vector<std::pair<ParticleId, int>>& rows = ws.rowsPerThread[t];
         rows.clear();
-        // About as many pairs as last time, plus room to grow without a doubling copy.
-        rows.reserve(oldPairs * (end - begin) / std::max(n, 1) * 9 / 8 + 64);
         for (int i = begin; i < end; ++i) {
             const size_t rowBegin = rows.size();
             auto add = [&](int j) { rows.emplace_back(p.id[j], j); };
@@ -285,8 +292,8 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
                 }
             }
         }
-        std::vector<std::pair<ParticleId, int>>().swap(rows);
     }
+    for (auto& rows : ws.rowsPerThread) std::vector<std::pair<ParticleId, int>>().swap(rows);
     const int nPairs = next.rowStart[n];
 
     // Incoming lists: for each particle, the pairs where it is `second`, in owner-id order.
