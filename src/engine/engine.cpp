@@ -248,8 +248,7 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         const int t = omp_get_thread_num(), team = omp_get_num_threads();
         const int begin = static_cast<int>(static_cast<std::int64_t>(n) * t / team);
         const int end = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
-        std::vector<std::pair<ParticleId, int>>& rows = ws.rowsPerThread[t];
-        rows.clear();
+        std::vector<std::pair<ParticleId, int>>& rows = ws.rowsPerThread[t];  // reserved, empty
         for (int i = begin; i < end; ++i) {
             const size_t rowBegin = rows.size();
             auto add = [&](int j) { rows.emplace_back(p.id[j], j); };
@@ -370,7 +369,7 @@ static void buildWallContacts(const Model& model, State& s, Workspace& ws) {
         const Wall& wall = s.walls[w];
         if (wall.enabled) return withinReach(wall, p.position.col(i), p.radius[i], reach);
         const ContactHistory* h = old.find(i, w);
-        return h != nullptr && (h->maxOverlap != 0.0 || !h->tangential.isZero());
+        return h != nullptr && !h->isZero();
     };
     WallContactList next;
     next.start.assign(n + 1, 0);

@@ -186,7 +186,7 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
         std::vector<double> pairHist;
         for (int c = 0; c < s.pairs.size(); ++c) {
             const ContactHistory& h = s.pairs.history[c];
-            if (h.maxOverlap == 0.0 && h.tangential.isZero()) continue;
+            if (h.isZero()) continue;
             pairIds.insert(pairIds.end(), {p.id[s.pairs.first[c]], p.id[s.pairs.second[c]]});
             pairHist.insert(pairHist.end(),
                             {h.tangential.x(), h.tangential.y(), h.tangential.z(), h.maxOverlap});
@@ -307,7 +307,7 @@ State readStateFile(const std::string& path, StateFileExtras* extras) {
                 const hsize_t k = i * nw + w;
                 const ContactHistory h{Vec3(wh[4 * k], wh[4 * k + 1], wh[4 * k + 2]),
                                        wh[4 * k + 3]};
-                if (h.maxOverlap == 0.0 && h.tangential.isZero()) continue;
+                if (h.isZero()) continue;
                 s.wallContacts.wall.push_back(static_cast<int>(w));
                 s.wallContacts.history.push_back(h);
             }

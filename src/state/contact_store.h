@@ -13,6 +13,9 @@ namespace tabletsim {
 struct ContactHistory {
     Vec3 tangential = Vec3::Zero();  ///< elastic tangential displacement ξ [m] (MODEL.md §3)
     double maxOverlap = 0.0;         ///< δ_max of plastic unloading [m] (MODEL.md §2)
+
+    /// True for the history of a contact that is not touching (nothing to remember).
+    bool isZero() const { return maxOverlap == 0.0 && tangential.isZero(); }
 };
 
 /// Candidate particle pairs (a Verlet list) with their history, in rows: row i holds the partners j
