@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -405,8 +406,9 @@ struct ContactResult {
     Vec3 force = Vec3::Zero();       ///< [N]
     Vec3 torqueAxis = Vec3::Zero();  ///< n × F_t; torque = R·(n × F_t) [N]
     double normalForce = 0.0;        ///< [N]
-    double massPerStiffness = std::numeric_limits<double>::infinity();  ///< m_eff/k_eff [s²]
-    double loadingForce = 0.0;  ///< f(δ), for bond formation [N]
+    double effectiveMass = 0.0;      ///< m_eff, for the time-step rule [kg]
+    double stiffness = 0.0;          ///< k_eff, for the time-step rule (none when ≤ 0) [N/m]
+    double loadingForce = 0.0;       ///< f(δ), for bond formation [N]
     bool bondBroke = false;
 };
 
@@ -428,7 +430,8 @@ struct ContactResult {
     out.force = -normal.force * n + ft;
     out.torqueAxis = n.cross(ft);
     out.normalForce = normal.force;
-    out.massPerStiffness = massPerStiffness(mEff, normal.stiffness);
+    out.effectiveMass = mEff;
+    out.stiffness = normal.stiffness;
     out.loadingForce = normal.loadingForce;
     return out;
 }
@@ -450,7 +453,8 @@ struct ContactResult {
         const bool movingAwayFromRest = (r - shape.relaxedDistance) * rRate >= 0.0;
         applied *= movingAwayFromRest ? 1.0 : law.B;
     }
-    out.massPerStiffness = massPerStiffness(mEff, bf.stiffness);
+    out.effectiveMass = mEff;
+    out.stiffness = bf.stiffness;
     if (bondBreaks(applied, shape.breakForce)) {
         out.bondBroke = true;
         bonds.force[b] = 0.0;
@@ -572,6 +576,34 @@ constexpr auto byWallThenId = [](const Workspace::WallTouch& a, const Workspace:
     return a.wall != b.wall ? a.wall < b.wall : a.id < b.id;
 };
 
+/// Orders one thread's wall touches by (wall, id), as byWallThenId sorts them. They arrive in
+/// storage order, walls ascending within a particle: a stable counting sort by wall, then each
+/// wall's run sorted by id unless it already is (storage is id order until a bed is re-sorted along
+/// the Z curve, e.g. always in the paper's tablet). Keys are unique (a particle touches a wall
+/// once), so the result is the sorted order whichever way it was reached.
+static void orderByWallThenId(std::vector<Workspace::WallTouch>& touches,
+                              std::vector<Workspace::WallTouch>& scratch, int nWalls) {
+    constexpr int kMaxCountedWalls = 16;
+    if (nWalls > kMaxCountedWalls) {
+        std::sort(touches.begin(), touches.end(), byWallThenId);
+        return;
+    }
+    std::array<int, kMaxCountedWalls + 1> start{};
+    for (const Workspace::WallTouch& t : touches) ++start[t.wall + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    scratch.resize(touches.size());
+    std::array<int, kMaxCountedWalls + 1> fill = start;
+    for (const Workspace::WallTouch& t : touches) scratch[fill[t.wall]++] = t;
+    const auto byId = [](const Workspace::WallTouch& x, const Workspace::WallTouch& y) {
+        return x.id < y.id;
+    };
+    for (int w = 0; w < nWalls; ++w) {
+        const auto first = scratch.begin() + start[w], last = scratch.begin() + start[w + 1];
+        if (!std::is_sorted(first, last, byId)) std::sort(first, last, byId);
+    }
+    touches.swap(scratch);
+}
+
 /// Forces and torques on every particle and wall at the current positions, using the current
 /// (half-step) velocities for rates; history advances by dt unless kAdvanceHistory is false (then
 /// every contact works on a copy and the stored histories keep their bits). Then kicks velocities
@@ -594,6 +626,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     ws.brokenPerThread.resize(nThreads);
     ws.reformedPerThread.assign(nThreads, 0);
     ws.wallTouchesPerThread.resize(nThreads);
+    ws.wallTouchScratchPerThread.resize(nThreads);
     // Cleared here, not by each thread: below the parallel threshold only thread 0 runs, and a
     // list left from the last team step would be applied again.
     for (int t = 0; t < nThreads; ++t) {
@@ -605,7 +638,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
 #pragma omp parallel if (n + nPairs > kParallelThreshold)
     {
         const int t = omp_get_thread_num();
-        double limit = std::numeric_limits<double>::infinity();
+        StepLimitMinimum limit;
         // 1. Pair forces, each computed once, on the lower-id particle.
         std::vector<Workspace::BondEvent>& formed = ws.formedPerThread[t];
         std::vector<Workspace::BondEvent>& broken = ws.brokenPerThread[t];
@@ -657,7 +690,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             ws.pairForce.col(c) = r.force;
             ws.pairTorqueAxis.col(c) = r.torqueAxis;
             ws.pairTouching[c] = 1;
-            limit = std::min(limit, r.massPerStiffness);
+            limit.add(r.effectiveMass, r.stiffness);
         }
         ws.reformedPerThread[t] = reformed;
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
@@ -690,7 +723,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 torque += p.radius[i] * r.torqueAxis;
                 if (r.normalForce != 0.0 || !r.force.isZero())
                     wallTouches.push_back({p.id[i], w, -r.force, r.normalForce});
-                limit = std::min(limit, r.massPerStiffness);
+                limit.add(r.effectiveMass, r.stiffness);
             }
             f += p.mass[i] * model.gravity;
             p.force.col(i) = f;
@@ -700,9 +733,10 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             p.angularVelocity.col(i) += kick * torque / p.inertia[i];
             vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
         }
-        ws.massPerStiffnessPerThread[t] = limit;
+        ws.massPerStiffnessPerThread[t] = limit.massPerStiffness;
         speedPerThread[t] = vmax2;
-        std::sort(wallTouches.begin(), wallTouches.end(), byWallThenId);
+        orderByWallThenId(wallTouches, ws.wallTouchScratchPerThread[t],
+                          static_cast<int>(s.walls.size()));
     }
     const double minMassPerStiffness =
         *std::min_element(ws.massPerStiffnessPerThread.begin(), ws.massPerStiffnessPerThread.end());

@@ -78,8 +78,9 @@ struct Workspace {
     std::vector<std::vector<WallTouch>> wallTouchesPerThread;  ///< found by each thread
     std::vector<WallTouch> wallTouches;        ///< all of them, sorted by (wall, id) for the totals
     std::vector<WallTouch> wallTouchesMerged;  ///< merge scratch
-    std::vector<int> coordination;             ///< particle–particle contacts per particle
-    std::vector<int> indexOfId;                ///< storage index of each id, −1 where absent
+    std::vector<std::vector<WallTouch>> wallTouchScratchPerThread;  ///< ordering scratch
+    std::vector<int> coordination;  ///< particle–particle contacts per particle
+    std::vector<int> indexOfId;     ///< storage index of each id, −1 where absent
     std::vector<int> cellStart, cellParticles;
     /// Neighbour rows (partner id, index) found by each thread during a rebuild.
     std::vector<std::vector<std::pair<ParticleId, int>>> rowsPerThread;

@@ -22,12 +22,37 @@ inline double contactStepLimit(double stiffnessFactor, double effectiveMass, dou
                            : std::numeric_limits<double>::infinity();
 }
 
-/// m_eff/k_eff of one contact [s²]: the engine keeps the minimum over contacts and takes one square
-/// root, C_c·√(min m_eff/k_eff), which equals the minimum of contactStepLimit bit for bit (the
-/// rounded square root and the product are monotonic).
+/// m_eff/k_eff of one contact [s²]: the engine keeps the minimum over contacts (StepLimitMinimum,
+/// below) and takes one square root, C_c·√(min m_eff/k_eff), which equals the minimum of
+/// contactStepLimit bit for bit (the rounded square root and the product are monotonic).
 inline double massPerStiffness(double effectiveMass, double stiffness) {
     return stiffness > 0.0 ? effectiveMass / stiffness : std::numeric_limits<double>::infinity();
 }
+
+/// The running minimum of m_eff/k_eff over the contacts of a step [s²], equal bit for bit to the
+/// minimum of massPerStiffness, with a division only for a contact that may lower it. A contact
+/// is skipped when m·k_min ≥ m_min·k·(1 + 10⁻¹⁴): then m/k > m_min/k_min·(1 + 10⁻¹⁴ − 4ε) in exact
+/// arithmetic (each of the two products and the factor rounds by at most ε = 2⁻⁵³, ε ≈ 1.1·10⁻¹⁶),
+/// so its rounded quotient cannot be below the rounded minimum. The first contact with k > 0
+/// always passes (k_min starts at 0).
+struct StepLimitMinimum {
+    double massPerStiffness = std::numeric_limits<double>::infinity();  ///< min m_eff/k_eff [s²]
+    double mass = 1.0;       ///< m_eff of the contact that set it [kg]
+    double stiffness = 0.0;  ///< its k_eff [N/m]
+
+    /// Takes one contact's effective mass [kg] and stiffness [N/m] (no limit when k ≤ 0).
+    [[gnu::always_inline]] void add(double effectiveMass, double contactStiffness) {
+        if (!(contactStiffness > 0.0) ||
+            effectiveMass * stiffness >= mass * contactStiffness * (1.0 + 1e-14))
+            return;
+        const double q = effectiveMass / contactStiffness;
+        if (q < massPerStiffness) {
+            massPerStiffness = q;
+            mass = effectiveMass;
+            stiffness = contactStiffness;
+        }
+    }
+};
 
 /// Effective mass of a pair m_i·m_j/(m_i + m_j) [kg]; a wall has infinite mass (pass m_j ≤ 0).
 inline double effectiveMass(double mi, double mj) {

@@ -21,7 +21,8 @@ RunConfig smallPour(std::uint64_t seed) {
     return c;
 }
 
-/// Bytes of the final state in id order: positions, velocities, angular velocities, forces.
+/// Bytes of the final state in id order: positions, velocities, angular velocities, forces; then
+/// each wall's totals (force, normal force, contacts), summed in id order whatever the storage.
 std::vector<double> snapshot(const State& s) {
     const std::vector<int> byId = indexById(s.particles);
     std::vector<double> out;
@@ -30,6 +31,11 @@ std::vector<double> snapshot(const State& s) {
         for (const Matrix3X* m : {&s.particles.position, &s.particles.velocity,
                                   &s.particles.angularVelocity, &s.particles.force})
             for (int c = 0; c < 3; ++c) out.push_back((*m)(c, i));
+    }
+    for (const Wall& w : s.walls) {
+        for (int c = 0; c < 3; ++c) out.push_back(w.force[c]);
+        out.push_back(w.normalForce);
+        out.push_back(w.contacts);
     }
     out.push_back(s.time);
     return out;
