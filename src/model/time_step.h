@@ -45,7 +45,7 @@ struct StepLimitMinimum {
         if (!(contactStiffness > 0.0) ||
             effectiveMass * stiffness >= mass * contactStiffness * (1.0 + 1e-14))
             return;
-        const double q = effectiveMass / contactStiffness;
+        const double q = tabletsim::massPerStiffness(effectiveMass, contactStiffness);
         if (q < massPerStiffness) {
             massPerStiffness = q;
             mass = effectiveMass;
