@@ -315,6 +315,7 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         if (b >= 0) b = bondMap[b];
     s.pairs = std::move(next);
     ws.referencePosition = p.position;
+    ws.storageInIdOrder = std::is_sorted(p.id.begin(), p.id.end());
     ws.needsRebuild = false;
     ++s.neighborBuilds;
 }
@@ -614,11 +615,24 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     PairList& pl = s.pairs;
     const int n = p.size();
     const int nPairs = pl.size();
-    ws.pairForce.resize(3, nPairs);
-    ws.pairTorqueAxis.resize(3, nPairs);
-    ws.pairTouching.resize(nPairs);
-    ws.coordination.resize(n);
     const int nThreads = omp_get_max_threads();
+    // On one thread, with storage in id order, each pair adds its force to both particles as it
+    // is computed: pairs come in row order, so every particle receives its incoming pairs (by
+    // owner id) and then its own row (by partner id), the order in which a team's per-particle
+    // loop sums them from the per-pair buffers. The same sums bit for bit, with no buffers.
+    const bool scatter = (nThreads == 1 || n + nPairs <= kParallelThreshold) && ws.storageInIdOrder;
+    if (scatter) {
+        ws.pairForce = Matrix3X();
+        ws.pairTorqueAxis = Matrix3X();
+        p.force.setZero();   // pair force sums first
+        p.torque.setZero();  // sums of n × F_t first
+        ws.coordination.assign(n, 0);
+    } else {
+        ws.pairForce.resize(3, nPairs);
+        ws.pairTorqueAxis.resize(3, nPairs);
+        ws.coordination.resize(n);
+    }
+    ws.pairTouching.resize(nPairs);
     ws.massPerStiffnessPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
     std::vector<double>& speedPerThread = ws.speedPerThread;
     speedPerThread.assign(nThreads, 0.0);
@@ -635,7 +649,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         ws.wallTouchesPerThread[t].clear();
     }
 
-#pragma omp parallel if (n + nPairs > kParallelThreshold)
+#pragma omp parallel if (!scatter && n + nPairs > kParallelThreshold)
     {
         const int t = omp_get_thread_num();
         StepLimitMinimum limit;
@@ -655,9 +669,11 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             const int bond = pl.bond[c];
             if ((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0) {
                 h = ContactHistory{};
-                ws.pairForce.col(c).setZero();
-                ws.pairTorqueAxis.col(c).setZero();
                 ws.pairTouching[c] = 0;
+                if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
+                    ws.pairForce.col(c).setZero();
+                    ws.pairTorqueAxis.col(c).setZero();
+                }
                 continue;
             }
             const double dist = std::sqrt(dist2);
@@ -687,9 +703,18 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 if (model.bondsEnabled && bondForms(model.bond, r.loadingForce))
                     formed.push_back({c, shapeBond(model.bond, p.radius[i], p.radius[j], dist)});
             }
-            ws.pairForce.col(c) = r.force;
-            ws.pairTorqueAxis.col(c) = r.torqueAxis;
             ws.pairTouching[c] = 1;
+            if (scatter) {
+                p.force.col(i) += r.force;
+                p.force.col(j) -= r.force;
+                p.torque.col(i) += r.torqueAxis;
+                p.torque.col(j) += r.torqueAxis;
+                ++ws.coordination[i];
+                ++ws.coordination[j];
+            } else {
+                ws.pairForce.col(c) = r.force;
+                ws.pairTorqueAxis.col(c) = r.torqueAxis;
+            }
             limit.add(r.effectiveMass, r.stiffness);
         }
         ws.reformedPerThread[t] = reformed;
@@ -700,16 +725,22 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             Vec3 f = Vec3::Zero();
             Vec3 axisSum = Vec3::Zero();
             int touching = 0;
-            for (int k = pl.incomingStart[i]; k < pl.incomingStart[i + 1]; ++k) {
-                const int c = pl.incoming[k];
-                f -= ws.pairForce.col(c);
-                axisSum += ws.pairTorqueAxis.col(c);
-                touching += ws.pairTouching[c];
-            }
-            for (int c = pl.rowStart[i]; c < pl.rowStart[i + 1]; ++c) {
-                f += ws.pairForce.col(c);
-                axisSum += ws.pairTorqueAxis.col(c);
-                touching += ws.pairTouching[c];
+            if (scatter) {
+                f = p.force.col(i);
+                axisSum = p.torque.col(i);
+                touching = ws.coordination[i];
+            } else {
+                for (int k = pl.incomingStart[i]; k < pl.incomingStart[i + 1]; ++k) {
+                    const int c = pl.incoming[k];
+                    f -= ws.pairForce.col(c);
+                    axisSum += ws.pairTorqueAxis.col(c);
+                    touching += ws.pairTouching[c];
+                }
+                for (int c = pl.rowStart[i]; c < pl.rowStart[i + 1]; ++c) {
+                    f += ws.pairForce.col(c);
+                    axisSum += ws.pairTorqueAxis.col(c);
+                    touching += ws.pairTouching[c];
+                }
             }
             Vec3 torque = p.radius[i] * axisSum;
             // Only the walls within reach (the others are out of contact, with zero history).

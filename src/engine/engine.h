@@ -65,8 +65,8 @@ struct State {
 /// Per-step scratch and caches owned by the engine; never needed to continue a run.
 struct Workspace {
     Matrix3X referencePosition;  ///< positions at the last neighbor build [m]
-    Matrix3X pairForce;          ///< (3 x pairs) force on `first` [N]
-    Matrix3X pairTorqueAxis;     ///< (3 x pairs) n × F_t; torque on a side = R·(n × F_t) [N]
+    Matrix3X pairForce;       ///< (3 x pairs) force on `first` [N]; empty when one thread scatters
+    Matrix3X pairTorqueAxis;  ///< (3 x pairs) n × F_t; torque on a side = R·(n × F_t) [N]; ditto
     std::vector<std::uint8_t> pairTouching;  ///< 1 where the pair is in contact
     /// One particle touching one wall in the last force evaluation.
     struct WallTouch {
@@ -108,6 +108,9 @@ struct Workspace {
     double minRadius = 0.0;  ///< smallest and largest radius, set by initialize() [m]
     double maxRadius = 0.0;
     bool needsRebuild = true;
+    /// Storage indices in id order at the last neighbour build (then one thread sums each pair's
+    /// force into its particles as it goes, without the per-pair buffers).
+    bool storageInIdOrder = false;
 };
 
 /// Kinetic energy per particle and the global sums, in id order (deterministic).

@@ -205,5 +205,7 @@ TEST(BondLaw, PairPressedThenPulledFormsReformsAndBreaksWhereExpected) {
     while (pair.distance() > S - 1e-5) pair.stepAt(-speed);
     EXPECT_LT(pair.bond(), 0);
     const double overlap = S - pair.distance();
-    EXPECT_NEAR(-pair.ws.pairForce(0, 0), kLaw.force(overlap), 1e-9 * kLaw.force(overlap) + 1e-15);
+    // No gravity: the force on the first sphere is the pair's.
+    const double pushApart = -pair.s.particles.force(0, 0);
+    EXPECT_NEAR(pushApart, kLaw.force(overlap), 1e-9 * kLaw.force(overlap) + 1e-15);
 }

@@ -103,11 +103,13 @@ TEST(Determinism, OneAndTwoThreadsAndZOrderResortingGiveTheSameState) {
 }
 
 // The plain reference path (a neighbour search at every step, no skin) against the Verlet list,
-// and an arbitrary storage permutation midway.
+// and an arbitrary storage permutation midway, on a team and on one thread (which adds each pair's
+// force to its particles as it goes only while storage is in id order).
 TEST(Determinism, ReorderingAndTheVerletListChangeNothing) {
     const std::vector<double> reference = pour(3, 2, kSteps, false, Neighbors::kSearchEveryStep);
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false)));
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, true)));
+    EXPECT_TRUE(bitwiseEqual(reference, pour(3, 1, kSteps, true)));
 }
 
 namespace {
@@ -162,6 +164,9 @@ std::vector<double> compressOnThreads(const RunConfig& c, const State& fill, int
     const CompressionReport r = sim.compress({});
     omp_set_num_threads(saved);
     const State& s = sim.state();
+    if (threads == 1)
+        EXPECT_TRUE(sim.workspace().storageInIdOrder)
+            << "one thread should add each pair's force to its particles as it goes";
     std::vector<double> out = snapshot(s);
     for (int b : s.bonds.byKey()) {
         out.push_back(static_cast<double>(s.bonds.key[b]));
