@@ -125,7 +125,8 @@ struct EnergySummary {
 void resolveModel(Model& model, const ParticleStore& particles, const std::vector<Wall>& walls);
 
 /// Builds caches, evaluates forces at the current state without advancing history and picks Δt.
-/// Call after the particle set or the walls changed outside step().
+/// Call after the particle set or the walls changed outside step(). Keeps the storage order: a
+/// resumed run puts the interrupted run's forces back by storage index afterwards.
 void initialize(const Model& model, State& state, Workspace& ws);
 
 /// One velocity-Verlet step of length state.dt: half kick, drift, walls to t + Δt, forces, half
