@@ -620,7 +620,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     // is computed: pairs come in row order, so every particle receives its incoming pairs (by
     // owner id) and then its own row (by partner id), the order in which a team's per-particle
     // loop sums them from the per-pair buffers. The same sums bit for bit, with no buffers.
-    const bool scatter = (nThreads == 1 || n + nPairs <= kParallelThreshold) && ws.storageInIdOrder;
+    const bool team = nThreads > 1 && n + nPairs > kParallelThreshold;
+    const bool scatter = !team && ws.storageInIdOrder;
     if (scatter) {
         ws.pairForce = Matrix3X();
         ws.pairTorqueAxis = Matrix3X();
@@ -649,7 +650,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         ws.wallTouchesPerThread[t].clear();
     }
 
-#pragma omp parallel if (!scatter && n + nPairs > kParallelThreshold)
+#pragma omp parallel if (team)
     {
         const int t = omp_get_thread_num();
         StepLimitMinimum limit;
@@ -724,12 +725,11 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         for (int i = 0; i < n; ++i) {
             Vec3 f = Vec3::Zero();
             Vec3 axisSum = Vec3::Zero();
-            int touching = 0;
-            if (scatter) {
+            if (scatter) {  // the pair loop summed forces and contact counts already
                 f = p.force.col(i);
                 axisSum = p.torque.col(i);
-                touching = ws.coordination[i];
             } else {
+                int touching = 0;
                 for (int k = pl.incomingStart[i]; k < pl.incomingStart[i + 1]; ++k) {
                     const int c = pl.incoming[k];
                     f -= ws.pairForce.col(c);
@@ -741,6 +741,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     axisSum += ws.pairTorqueAxis.col(c);
                     touching += ws.pairTouching[c];
                 }
+                ws.coordination[i] = touching;
             }
             Vec3 torque = p.radius[i] * axisSum;
             // Only the walls within reach (the others are out of contact, with zero history).
@@ -759,7 +760,6 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             f += p.mass[i] * model.gravity;
             p.force.col(i) = f;
             p.torque.col(i) = torque;
-            ws.coordination[i] = touching;
             p.velocity.col(i) += kick * f / p.mass[i];
             p.angularVelocity.col(i) += kick * torque / p.inertia[i];
             vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
