@@ -14,6 +14,7 @@ add_executable(unit_tests
   unit/test_compaction_analysis.cpp
   unit/test_time_step.cpp
   unit/test_exp.cpp
+  unit/test_bonded_kernel.cpp
 )
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(unit_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <numeric>
 
@@ -479,6 +480,23 @@ struct ContactResult {
     return out;
 }
 
+/// The vector kernel's entry e as bondedPairForce returns it (plastic unloading); takes over its ξ
+/// and the bond's applied force, as bondedPairForce writes them.
+[[gnu::always_inline]] inline ContactResult kernelResult(const BondedKernelOutput& o, int e,
+                                                         BondStore& bonds, int b,
+                                                         ContactHistory& h) {
+    ContactResult out;
+    out.effectiveMass = o.mEff[e];
+    out.stiffness = o.stiffness[e];
+    out.bondBroke = o.broke[e] != 0.0;
+    h.tangential = Vec3(o.xi0[e], o.xi1[e], o.xi2[e]);
+    bonds.force[b] = o.applied[e];
+    out.force = Vec3(o.fx[e], o.fy[e], o.fz[e]);
+    out.torqueAxis = Vec3(o.ax[e], o.ay[e], o.az[e]);
+    out.normalForce = o.applied[e];
+    return out;
+}
+
 /// After the parallel pair loop: forms and breaks bonds in contact order (the same for any thread
 /// count), counts re-formings, logs breaks.
 void applyBondEvents(const Model& model, State& s, Workspace& ws) {
@@ -605,6 +623,59 @@ static void orderByWallThenId(std::vector<Workspace::WallTouch>& touches,
     touches.swap(scratch);
 }
 
+/// Whether this step's bonded pairs go through the vector kernel: there are bonds (a bed without
+/// them allocates nothing for it), plastic unloading (the kernel's law), one pellet material (one
+/// set of constants for the batch), and a processor with vector gathers (AVX2 or AVX-512; the
+/// kernel's generic loop runs ~10 % slower than the scalar one).
+static bool usesBondedKernel(const Model& model, const State& s) {
+    const ParticleStore& p = s.particles;
+    return model.vectorKernel && !s.bonds.key.empty() && widestKernelIsa() != KernelIsa::kGeneric &&
+           model.unloading == Unloading::kPlastic && p.size() > 0 &&
+           std::all_of(p.material.begin(), p.material.end(),
+                       [&](std::uint8_t m) { return m == p.material.front(); });
+}
+
+/// Lists the bonded pairs in pair order (ws.bondedPairs, ws.bondedEntry), sizes the kernel's
+/// output and returns its input for this step.
+static BondedKernelInput bondedBatch(const Model& model, const State& s, Workspace& ws, double dt) {
+    const PairList& pl = s.pairs;
+    const ParticleStore& p = s.particles;
+    const int nPairs = pl.size();
+    ws.bondedPairs.clear();
+    ws.bondedEntry.resize(nPairs);
+    for (int c = 0; c < nPairs; ++c) {
+        ws.bondedEntry[c] = pl.bond[c] >= 0 ? static_cast<int>(ws.bondedPairs.size()) : -1;
+        if (pl.bond[c] >= 0) ws.bondedPairs.push_back(c);
+    }
+    const int count = static_cast<int>(ws.bondedPairs.size());
+    ws.bonded.resize(count);
+    const int m = p.material.front();
+    const ContactLaw& law = model.pairLaw(m, m);
+    // The kernel reads ξ as doubles 0–2 of each 4-double history.
+    static_assert(sizeof(ContactHistory) == 4 * sizeof(double) &&
+                  offsetof(ContactHistory, tangential) == 0);
+    return {count,
+            ws.bondedPairs.data(),
+            pl.first.data(),
+            pl.second.data(),
+            pl.bond.data(),
+            p.position.data(),
+            p.velocity.data(),
+            p.angularVelocity.data(),
+            p.radius.data(),
+            p.mass.data(),
+            s.bonds.formDistance.data(),
+            s.bonds.relaxedDistance.data(),
+            s.bonds.breakForce.data(),
+            reinterpret_cast<const double*>(pl.history.data()),
+            law.k,
+            law.a,
+            law.A,
+            model.bond.dampingRatio,
+            model.pairFriction(m, m),
+            dt};
+}
+
 /// Forces and torques on every particle and wall at the current positions, using the current
 /// (half-step) velocities for rates; history advances by dt unless kAdvanceHistory is false (then
 /// every contact works on a copy and the stored histories keep their bits). Then kicks velocities
@@ -634,6 +705,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         ws.coordination.resize(n);
     }
     ws.pairTouching.resize(nPairs);
+    const bool kernel = usesBondedKernel(model, s);
+    const BondedKernelInput batch = kernel ? bondedBatch(model, s, ws, dt) : BondedKernelInput{};
     ws.massPerStiffnessPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
     std::vector<double>& speedPerThread = ws.speedPerThread;
     speedPerThread.assign(nThreads, 0.0);
@@ -659,50 +732,72 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         std::vector<Workspace::BondEvent>& broken = ws.brokenPerThread[t];
         std::int64_t reformed = 0;
         std::vector<Workspace::WallTouch>& wallTouches = ws.wallTouchesPerThread[t];
+        // 0. With the kernel: every bonded pair at once, in vector lanes; the pair loop below
+        // takes each result in pair order where it would have called bondedPairForce.
+        if (kernel) {
+            constexpr int kBlock = 256;  // pairs per work item
+            const int blocks = (batch.count + kBlock - 1) / kBlock;
+#pragma omp for schedule(static)
+            for (int blk = 0; blk < blocks; ++blk)
+                evaluateBondedPairs(batch, ws.bonded, blk * kBlock,
+                                    std::min(batch.count, (blk + 1) * kBlock));
+        }
 #pragma omp for schedule(static)
         for (int c = 0; c < nPairs; ++c) {
             const int i = pl.first[c], j = pl.second[c];
-            const Vec3 d = p.position.col(j) - p.position.col(i);
-            const double sumR = p.radius[i] + p.radius[j];
-            const double dist2 = d.squaredNorm();
+            const int bond = pl.bond[c];
             ContactHistory scratch;
             ContactHistory& h = historyToUse<kAdvanceHistory>(pl.history[c], scratch);
-            const int bond = pl.bond[c];
-            if ((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0) {
-                h = ContactHistory{};
-                ws.pairTouching[c] = 0;
-                if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
-                    ws.pairForce.col(c).setZero();
-                    ws.pairTorqueAxis.col(c).setZero();
-                }
-                continue;
-            }
-            const double dist = std::sqrt(dist2);
-            const Vec3 nrm = d / dist;
-            const Vec3 vRel = p.velocity.col(i) - p.velocity.col(j) +
-                              (p.radius[i] * Vec3(p.angularVelocity.col(i)) +
-                               p.radius[j] * Vec3(p.angularVelocity.col(j)))
-                                  .cross(nrm);
-            const int mi = p.material[i], mj = p.material[j];
-            const ContactLaw& law = model.pairLaw(mi, mj);
-            const double mEff = effectiveMass(p.mass[i], p.mass[j]);
             ContactResult r;
+            double dist = 0.0;
+            // Coincident centres (no normal) take the scalar path, which skips the pair.
+            if (kernel && bond >= 0 && ws.bonded.dist[ws.bondedEntry[c]] != 0.0) {
+                const int e = ws.bondedEntry[c];
+                r = kernelResult(ws.bonded, e, s.bonds, bond, h);
+                dist = ws.bonded.dist[e];
+            } else {
+                const Vec3 d = p.position.col(j) - p.position.col(i);
+                const double sumR = p.radius[i] + p.radius[j];
+                const double dist2 = d.squaredNorm();
+                if ((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0) {
+                    h = ContactHistory{};
+                    ws.pairTouching[c] = 0;
+                    if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
+                        ws.pairForce.col(c).setZero();
+                        ws.pairTorqueAxis.col(c).setZero();
+                    }
+                    continue;
+                }
+                dist = std::sqrt(dist2);
+                const Vec3 nrm = d / dist;
+                const Vec3 vRel = p.velocity.col(i) - p.velocity.col(j) +
+                                  (p.radius[i] * Vec3(p.angularVelocity.col(i)) +
+                                   p.radius[j] * Vec3(p.angularVelocity.col(j)))
+                                      .cross(nrm);
+                const int mi = p.material[i], mj = p.material[j];
+                const ContactLaw& law = model.pairLaw(mi, mj);
+                const double mEff = effectiveMass(p.mass[i], p.mass[j]);
+                if (bond >= 0) {
+                    r = bondedPairForce(model, law, model.pairFriction(mi, mj), s.bonds, bond, sumR,
+                                        dist, nrm, vRel, mEff, dt, h);
+                } else {
+                    r = contactForce(model, law, model.pairFriction(mi, mj), sumR - dist, nrm, vRel,
+                                     mEff, dt, h);
+                    if (model.bondsEnabled && bondForms(model.bond, r.loadingForce))
+                        formed.push_back(
+                            {c, shapeBond(model.bond, p.radius[i], p.radius[j], dist)});
+                }
+            }
             if (bond >= 0) {
-                r = bondedPairForce(model, law, model.pairFriction(mi, mj), s.bonds, bond, sumR,
-                                    dist, nrm, vRel, mEff, dt, h);
                 if (r.bondBroke) {
                     broken.push_back({c, {}});
-                } else if (bondReforms(model.bond, s.bonds.formDistance[bond], sumR, dist)) {
+                } else if (bondReforms(model.bond, s.bonds.formDistance[bond],
+                                       p.radius[i] + p.radius[j], dist)) {
                     // Eq. 4: pressed further, the bond re-forms at the current distance.
                     s.bonds.setShape(bond, shapeBond(model.bond, p.radius[i], p.radius[j], dist));
                     ++s.bonds.reformCount[bond];
                     ++reformed;
                 }
-            } else {
-                r = contactForce(model, law, model.pairFriction(mi, mj), sumR - dist, nrm, vRel,
-                                 mEff, dt, h);
-                if (model.bondsEnabled && bondForms(model.bond, r.loadingForce))
-                    formed.push_back({c, shapeBond(model.bond, p.radius[i], p.radius[j], dist)});
             }
             ws.pairTouching[c] = 1;
             if (scatter) {

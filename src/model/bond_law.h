@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/exp.h"
 #include "core/vec.h"
 #include "model/contact_law.h"
 
@@ -76,7 +77,9 @@ inline BondForce bondForce(const ContactLaw& law, double touching, const BondSha
     const bool compressed = r <= rr;
     // Overlap at which f is evaluated: S − r below R_r, its mirror δ_r + (r − R_r) above.
     const double overlap = compressed ? touching - r : (touching - rr) + (r - rr);
-    const double e = std::exp(law.a * overlap);
+    // Eq. 1's exponential as the vector kernel evaluates it (engine/bonded_kernel_body.inc), so
+    // the scalar loop and the kernel give the same bits; within 1 ulp of std::exp.
+    const double e = reproducibleExp(law.a * overlap);
     const double f = law.k * overlap + law.A * (e - 1.0);
     const double fPrime = law.k + law.A * law.a * e;
     const double sign = compressed ? 1.0 : -1.0;

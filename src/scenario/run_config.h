@@ -138,8 +138,9 @@ struct RunConfig {
     int threads = 0;  ///< 0 = all cores (results do not depend on it)
     Scenario scenario = Scenario::kDie;
     Unloading unloading = Unloading::kPlastic;
-    double gravity = 9.81;  ///< magnitude, along −z [m/s²]
-    double skin = 0.0;      ///< Verlet skin [m]; 0 = 0.1 × largest diameter
+    double gravity = 9.81;     ///< magnitude, along −z [m/s²]
+    double skin = 0.0;         ///< Verlet skin [m]; 0 = 0.1 × largest diameter
+    bool vectorKernel = true;  ///< not a config key: false runs the engine's scalar reference loop
     std::vector<MaterialConfig> materials{
         MaterialConfig{}, MaterialConfig{"wall", 20.7, 20000.0, 0.003105, 0.1, 0.3, 7800.0}};
     ParticlesConfig particles;

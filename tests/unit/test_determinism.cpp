@@ -155,10 +155,12 @@ TEST(Determinism, ATeamShrinkingToOneThreadLeavesNoStaleContributions) {
 namespace {
 
 /// A pressed tablet after one cycle of a fill: its state, live bonds in key order, the break log
-/// and the max punch force.
-std::vector<double> compressOnThreads(const RunConfig& c, const State& fill, int threads) {
+/// and the max punch force. vectorKernel false: bonded pairs through the scalar reference loop.
+std::vector<double> compressOnThreads(RunConfig c, const State& fill, int threads,
+                                      bool vectorKernel = true) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
+    c.vectorKernel = vectorKernel;
     DieSimulation sim(c);
     sim.adoptFill(fill);
     const CompressionReport r = sim.compress({});
@@ -167,6 +169,9 @@ std::vector<double> compressOnThreads(const RunConfig& c, const State& fill, int
     if (threads == 1)
         EXPECT_TRUE(sim.workspace().storageInIdOrder)
             << "one thread should add each pair's force to its particles as it goes";
+    EXPECT_EQ(!sim.workspace().bondedPairs.empty(),
+              vectorKernel && widestKernelIsa() != KernelIsa::kGeneric)
+        << "the bonded pairs should go through the kernel exactly when it is on";
     std::vector<double> out = snapshot(s);
     for (int b : s.bonds.byKey()) {
         out.push_back(static_cast<double>(s.bonds.key[b]));
@@ -189,7 +194,8 @@ std::vector<double> compressOnThreads(const RunConfig& c, const State& fill, int
 }  // namespace
 
 // Bonds form, re-form and break in pair order whatever thread found them: a bonded compaction
-// cycle above the parallel threshold ends bitwise the same on one and two threads.
+// cycle above the parallel threshold ends bitwise the same on one and two threads, and the same
+// as with the scalar reference loop for bonded pairs instead of the vector kernel.
 TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     RunConfig c;
     c.seed = 11;
@@ -203,7 +209,9 @@ TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     DieSimulation filler(c);
     filler.fill({});
     const State fill = filler.state();
-    EXPECT_TRUE(bitwiseEqual(compressOnThreads(c, fill, 1), compressOnThreads(c, fill, 2)));
+    const std::vector<double> reference = compressOnThreads(c, fill, 1, /*vectorKernel=*/false);
+    EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 1)));
+    EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 2)));
 }
 
 namespace {
