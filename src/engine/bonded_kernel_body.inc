@@ -1,8 +1,9 @@
 // engine/bonded_kernel_body.inc — the loop of evaluateBondedPairs, included once per instruction
-// set (bonded_kernel.cpp, bonded_kernel_avx2.cpp). Branch-free: every condition is a select, so
-// the compiler can run the loop in vector lanes. Each lane performs the same IEEE operations, in
-// the same order, as one pair of the scalar code in engine.cpp would, so every variant gives the
-// same bits. Needs -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
+// set (bonded_kernel.cpp, bonded_kernel_avx2.cpp, bonded_kernel_avx512.cpp). Branch-free: every
+// condition is a select, so the compiler can run the loop in vector lanes. Each lane performs the
+// same IEEE operations, in the same order, as the scalar path does for one pair (bondedPairForce
+// in engine.cpp with bond_law.h and friction.h), so every variant gives the same bits. Needs
+// -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
 static void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
                                int end) {
     const int* __restrict pairOf = in.pair;
