@@ -8,11 +8,12 @@
 
 namespace tabletsim {
 
-#define BONDED_KERNEL_NAME bondedPairsGenericBody
+#define BONDED_KERNEL_NAME evaluateBondedPairsGeneric
 #include "engine/bonded_kernel_body.inc"
 #undef BONDED_KERNEL_NAME
 
 #if defined(__x86_64__)
+// bonded_kernel_avx2.cpp, bonded_kernel_avx512.cpp
 void evaluateBondedPairsAvx2(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
                              int end);
 void evaluateBondedPairsAvx512(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
@@ -57,7 +58,7 @@ void evaluateBondedPairs(KernelIsa isa, const BondedKernelInput& in, BondedKerne
             return evaluateBondedPairsAvx2(in, out, begin, end);
 #endif
         default:
-            return bondedPairsGenericBody(in, out, begin, end);
+            return evaluateBondedPairsGeneric(in, out, begin, end);
     }
 }
 

@@ -1,5 +1,5 @@
-// engine/bonded_kernel_avx2.cpp — the bonded-pair loop compiled for AVX2 (4 lanes, gathers);
-// chosen at run time by evaluateBondedPairs when the processor has AVX2 but not AVX-512F.
+// engine/bonded_kernel_avx2.cpp — the bonded-pair loop compiled for AVX2 (4 lanes, gathers); chosen
+// at run time by evaluateBondedPairs when the processor has AVX2 but not AVX-512F.
 #include <cmath>
 
 #include "core/exp.h"
@@ -7,13 +7,8 @@
 
 namespace tabletsim {
 
-#define BONDED_KERNEL_NAME bondedPairsAvx2Body
+#define BONDED_KERNEL_NAME evaluateBondedPairsAvx2
 #include "engine/bonded_kernel_body.inc"
 #undef BONDED_KERNEL_NAME
-
-void evaluateBondedPairsAvx2(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
-                             int end) {
-    bondedPairsAvx2Body(in, out, begin, end);
-}
 
 }  // namespace tabletsim

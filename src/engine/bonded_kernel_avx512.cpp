@@ -7,13 +7,8 @@
 
 namespace tabletsim {
 
-#define BONDED_KERNEL_NAME bondedPairsAvx512Body
+#define BONDED_KERNEL_NAME evaluateBondedPairsAvx512
 #include "engine/bonded_kernel_body.inc"
 #undef BONDED_KERNEL_NAME
-
-void evaluateBondedPairsAvx512(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
-                               int end) {
-    bondedPairsAvx512Body(in, out, begin, end);
-}
 
 }  // namespace tabletsim

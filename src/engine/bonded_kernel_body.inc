@@ -4,8 +4,7 @@
 // same IEEE operations, in the same order, as the scalar path does for one pair (bondedPairForce
 // in engine.cpp with bond_law.h and friction.h), so every variant gives the same bits. Needs
 // -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
-static void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
-                               int end) {
+void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end) {
     const int* __restrict pairOf = in.pair;
     const int* __restrict first = in.first;
     const int* __restrict second = in.second;
