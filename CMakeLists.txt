@@ -19,7 +19,7 @@ option(TABLETSIM_BUILD_BENCH "Build benchmarks in bench/" ON)
 option(TABLETSIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 # No fused multiply-adds anywhere: every add and multiply rounds on its own, so results are the
-# same bits whatever the target's instruction set (core/exp.h, engine/bonded_kernel_body.inc).
+# same bits whatever the target's instruction set (core/exp.h, engine/*_kernel_body.inc).
 add_compile_options(-ffp-contract=off)
 
 set(TABLETSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)

@@ -15,6 +15,7 @@ add_executable(unit_tests
   unit/test_time_step.cpp
   unit/test_exp.cpp
   unit/test_bonded_kernel.cpp
+  unit/test_contact_kernel.cpp
 )
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(unit_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)

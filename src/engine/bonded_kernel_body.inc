@@ -1,9 +1,9 @@
 // engine/bonded_kernel_body.inc — the loop of evaluateBondedPairs, included once per instruction
-// set (bonded_kernel.cpp, bonded_kernel_avx2.cpp, bonded_kernel_avx512.cpp). Branch-free: every
+// set (pair_kernels.cpp, pair_kernels_avx2.cpp, pair_kernels_avx512.cpp). Branch-free: every
 // condition is a select, so the compiler can run the loop in vector lanes. Each lane performs the
 // same IEEE operations, in the same order, as the scalar path does for one pair (bondedPairForce
-// in engine.cpp with bond_law.h and friction.h), so every variant gives the same bits. Needs
-// -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
+// in engine.cpp with bond_law.h and friction.h, then bondReforms), so every variant gives the same
+// bits. Needs -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
 void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end) {
     const int* __restrict pairOf = in.pair;
     const int* __restrict first = in.first;
@@ -32,7 +32,9 @@ void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, in
     double* __restrict xi1Out = out.xi1.data();
     double* __restrict xi2Out = out.xi2.data();
     double* __restrict brokeOut = out.broke.data();
+    double* __restrict reformsOut = out.reforms.data();
     const double k = in.k, a = in.a, A = in.A, zeta = in.dampingRatio, mu = in.friction, dt = in.dt;
+    const double reformLimit = in.reformLimit;
 #pragma omp simd
     for (int e = begin; e < end; ++e) {
         const int c = pairOf[e];
@@ -115,5 +117,8 @@ void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, in
         mEffOut[e] = mEff;
         distOut[e] = r;
         brokeOut[e] = broke ? 1.0 : 0.0;
+        // bondReforms (bond_law.h, Eq. 4): pressed below B_lim·R_f + (1 − B_lim)·S.
+        reformsOut[e] =
+            !broke & (r < reformLimit * rf + (1.0 - reformLimit) * touching) ? 1.0 : 0.0;
     }
 }

@@ -480,7 +480,7 @@ struct ContactResult {
     return out;
 }
 
-/// The vector kernel's entry e as bondedPairForce returns it (plastic unloading); takes over its ξ
+/// The bonded kernel's entry e as bondedPairForce returns it (plastic unloading); takes over its ξ
 /// and the bond's applied force, as bondedPairForce writes them.
 [[gnu::always_inline]] inline ContactResult kernelResult(const BondedKernelOutput& o, int e,
                                                          BondStore& bonds, int b,
@@ -494,6 +494,21 @@ struct ContactResult {
     out.force = Vec3(o.fx[e], o.fy[e], o.fz[e]);
     out.torqueAxis = Vec3(o.ax[e], o.ay[e], o.az[e]);
     out.normalForce = o.applied[e];
+    return out;
+}
+
+/// The contact kernel's touching pair k as contactForce returns it (plastic unloading);
+/// takes over its ξ and δ_max, as contactForce writes them.
+[[gnu::always_inline]] inline ContactResult contactKernelResult(const ContactKernelOutput& o, int k,
+                                                                ContactHistory& h) {
+    ContactResult out;
+    h.tangential = Vec3(o.xi0[k], o.xi1[k], o.xi2[k]);
+    h.maxOverlap = o.maxOverlap[k];
+    out.force = Vec3(o.fx[k], o.fy[k], o.fz[k]);
+    out.torqueAxis = Vec3(o.ax[k], o.ay[k], o.az[k]);
+    out.effectiveMass = o.mEff[k];
+    out.stiffness = o.stiffness[k];
+    out.loadingForce = o.loadingForce[k];
     return out;
 }
 
@@ -623,39 +638,53 @@ static void orderByWallThenId(std::vector<Workspace::WallTouch>& touches,
     touches.swap(scratch);
 }
 
-/// Whether this step's bonded pairs go through the vector kernel: there are bonds (a bed without
-/// them allocates nothing for it), plastic unloading (the kernel's law), one pellet material (one
-/// set of constants for the batch), and a processor with vector gathers (AVX2 or AVX-512; the
-/// kernel's generic loop runs ~10 % slower than the scalar one).
-static bool usesBondedKernel(const Model& model, const State& s) {
+/// Whether this step's pairs go through the vector kernels: plastic unloading (the kernels' law),
+/// one pellet material (one set of constants), and a processor with vector gathers (AVX2 or
+/// AVX-512; the kernels' generic loops run ~10 % slower than the scalar one).
+static bool usesPairKernels(const Model& model, const State& s) {
     const ParticleStore& p = s.particles;
-    return model.vectorKernel && !s.bonds.key.empty() && widestKernelIsa() != KernelIsa::kGeneric &&
+    return model.vectorKernel && widestKernelIsa() != KernelIsa::kGeneric &&
            model.unloading == Unloading::kPlastic && p.size() > 0 &&
            std::all_of(p.material.begin(), p.material.end(),
                        [&](std::uint8_t m) { return m == p.material.front(); });
 }
 
-/// Lists the bonded pairs in pair order (ws.bondedPairs, ws.bondedEntry), sizes the kernel's
-/// output and returns its input for this step.
-static BondedKernelInput bondedBatch(const Model& model, const State& s, Workspace& ws, double dt) {
+// The kernels read ξ as doubles 0–2 and δ_max as double 3 of each 4-double history.
+static_assert(sizeof(ContactHistory) == 4 * sizeof(double) &&
+              offsetof(ContactHistory, tangential) == 0 &&
+              offsetof(ContactHistory, maxOverlap) == 3 * sizeof(double));
+
+/// The contact kernel's input for this step (its pair list is each block's, set per block).
+static ContactKernelInput contactBatch(const Model& model, const State& s, double dt) {
     const PairList& pl = s.pairs;
     const ParticleStore& p = s.particles;
-    const int nPairs = pl.size();
-    ws.bondedPairs.clear();
-    ws.bondedEntry.resize(nPairs);
-    for (int c = 0; c < nPairs; ++c) {
-        ws.bondedEntry[c] = pl.bond[c] >= 0 ? static_cast<int>(ws.bondedPairs.size()) : -1;
-        if (pl.bond[c] >= 0) ws.bondedPairs.push_back(c);
-    }
-    const int count = static_cast<int>(ws.bondedPairs.size());
-    ws.bonded.resize(count);
     const int m = p.material.front();
     const ContactLaw& law = model.pairLaw(m, m);
-    // The kernel reads ξ as doubles 0–2 of each 4-double history.
-    static_assert(sizeof(ContactHistory) == 4 * sizeof(double) &&
-                  offsetof(ContactHistory, tangential) == 0);
-    return {count,
-            ws.bondedPairs.data(),
+    return {nullptr,
+            pl.first.data(),
+            pl.second.data(),
+            p.position.data(),
+            p.velocity.data(),
+            p.angularVelocity.data(),
+            p.radius.data(),
+            p.mass.data(),
+            reinterpret_cast<const double*>(pl.history.data()),
+            law.k,
+            law.a,
+            law.A,
+            law.B,
+            model.pairFriction(m, m),
+            dt};
+}
+
+/// The bonded kernel's input for this step (its pair list is each block's, set per block).
+static BondedKernelInput bondedBatch(const Model& model, const State& s, double dt) {
+    const PairList& pl = s.pairs;
+    const ParticleStore& p = s.particles;
+    const int m = p.material.front();
+    const ContactLaw& law = model.pairLaw(m, m);
+    return {0,
+            nullptr,
             pl.first.data(),
             pl.second.data(),
             pl.bond.data(),
@@ -673,7 +702,37 @@ static BondedKernelInput bondedBatch(const Model& model, const State& s, Workspa
             law.A,
             model.bond.dampingRatio,
             model.pairFriction(m, m),
-            dt};
+            dt,
+            model.bond.reformLimit};
+}
+
+/// Pairs per block of the pair loop: each block's unbonded and bonded pairs go through the vector
+/// kernels together, their results stay in the cache until the loop takes them.
+constexpr int kPairBlock = 128;
+
+/// Splits the block's pairs [c0, c1) into unbonded and bonded ones (pair order kept) and runs the
+/// two kernels on them.
+static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& contact,
+                              const BondedKernelInput& bonded, int c0, int c1,
+                              Workspace::PairBlock& block) {
+    int nContact = 0, nBonded = 0;
+    for (int c = c0; c < c1; ++c) {
+        if (pl.bond[c] < 0)
+            block.contactPairs[nContact++] = c;
+        else
+            block.bondedPairs[nBonded++] = c;
+    }
+    if (nContact > 0) {
+        ContactKernelInput in = contact;
+        in.pair = block.contactPairs.data();
+        evaluateContactPairs(in, block.contact, nContact);
+    }
+    if (nBonded > 0) {
+        BondedKernelInput in = bonded;
+        in.pair = block.bondedPairs.data();
+        in.count = nBonded;
+        evaluateBondedPairs(in, block.bonded, 0, nBonded);
+    }
 }
 
 /// Forces and torques on every particle and wall at the current positions, using the current
@@ -705,8 +764,19 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         ws.coordination.resize(n);
     }
     ws.pairTouching.resize(nPairs);
-    const bool kernel = usesBondedKernel(model, s);
-    const BondedKernelInput batch = kernel ? bondedBatch(model, s, ws, dt) : BondedKernelInput{};
+    const bool kernels = usesPairKernels(model, s);
+    const ContactKernelInput contactIn =
+        kernels ? contactBatch(model, s, dt) : ContactKernelInput{};
+    const BondedKernelInput bondedIn = kernels ? bondedBatch(model, s, dt) : BondedKernelInput{};
+    if (kernels && ws.pairBlocksPerThread.size() < static_cast<size_t>(nThreads)) {
+        ws.pairBlocksPerThread.resize(nThreads);
+        for (Workspace::PairBlock& block : ws.pairBlocksPerThread) {
+            block.contactPairs.resize(kPairBlock);
+            block.bondedPairs.resize(kPairBlock);
+            block.contact.resize(kPairBlock);
+            block.bonded.resize(kPairBlock);
+        }
+    }
     ws.massPerStiffnessPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
     std::vector<double>& speedPerThread = ws.speedPerThread;
     speedPerThread.assign(nThreads, 0.0);
@@ -732,34 +802,67 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         std::vector<Workspace::BondEvent>& broken = ws.brokenPerThread[t];
         std::int64_t reformed = 0;
         std::vector<Workspace::WallTouch>& wallTouches = ws.wallTouchesPerThread[t];
-        // 0. With the kernel: every bonded pair at once, in vector lanes; the pair loop below
-        // takes each result in pair order where it would have called bondedPairForce.
-        if (kernel) {
-            constexpr int kBlock = 256;  // pairs per work item
-            const int blocks = (batch.count + kBlock - 1) / kBlock;
+        // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
+        // lanes, and the loop takes each result in pair order where it would have called
+        // contactForce or bondedPairForce.
+        const int blocks = (nPairs + kPairBlock - 1) / kPairBlock;
 #pragma omp for schedule(static)
-            for (int blk = 0; blk < blocks; ++blk)
-                evaluateBondedPairs(batch, ws.bonded, blk * kBlock,
-                                    std::min(batch.count, (blk + 1) * kBlock));
-        }
-#pragma omp for schedule(static)
-        for (int c = 0; c < nPairs; ++c) {
-            const int i = pl.first[c], j = pl.second[c];
-            const int bond = pl.bond[c];
-            ContactHistory scratch;
-            ContactHistory& h = historyToUse<kAdvanceHistory>(pl.history[c], scratch);
-            ContactResult r;
-            double dist = 0.0;
-            // Coincident centres (no normal) take the scalar path, which skips the pair.
-            if (kernel && bond >= 0 && ws.bonded.dist[ws.bondedEntry[c]] != 0.0) {
-                const int e = ws.bondedEntry[c];
-                r = kernelResult(ws.bonded, e, s.bonds, bond, h);
-                dist = ws.bonded.dist[e];
-            } else {
-                const Vec3 d = p.position.col(j) - p.position.col(i);
-                const double sumR = p.radius[i] + p.radius[j];
-                const double dist2 = d.squaredNorm();
-                if ((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0) {
+        for (int blk = 0; blk < blocks; ++blk) {
+            const int c0 = blk * kPairBlock, c1 = std::min(nPairs, c0 + kPairBlock);
+            Workspace::PairBlock* block = nullptr;
+            if (kernels) {
+                block = &ws.pairBlocksPerThread[t];
+                evaluatePairBlock(pl, contactIn, bondedIn, c0, c1, *block);
+            }
+            // The pair's entry in the block's batch, and the next touching unbonded pair's result.
+            int nextContact = 0, nextBonded = 0, nextTouching = 0;
+            for (int c = c0; c < c1; ++c) {
+                const int i = pl.first[c], j = pl.second[c];
+                const int bond = pl.bond[c];
+                const int e = bond < 0 ? nextContact++ : nextBonded++;
+                ContactHistory scratch;
+                ContactHistory& h = historyToUse<kAdvanceHistory>(pl.history[c], scratch);
+                ContactResult r;
+                double dist = 0.0;
+                bool touching = true;
+                bool reforms = false;  // a bonded pair pressed past Eq. 4's limit
+                if (block && bond < 0) {
+                    touching = block->contact.touching[e] != 0.0;
+                    if (touching) {
+                        const int k = nextTouching++;
+                        r = contactKernelResult(block->contact, k, h);
+                        dist = block->contact.dist[k];
+                    }
+                } else if (block && block->bonded.dist[e] != 0.0) {
+                    // (coincident centres, no normal, take the scalar path, which skips the pair)
+                    r = kernelResult(block->bonded, e, s.bonds, bond, h);
+                    dist = block->bonded.dist[e];
+                    reforms = block->bonded.reforms[e] != 0.0;
+                } else {
+                    const Vec3 d = p.position.col(j) - p.position.col(i);
+                    const double sumR = p.radius[i] + p.radius[j];
+                    const double dist2 = d.squaredNorm();
+                    touching = !((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0);
+                    if (touching) {
+                        dist = std::sqrt(dist2);
+                        const Vec3 nrm = d / dist;
+                        const Vec3 vRel = p.velocity.col(i) - p.velocity.col(j) +
+                                          (p.radius[i] * Vec3(p.angularVelocity.col(i)) +
+                                           p.radius[j] * Vec3(p.angularVelocity.col(j)))
+                                              .cross(nrm);
+                        const int mi = p.material[i], mj = p.material[j];
+                        const ContactLaw& law = model.pairLaw(mi, mj);
+                        const double mEff = effectiveMass(p.mass[i], p.mass[j]);
+                        r = bond >= 0
+                                ? bondedPairForce(model, law, model.pairFriction(mi, mj), s.bonds,
+                                                  bond, sumR, dist, nrm, vRel, mEff, dt, h)
+                                : contactForce(model, law, model.pairFriction(mi, mj), sumR - dist,
+                                               nrm, vRel, mEff, dt, h);
+                        reforms = bond >= 0 && !r.bondBroke &&
+                                  bondReforms(model.bond, s.bonds.formDistance[bond], sumR, dist);
+                    }
+                }
+                if (!touching) {
                     h = ContactHistory{};
                     ws.pairTouching[c] = 0;
                     if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
@@ -768,50 +871,32 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     }
                     continue;
                 }
-                dist = std::sqrt(dist2);
-                const Vec3 nrm = d / dist;
-                const Vec3 vRel = p.velocity.col(i) - p.velocity.col(j) +
-                                  (p.radius[i] * Vec3(p.angularVelocity.col(i)) +
-                                   p.radius[j] * Vec3(p.angularVelocity.col(j)))
-                                      .cross(nrm);
-                const int mi = p.material[i], mj = p.material[j];
-                const ContactLaw& law = model.pairLaw(mi, mj);
-                const double mEff = effectiveMass(p.mass[i], p.mass[j]);
-                if (bond >= 0) {
-                    r = bondedPairForce(model, law, model.pairFriction(mi, mj), s.bonds, bond, sumR,
-                                        dist, nrm, vRel, mEff, dt, h);
-                } else {
-                    r = contactForce(model, law, model.pairFriction(mi, mj), sumR - dist, nrm, vRel,
-                                     mEff, dt, h);
+                if (bond < 0) {
                     if (model.bondsEnabled && bondForms(model.bond, r.loadingForce))
                         formed.push_back(
                             {c, shapeBond(model.bond, p.radius[i], p.radius[j], dist)});
-                }
-            }
-            if (bond >= 0) {
-                if (r.bondBroke) {
+                } else if (r.bondBroke) {
                     broken.push_back({c, {}});
-                } else if (bondReforms(model.bond, s.bonds.formDistance[bond],
-                                       p.radius[i] + p.radius[j], dist)) {
+                } else if (reforms) {
                     // Eq. 4: pressed further, the bond re-forms at the current distance.
                     s.bonds.setShape(bond, shapeBond(model.bond, p.radius[i], p.radius[j], dist));
                     ++s.bonds.reformCount[bond];
                     ++reformed;
                 }
+                ws.pairTouching[c] = 1;
+                if (scatter) {
+                    p.force.col(i) += r.force;
+                    p.force.col(j) -= r.force;
+                    p.torque.col(i) += r.torqueAxis;
+                    p.torque.col(j) += r.torqueAxis;
+                    ++ws.coordination[i];
+                    ++ws.coordination[j];
+                } else {
+                    ws.pairForce.col(c) = r.force;
+                    ws.pairTorqueAxis.col(c) = r.torqueAxis;
+                }
+                limit.add(r.effectiveMass, r.stiffness);
             }
-            ws.pairTouching[c] = 1;
-            if (scatter) {
-                p.force.col(i) += r.force;
-                p.force.col(j) -= r.force;
-                p.torque.col(i) += r.torqueAxis;
-                p.torque.col(j) += r.torqueAxis;
-                ++ws.coordination[i];
-                ++ws.coordination[j];
-            } else {
-                ws.pairForce.col(c) = r.force;
-                ws.pairTorqueAxis.col(c) = r.torqueAxis;
-            }
-            limit.add(r.effectiveMass, r.stiffness);
         }
         ws.reformedPerThread[t] = reformed;
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.

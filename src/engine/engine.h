@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/vec.h"
-#include "engine/bonded_kernel.h"
+#include "engine/pair_kernels.h"
 #include "model/bond_law.h"
 #include "model/contact_law.h"
 #include "model/time_step.h"
@@ -33,9 +33,9 @@ struct Model {
     Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< [m/s²]
     double skin = 0.0;                     ///< Verlet skin [m]; resolved from the sizes when ≤ 0
     bool bondsEnabled = false;             ///< bonds form (MODEL.md §4); off during the die fill
-    /// Bonded pairs through the vector kernel (engine/bonded_kernel.h) where it applies (plastic
+    /// Pair forces through the vector kernels (engine/pair_kernels.h) where they apply (plastic
     /// unloading, one pellet material, AVX2 or AVX-512); false: the scalar loop, the reference
-    /// that the tests hold the kernel to, bit for bit.
+    /// that the tests hold the kernels to, bit for bit.
     bool vectorKernel = true;
     /// From sortMinParticles particles on, storage is re-sorted along a Z-order curve every
     /// sortEveryBuilds neighbor builds (0 = never), so that neighbours in space are neighbours in
@@ -73,9 +73,14 @@ struct Workspace {
     Matrix3X pairForce;       ///< (3 x pairs) force on `first` [N]; empty when one thread scatters
     Matrix3X pairTorqueAxis;  ///< (3 x pairs) n × F_t; torque on a side = R·(n × F_t) [N]; ditto
     std::vector<std::uint8_t> pairTouching;  ///< 1 where the pair is in contact
-    std::vector<int> bondedPairs;  ///< the bonded pairs, in pair order (the vector kernel's batch)
-    std::vector<int> bondedEntry;  ///< pair → its entry in bondedPairs, −1 for an unbonded pair
-    BondedKernelOutput bonded;     ///< the vector kernel's results, by entry
+    /// One thread's block of pairs for the vector kernels: its unbonded and its bonded pairs, in
+    /// pair order, and the kernels' results for them.
+    struct PairBlock {
+        std::vector<int> contactPairs, bondedPairs;
+        ContactKernelOutput contact;
+        BondedKernelOutput bonded;
+    };
+    std::vector<PairBlock> pairBlocksPerThread;
     /// One particle touching one wall in the last force evaluation.
     struct WallTouch {
         ParticleId id;

@@ -1,7 +1,7 @@
-// tests/unit/test_bonded_kernel.cpp — the vector kernel of bonded pairs (engine/bonded_kernel.h):
+// tests/unit/test_bonded_kernel.cpp — the vector kernel of bonded pairs (engine/pair_kernels.h):
 // every instruction-set variant gives the generic loop's bits, and the loop gives the bond law's
-// force and stiffness (bond_law.h) on every branch. The engine-level check against the scalar
-// reference loop is Determinism.BondedCompactionIsTheSameOnOneAndTwoThreads.
+// force, stiffness and re-forming test (bond_law.h) on every branch. The engine-level check against
+// the scalar reference loop is Determinism.BondedCompactionIsTheSameOnOneAndTwoThreads.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "engine/bonded_kernel.h"
+#include "engine/pair_kernels.h"
 #include "model/bond_law.h"
 
 using namespace tabletsim;
@@ -17,6 +17,7 @@ using namespace tabletsim;
 namespace {
 
 const ContactLaw kLaw{900.0, 60000.0, 0.00032, 0.1};
+constexpr double kReformLimit = 1.05;  // B_lim of Eq. 4
 
 /// Where a pair's centre distance r lies against its bond.
 enum Branch {
@@ -56,7 +57,8 @@ struct Batch {
                 kLaw.A,
                 0.1,
                 0.3,
-                2e-7};
+                2e-7,
+                kReformLimit};
     }
 };
 
@@ -117,7 +119,7 @@ std::vector<double> flatten(const BondedKernelOutput& o) {
     std::vector<double> all;
     for (const std::vector<double>* v :
          {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.applied, &o.stiffness, &o.mEff, &o.dist,
-          &o.xi0, &o.xi1, &o.xi2, &o.broke})
+          &o.xi0, &o.xi1, &o.xi2, &o.broke, &o.reforms})
         all.insert(all.end(), v->begin(), v->end());
     return all;
 }
@@ -131,14 +133,14 @@ BondedKernelOutput run(KernelIsa isa, const Batch& b, int begin, int end) {
 
 }  // namespace
 
-// The generic loop against bond_law.h's bondForce, branch by branch, bit for bit; a broken bond
-// carries nothing and keeps its ξ, a pair apart has no friction and forgets ξ.
+// The generic loop against bond_law.h's bondForce and bondReforms, branch by branch, bit for bit; a
+// broken bond carries nothing and keeps its ξ, a pair apart has no friction and forgets ξ.
 TEST(BondedKernel, GivesTheBondLawOnEveryBranch) {
     const int n = 7 * 40 + 3;  // not a multiple of any vector width
     const Batch b = makeBatch(n);
     const BondedKernelOutput o = run(KernelIsa::kGeneric, b, 0, n);
     std::vector<int> seen(kBranches, 0);
-    int slipping = 0, sticking = 0;
+    int slipping = 0, sticking = 0, reforming = 0, keeping = 0;
     for (int c = 0; c < n; ++c) {
         const int bond = b.bond[c];
         const double S = b.radius[2 * c] + b.radius[2 * c + 1];
@@ -147,6 +149,11 @@ TEST(BondedKernel, GivesTheBondLawOnEveryBranch) {
         EXPECT_EQ(o.stiffness[c], expected.stiffness) << c;
         const bool broke = b.branch[c] == kBreaking;
         EXPECT_EQ(o.broke[c], broke ? 1.0 : 0.0) << c;
+        BondParams params;
+        params.reformLimit = kReformLimit;
+        const bool reforms = !broke && bondReforms(params, b.rf[bond], S, o.dist[c]);
+        EXPECT_EQ(o.reforms[c], reforms ? 1.0 : 0.0) << c;
+        (reforms ? reforming : keeping) += 1;
         if (broke) {
             EXPECT_EQ(o.applied[c], 0.0);
             EXPECT_EQ(o.fx[c], 0.0);
@@ -182,6 +189,8 @@ TEST(BondedKernel, GivesTheBondLawOnEveryBranch) {
         EXPECT_EQ(seen[br], (n - br + kBranches - 1) / kBranches) << br;
     EXPECT_GT(slipping, 20) << "the batch should exercise the Coulomb cap";
     EXPECT_GT(sticking, 20) << "and the tangential spring below it";
+    EXPECT_GT(reforming, 20) << "the batch should press bonds past Eq. 4's limit";
+    EXPECT_GT(keeping, 20) << "and leave others short of it";
 }
 
 // Every variant the processor runs gives the generic loop's bits, on the whole batch and on a

@@ -155,7 +155,7 @@ TEST(Determinism, ATeamShrinkingToOneThreadLeavesNoStaleContributions) {
 namespace {
 
 /// A pressed tablet after one cycle of a fill: its state, live bonds in key order, the break log
-/// and the max punch force. vectorKernel false: bonded pairs through the scalar reference loop.
+/// and the max punch force. vectorKernel false: pairs through the scalar reference loop.
 std::vector<double> compressOnThreads(RunConfig c, const State& fill, int threads,
                                       bool vectorKernel = true) {
     const int saved = omp_get_max_threads();
@@ -169,9 +169,9 @@ std::vector<double> compressOnThreads(RunConfig c, const State& fill, int thread
     if (threads == 1)
         EXPECT_TRUE(sim.workspace().storageInIdOrder)
             << "one thread should add each pair's force to its particles as it goes";
-    EXPECT_EQ(!sim.workspace().bondedPairs.empty(),
+    EXPECT_EQ(!sim.workspace().pairBlocksPerThread.empty(),
               vectorKernel && widestKernelIsa() != KernelIsa::kGeneric)
-        << "the bonded pairs should go through the kernel exactly when it is on";
+        << "the pairs should go through the kernels exactly when they are on";
     std::vector<double> out = snapshot(s);
     for (int b : s.bonds.byKey()) {
         out.push_back(static_cast<double>(s.bonds.key[b]));

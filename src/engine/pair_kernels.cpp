@@ -1,6 +1,6 @@
-// engine/bonded_kernel.cpp — the bonded-pair loop for any x86-64 (and other) processor, and the
+// engine/pair_kernels.cpp — the pair kernels' loops for any x86-64 (and other) processor, and the
 // run-time choice of the AVX2 or AVX-512 variant.
-#include "engine/bonded_kernel.h"
+#include "engine/pair_kernels.h"
 
 #include <cmath>
 
@@ -12,17 +12,31 @@ namespace tabletsim {
 #include "engine/bonded_kernel_body.inc"
 #undef BONDED_KERNEL_NAME
 
+#define CONTACT_KERNEL_NAME evaluateContactPairsGeneric
+#include "engine/contact_kernel_body.inc"
+#undef CONTACT_KERNEL_NAME
+
 #if defined(__x86_64__)
-// bonded_kernel_avx2.cpp, bonded_kernel_avx512.cpp
+// pair_kernels_avx2.cpp, pair_kernels_avx512.cpp
 void evaluateBondedPairsAvx2(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
                              int end);
 void evaluateBondedPairsAvx512(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
                                int end);
+int evaluateContactPairsAvx2(const ContactKernelInput& in, ContactKernelOutput& out, int count);
+int evaluateContactPairsAvx512(const ContactKernelInput& in, ContactKernelOutput& out, int count);
 #endif
 
 void BondedKernelOutput::resize(int n) {
     for (std::vector<double>* v : {&fx, &fy, &fz, &ax, &ay, &az, &applied, &stiffness, &mEff, &dist,
-                                   &xi0, &xi1, &xi2, &broke})
+                                   &xi0, &xi1, &xi2, &broke, &reforms})
+        v->resize(n);
+}
+
+void ContactKernelOutput::resize(int n) {
+    touchingPair.resize(n);
+    for (std::vector<double>* v :
+         {&touching, &fx,  &fy,  &fz,  &ax,         &ay,   &az,   &stiffness, &mEff,  &loadingForce,
+          &dist,     &xi0, &xi1, &xi2, &maxOverlap, &sepX, &sepY, &sepZ,      &expAt, &expMax})
         v->resize(n);
 }
 
@@ -64,6 +78,24 @@ void evaluateBondedPairs(KernelIsa isa, const BondedKernelInput& in, BondedKerne
 
 void evaluateBondedPairs(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end) {
     evaluateBondedPairs(widestKernelIsa(), in, out, begin, end);
+}
+
+int evaluateContactPairs(KernelIsa isa, const ContactKernelInput& in, ContactKernelOutput& out,
+                         int count) {
+    switch (isa) {
+#if defined(__x86_64__)
+        case KernelIsa::kAvx512:
+            return evaluateContactPairsAvx512(in, out, count);
+        case KernelIsa::kAvx2:
+            return evaluateContactPairsAvx2(in, out, count);
+#endif
+        default:
+            return evaluateContactPairsGeneric(in, out, count);
+    }
+}
+
+int evaluateContactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
+    return evaluateContactPairs(widestKernelIsa(), in, out, count);
 }
 
 }  // namespace tabletsim

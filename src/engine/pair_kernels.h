@@ -1,0 +1,94 @@
+// engine/pair_kernels.h — the pair forces of one step as loops over arrays, so the compiler
+// evaluates several pairs at once in vector lanes: bonded pairs (MODEL.md §3–4) and unbonded
+// contacts (§2–3), both with plastic unloading.
+#pragma once
+
+#include <vector>
+
+namespace tabletsim {
+
+/// What the kernel reads: particle and bond arrays as plain pointers (positions, velocities and
+/// spins 3 doubles per particle; histories 4 doubles per pair: ξ then δ_max).
+struct BondedKernelInput {
+    int count = 0;                  ///< bonded pairs in this batch
+    const int* pair;                ///< pair index of each entry
+    const int* first;               ///< pair → lower-id particle
+    const int* second;              ///< pair → partner
+    const int* bond;                ///< pair → bond
+    const double* position;         ///< [m]
+    const double* velocity;         ///< [m/s]
+    const double* spin;             ///< [1/s]
+    const double* radius;           ///< [m]
+    const double* mass;             ///< [kg]
+    const double* formDistance;     ///< R_f [m]
+    const double* relaxedDistance;  ///< R_r [m]
+    const double* breakForce;       ///< F_BMax [N]
+    const double* history;          ///< ξ [m] and δ_max, 4 per pair
+    double k, a, A;                 ///< Eq. 1 constants [N/m], [1/m], [N]
+    double dampingRatio;            ///< ζ [-]
+    double friction;                ///< μ [-]
+    double dt;                      ///< [s]
+    double reformLimit;             ///< B_lim of Eq. 4 [-]
+};
+
+/// Per entry: the force on the first particle, n × F_t, the applied bond force, the contact's
+/// stiffness and effective mass for the time step, the centre distance, the new ξ, whether the
+/// bond broke (1) or not (0) and whether, unbroken, it re-forms (Eq. 4; 1) or not (0).
+struct BondedKernelOutput {
+    std::vector<double> fx, fy, fz, ax, ay, az, applied, stiffness, mEff, dist, xi0, xi1, xi2,
+        broke, reforms;
+    void resize(int n);
+};
+
+/// What the contact kernel reads for unbonded pairs (one pellet material).
+struct ContactKernelInput {
+    const int* pair;         ///< pair index of each entry
+    const int* first;        ///< pair → lower-id particle
+    const int* second;       ///< pair → partner
+    const double* position;  ///< [m]
+    const double* velocity;  ///< [m/s]
+    const double* spin;      ///< [1/s]
+    const double* radius;    ///< [m]
+    const double* mass;      ///< [kg]
+    const double* history;   ///< ξ [m] and δ_max [m], 4 per pair
+    double k, a, A, B;       ///< Eq. 1 constants [N/m], [1/m], [N] and the elasticity B [-]
+    double friction;         ///< μ [-]
+    double dt;               ///< [s]
+};
+
+/// Per entry, whether the pair touches (1) or not (0); per touching pair, in entry order: its
+/// pair index, the force on the first particle, n × F_t, the stiffness and effective mass for the
+/// time step, f(δ) for bond formation, the centre distance, the new ξ and δ_max. sepX–sepZ
+/// (x_j − x_i), expAt and expMax are the kernel's scratch.
+struct ContactKernelOutput {
+    std::vector<double> touching;
+    std::vector<int> touchingPair;
+    std::vector<double> fx, fy, fz, ax, ay, az, stiffness, mEff, loadingForce, dist, xi0, xi1, xi2,
+        maxOverlap, sepX, sepY, sepZ, expAt, expMax;
+    void resize(int n);
+};
+
+/// The instruction sets the kernels are compiled for.
+enum class KernelIsa { kGeneric, kAvx2, kAvx512 };
+
+/// The widest variant this processor runs.
+KernelIsa widestKernelIsa();
+/// Whether this processor runs the variant.
+bool kernelIsaAvailable(KernelIsa isa);
+
+/// Evaluates entries [begin, end) of the batch into out (which holds in.count entries) with the
+/// widest variant; every variant gives the same bits (tests/unit/test_bonded_kernel.cpp).
+void evaluateBondedPairs(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end);
+/// The same with a chosen variant, which must be available.
+void evaluateBondedPairs(KernelIsa isa, const BondedKernelInput& in, BondedKernelOutput& out,
+                         int begin, int end);
+
+/// Evaluates the unbonded pairs in.pair[0, count) into out (which holds count entries) with the
+/// widest variant and returns how many touch; every variant gives the scalar path's bits
+/// (tests/unit/test_contact_kernel.cpp).
+int evaluateContactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int count);
+/// The same with a chosen variant, which must be available.
+int evaluateContactPairs(KernelIsa isa, const ContactKernelInput& in, ContactKernelOutput& out,
+                         int count);
+
+}  // namespace tabletsim

@@ -1,0 +1,18 @@
+// engine/pair_kernels_avx512.cpp — the pair kernels' loops compiled for AVX-512 (8 lanes, gathers);
+// chosen at run time when the processor has AVX-512F.
+#include <cmath>
+
+#include "core/exp.h"
+#include "engine/pair_kernels.h"
+
+namespace tabletsim {
+
+#define BONDED_KERNEL_NAME evaluateBondedPairsAvx512
+#include "engine/bonded_kernel_body.inc"
+#undef BONDED_KERNEL_NAME
+
+#define CONTACT_KERNEL_NAME evaluateContactPairsAvx512
+#include "engine/contact_kernel_body.inc"
+#undef CONTACT_KERNEL_NAME
+
+}  // namespace tabletsim

@@ -1,0 +1,226 @@
+// tests/unit/test_contact_kernel.cpp — the vector kernel of unbonded pairs (engine/pair_kernels.h):
+// it gives the scalar path's bits (the same geometry and contact_law.h / friction.h calls as the
+// pair loop's contactForce) for Eq. 1 and for a linear law, on every branch of plastic unloading
+// and friction, and every instruction-set variant gives the generic loop's bits. The engine-level
+// check against the scalar reference loop is
+// Determinism.BondedCompactionIsTheSameOnOneAndTwoThreads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "core/vec.h"
+#include "engine/pair_kernels.h"
+#include "model/contact_law.h"
+#include "model/friction.h"
+
+using namespace tabletsim;
+
+namespace {
+
+const ContactLaw kEq1{900.0, 60000.0, 0.00032, 0.1};
+const ContactLaw kLinear{900.0, 60000.0, 0.0, 0.1};  // A = 0: no exponential
+constexpr double kMu = 0.3, kDt = 2e-7;
+
+/// Where a pair lies against its plastic history.
+enum Case {
+    kApart,          ///< |d| ≥ S: not touching
+    kFirstTouch,     ///< δ_max = 0, loading
+    kLoading,        ///< δ ≥ δ_max > 0
+    kUnloading,      ///< δ_p < δ < δ_max: on the unloading line
+    kBelowResidual,  ///< 0 < δ < δ_p: the line would pull, the force is 0
+    kCoincident,     ///< |d| = 0: no normal, skipped like a pair apart
+    kCases
+};
+
+/// Independent pairs (particles 2e, 2e + 1) spread over every case, with random velocities,
+/// spins and tangential histories (zero, small, or large enough to slip); entries list the pairs
+/// in another order than they are stored.
+struct Batch {
+    std::vector<int> entry, first, second;
+    std::vector<double> x, v, w, radius, mass, history;
+    std::vector<Case> kind;  ///< by pair
+    ContactKernelInput input(const ContactLaw& law) const {
+        return {entry.data(),  first.data(), second.data(),
+                x.data(),      v.data(),     w.data(),
+                radius.data(), mass.data(),  history.data(),
+                law.k,         law.a,        law.A,
+                law.B,         kMu,          kDt};
+    }
+};
+
+Batch makeBatch(int pairs, const ContactLaw& law) {
+    std::mt19937_64 rng(77);
+    std::uniform_real_distribution<double> u(0.0, 1.0), sym(-1.0, 1.0);
+    Batch b;
+    for (int c = 0; c < pairs; ++c) {
+        const Case kind = static_cast<Case>(c % kCases);
+        const double ri = 0.35e-3 + 0.15e-3 * u(rng), rj = 0.35e-3 + 0.15e-3 * u(rng);
+        const double S = ri + rj;
+        const double peak = (0.005 + 0.02 * u(rng)) * S;  // δ_max of an earlier step
+        const double residual = law.plasticResidual(peak);
+        double overlap = -0.1 * S * u(rng), maxOverlap = 0.0;  // kApart
+        if (kind == kFirstTouch) overlap = 0.02 * S * u(rng);
+        if (kind == kLoading) overlap = peak * (1.0 + 0.2 * u(rng)), maxOverlap = peak;
+        if (kind == kUnloading)
+            overlap = residual + (peak - residual) * (0.01 + 0.98 * u(rng)), maxOverlap = peak;
+        if (kind == kBelowResidual) overlap = residual * (0.01 + 0.98 * u(rng)), maxOverlap = peak;
+        const double dist = kind == kCoincident ? 0.0 : S - overlap;
+        Vec3 dir(sym(rng), sym(rng), sym(rng));
+        dir.normalize();
+        const Vec3 xi(sym(rng), sym(rng), sym(rng));
+        for (const Vec3& p : {xi, Vec3(xi + dist * dir)})
+            for (int d = 0; d < 3; ++d) {
+                b.x.push_back(p[d]);
+                b.v.push_back(0.05 * sym(rng));
+                b.w.push_back(50.0 * sym(rng));
+            }
+        for (double rad : {ri, rj}) {
+            b.radius.push_back(rad);
+            b.mass.push_back(1530.0 * 4.0 / 3.0 * kPi * rad * rad * rad);
+        }
+        b.first.push_back(2 * c);
+        b.second.push_back(2 * c + 1);
+        b.kind.push_back(kind);
+        const double scale = c % 3 == 0 ? 0.0 : (c % 3 == 1 ? 1e-8 : 1e-4);
+        for (int d = 0; d < 3; ++d) b.history.push_back(scale * sym(rng));
+        b.history.push_back(maxOverlap);
+    }
+    for (int c = pairs - 1; c >= 0; --c) b.entry.push_back(c);
+    return b;
+}
+
+/// The kernel's result as the engine reads it.
+struct Run {
+    ContactKernelOutput out;
+    int touching = 0;
+};
+
+Run run(KernelIsa isa, const Batch& b, const ContactLaw& law, int count) {
+    Run r;
+    r.out.resize(count);
+    r.touching = evaluateContactPairs(isa, b.input(law), r.out, count);
+    return r;
+}
+
+/// Everything the engine reads: the flags of all entries, the results of the touching ones.
+std::vector<double> flatten(const Run& r, int count) {
+    const ContactKernelOutput& o = r.out;
+    std::vector<double> all(o.touching.begin(), o.touching.begin() + count);
+    for (int k = 0; k < r.touching; ++k) all.push_back(o.touchingPair[k]);
+    for (const std::vector<double>* v :
+         {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.stiffness, &o.mEff, &o.loadingForce, &o.dist,
+          &o.xi0, &o.xi1, &o.xi2, &o.maxOverlap})
+        all.insert(all.end(), v->begin(), v->begin() + r.touching);
+    return all;
+}
+
+bool bitwiseEqual(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+bool same(double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+/// The generic loop against the scalar path for one law: touching flags, and every result of a
+/// touching pair bit for bit. Returns how many pairs slipped and how many stuck.
+void expectTheScalarPath(const ContactLaw& law) {
+    const int n = kCases * 40 + 5;  // not a multiple of any vector width
+    const Batch b = makeBatch(n, law);
+    const Run r = run(KernelIsa::kGeneric, b, law, n);
+    const ContactKernelOutput& o = r.out;
+    int k = 0, slipping = 0, sticking = 0;
+    std::vector<int> seen(kCases, 0);
+    for (int e = 0; e < n; ++e) {
+        const int c = b.entry[e];
+        const int i = b.first[c], j = b.second[c];
+        // The pair loop's geometry (engine.cpp) and contactForce, with plastic unloading.
+        const Vec3 xi(&b.x[3 * i]), xj(&b.x[3 * j]);
+        const Vec3 d = xj - xi;
+        const double sumR = b.radius[i] + b.radius[j];
+        const double dist2 = d.squaredNorm();
+        const bool touching = !(dist2 >= sumR * sumR || dist2 == 0.0);
+        ASSERT_EQ(o.touching[e], touching ? 1.0 : 0.0) << c;
+        const bool expectTouching = b.kind[c] != kApart && b.kind[c] != kCoincident;
+        EXPECT_EQ(touching, expectTouching) << c;
+        if (!touching) continue;
+        ++seen[b.kind[c]];
+        const double dist = std::sqrt(dist2);
+        const Vec3 nrm = d / dist;
+        const Vec3 vRel =
+            Vec3(&b.v[3 * i]) - Vec3(&b.v[3 * j]) +
+            (b.radius[i] * Vec3(&b.w[3 * i]) + b.radius[j] * Vec3(&b.w[3 * j])).cross(nrm);
+        double maxOverlap = b.history[4 * c + 3];
+        Vec3 tangential(&b.history[4 * c]);
+        const double overlapRate = vRel.dot(nrm);
+        const NormalForce normal = plasticNormalForce(law, sumR - dist, maxOverlap);
+        const Vec3 vt = vRel - overlapRate * nrm;
+        const double kt = tangentialStiffness(normal.loadingStiffness);
+        const Vec3 ft = tangentialForce(tangential, nrm, vt, kDt, kt, kMu, normal.force);
+        const Vec3 force = -normal.force * nrm + ft;
+        const Vec3 axis = nrm.cross(ft);
+        const double mi = b.mass[i], mj = b.mass[j];
+        ASSERT_LT(k, r.touching);
+        EXPECT_EQ(o.touchingPair[k], c);
+        EXPECT_TRUE(same(o.dist[k], dist)) << c;
+        EXPECT_TRUE(same(o.fx[k], force.x()) && same(o.fy[k], force.y()) &&
+                    same(o.fz[k], force.z()))
+            << c << ": " << o.fx[k] << " vs " << force.x();
+        EXPECT_TRUE(same(o.ax[k], axis.x()) && same(o.ay[k], axis.y()) && same(o.az[k], axis.z()))
+            << c;
+        EXPECT_TRUE(same(o.stiffness[k], normal.stiffness)) << c;
+        EXPECT_TRUE(same(o.loadingForce[k], normal.loadingForce)) << c;
+        EXPECT_TRUE(same(o.mEff[k], mi * mj / (mi + mj))) << c;
+        EXPECT_TRUE(same(o.maxOverlap[k], maxOverlap)) << c;
+        EXPECT_TRUE(same(o.xi0[k], tangential.x()) && same(o.xi1[k], tangential.y()) &&
+                    same(o.xi2[k], tangential.z()))
+            << c;
+        if (b.kind[c] == kBelowResidual) EXPECT_EQ(normal.force, 0.0) << c;
+        if (b.kind[c] == kUnloading) EXPECT_GT(normal.force, 0.0) << c;
+        const double cap = kMu * std::abs(normal.force);
+        if (ft.norm() > 0.0) (ft.norm() >= cap * (1.0 - 1e-12) ? slipping : sticking) += 1;
+        ++k;
+    }
+    EXPECT_EQ(k, r.touching);
+    for (int kind : {kFirstTouch, kLoading, kUnloading, kBelowResidual})
+        EXPECT_GE(seen[kind], 40) << "case " << kind;
+    EXPECT_GT(slipping, 20) << "the batch should exercise the Coulomb cap";
+    EXPECT_GT(sticking, 20) << "and the tangential spring below it";
+}
+
+}  // namespace
+
+// Eq. 1 (the exponential from libm's exp, as the scalar path calls it): loading, both sides of the
+// unloading line's residual overlap, pairs apart and coincident, sticking and slipping.
+TEST(ContactKernel, GivesTheScalarPathsBitsForEq1) {
+    expectTheScalarPath(kEq1);
+}
+
+// A linear law (A = 0) evaluates no exponential, in the kernel as in the scalar path.
+TEST(ContactKernel, GivesTheScalarPathsBitsForALinearLaw) {
+    expectTheScalarPath(kLinear);
+}
+
+// Every variant the processor runs gives the generic loop's bits, for a whole batch and a count
+// off the vector width.
+TEST(ContactKernel, EveryInstructionSetGivesTheSameBits) {
+    int variants = 0;
+    for (const ContactLaw& law : {kEq1, kLinear}) {
+        const int n = kCases * 40 + 5;
+        const Batch b = makeBatch(n, law);
+        for (int count : {n, n - 11}) {
+            const std::vector<double> reference =
+                flatten(run(KernelIsa::kGeneric, b, law, count), count);
+            for (KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+                if (!kernelIsaAvailable(isa)) continue;
+                ++variants;
+                EXPECT_TRUE(bitwiseEqual(flatten(run(isa, b, law, count), count), reference))
+                    << static_cast<int>(isa) << " count " << count;
+            }
+        }
+    }
+    if (variants == 0) GTEST_SKIP() << "this processor runs the generic loop only";
+}
