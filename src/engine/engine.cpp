@@ -706,6 +706,63 @@ static BondedKernelInput bondedBatch(const Model& model, const State& s, double 
             model.bond.reformLimit};
 }
 
+/// The wall kernel's input for this step: every wall with its law against the pellet material,
+/// and the particle of every wall-list entry (ws.wallLanes, ws.wallEntryParticle).
+static WallKernelInput wallBatch(const Model& model, const State& s, Workspace& ws, double dt) {
+    const ParticleStore& p = s.particles;
+    const int m = p.material.front();
+    ws.wallLanes.clear();
+    for (const Wall& w : s.walls) {
+        const ContactLaw& law = model.pairLaw(w.material, m);
+        ws.wallLanes.push_back({w.kind == Wall::Kind::kPlane ? 1.0 : 0.0, w.enabled ? 1.0 : 0.0,
+                                w.point.x(), w.point.y(), w.point.z(), w.normal.x(), w.normal.y(),
+                                w.normal.z(), w.radius, w.zMin, w.zMax, w.velocity.x(),
+                                w.velocity.y(), w.velocity.z(), law.k, law.a, law.A, law.B,
+                                model.pairFriction(w.material, m)});
+    }
+    const WallContactList& wc = s.wallContacts;
+    ws.wallEntryParticle.resize(wc.wall.size());
+    for (int i = 0; i < p.size(); ++i)
+        for (int k = wc.start[i]; k < wc.start[i + 1]; ++k) ws.wallEntryParticle[k] = i;
+    static_assert(sizeof(ContactHistory) == 4 * sizeof(double));
+    return {ws.wallEntryParticle.data(),
+            wc.wall.data(),
+            ws.wallLanes.data(),
+            p.position.data(),
+            p.velocity.data(),
+            p.angularVelocity.data(),
+            p.radius.data(),
+            reinterpret_cast<const double*>(wc.history.data()),
+            dt};
+}
+
+/// The wall kernel's entry k (from its block's first) as wallContact returns it; t counts the
+/// block's touching entries taken so far. Takes over ξ and δ_max, or resets them when apart, as
+/// wallContact does; a disabled wall leaves them.
+[[gnu::always_inline]] inline ContactResult wallKernelResult(const WallKernelOutput& o, int k,
+                                                             int& t, double mass,
+                                                             ContactHistory& h) {
+    if (o.status[k] == 0.0) return {};
+    if (o.status[k] == 1.0) {
+        h = ContactHistory{};
+        return {};
+    }
+    const int u = t++;
+    h.tangential = Vec3(o.xi0[u], o.xi1[u], o.xi2[u]);
+    h.maxOverlap = o.maxOverlap[u];
+    ContactResult out;
+    out.force = Vec3(o.fx[u], o.fy[u], o.fz[u]);
+    out.torqueAxis = Vec3(o.ax[u], o.ay[u], o.az[u]);
+    out.normalForce = o.normal[u];
+    out.effectiveMass = mass;
+    out.stiffness = o.stiffness[u];
+    return out;
+}
+
+/// Particles per block of the per-particle loop (their wall contacts go through the wall kernel
+/// together).
+constexpr int kParticleBlock = 128;
+
 /// Pairs per block of the pair loop: each block's unbonded and bonded pairs go through the vector
 /// kernels together, their results stay in the cache until the loop takes them.
 constexpr int kPairBlock = 128;
@@ -768,6 +825,9 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     const ContactKernelInput contactIn =
         kernels ? contactBatch(model, s, dt) : ContactKernelInput{};
     const BondedKernelInput bondedIn = kernels ? bondedBatch(model, s, dt) : BondedKernelInput{};
+    const WallKernelInput wallIn = kernels ? wallBatch(model, s, ws, dt) : WallKernelInput{};
+    if (kernels && ws.wallBlocksPerThread.size() < static_cast<size_t>(nThreads))
+        ws.wallBlocksPerThread.resize(nThreads);
     if (kernels && ws.pairBlocksPerThread.size() < static_cast<size_t>(nThreads)) {
         ws.pairBlocksPerThread.resize(nThreads);
         for (Workspace::PairBlock& block : ws.pairBlocksPerThread) {
@@ -900,49 +960,66 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         }
         ws.reformedPerThread[t] = reformed;
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
+        // In blocks of particles; with the kernels each block's wall contacts are first evaluated
+        // in vector lanes, and the loop takes each result where it would have called wallContact.
         double vmax2 = 0.0;
+        const int particleBlocks = (n + kParticleBlock - 1) / kParticleBlock;
 #pragma omp for schedule(static)
-        for (int i = 0; i < n; ++i) {
-            Vec3 f = Vec3::Zero();
-            Vec3 axisSum = Vec3::Zero();
-            if (scatter) {  // the pair loop summed forces and contact counts already
-                f = p.force.col(i);
-                axisSum = p.torque.col(i);
-            } else {
-                int touching = 0;
-                for (int k = pl.incomingStart[i]; k < pl.incomingStart[i + 1]; ++k) {
-                    const int c = pl.incoming[k];
-                    f -= ws.pairForce.col(c);
-                    axisSum += ws.pairTorqueAxis.col(c);
-                    touching += ws.pairTouching[c];
-                }
-                for (int c = pl.rowStart[i]; c < pl.rowStart[i + 1]; ++c) {
-                    f += ws.pairForce.col(c);
-                    axisSum += ws.pairTorqueAxis.col(c);
-                    touching += ws.pairTouching[c];
-                }
-                ws.coordination[i] = touching;
+        for (int blk = 0; blk < particleBlocks; ++blk) {
+            const int i0 = blk * kParticleBlock, i1 = std::min(n, i0 + kParticleBlock);
+            const int k0 = s.wallContacts.start[i0];
+            WallKernelOutput* walls = nullptr;
+            int nextWallTouch = 0;
+            if (kernels) {
+                walls = &ws.wallBlocksPerThread[t];
+                const int k1 = s.wallContacts.start[i1];
+                if (walls->status.size() < static_cast<size_t>(k1 - k0)) walls->resize(k1 - k0);
+                evaluateWallContacts(wallIn, *walls, k0, k1);
             }
-            Vec3 torque = p.radius[i] * axisSum;
-            // Only the walls within reach (the others are out of contact, with zero history).
-            for (int k = s.wallContacts.start[i]; k < s.wallContacts.start[i + 1]; ++k) {
-                const int w = s.wallContacts.wall[k];
-                ContactHistory scratch;
-                const ContactResult r =
-                    wallContact(model, s.walls[w], p, i, dt,
-                                historyToUse<kAdvanceHistory>(s.wallContacts.history[k], scratch));
-                f += r.force;
-                torque += p.radius[i] * r.torqueAxis;
-                if (r.normalForce != 0.0 || !r.force.isZero())
-                    wallTouches.push_back({p.id[i], w, -r.force, r.normalForce});
-                limit.add(r.effectiveMass, r.stiffness);
+            for (int i = i0; i < i1; ++i) {
+                Vec3 f = Vec3::Zero();
+                Vec3 axisSum = Vec3::Zero();
+                if (scatter) {  // the pair loop summed forces and contact counts already
+                    f = p.force.col(i);
+                    axisSum = p.torque.col(i);
+                } else {
+                    int touching = 0;
+                    for (int k = pl.incomingStart[i]; k < pl.incomingStart[i + 1]; ++k) {
+                        const int c = pl.incoming[k];
+                        f -= ws.pairForce.col(c);
+                        axisSum += ws.pairTorqueAxis.col(c);
+                        touching += ws.pairTouching[c];
+                    }
+                    for (int c = pl.rowStart[i]; c < pl.rowStart[i + 1]; ++c) {
+                        f += ws.pairForce.col(c);
+                        axisSum += ws.pairTorqueAxis.col(c);
+                        touching += ws.pairTouching[c];
+                    }
+                    ws.coordination[i] = touching;
+                }
+                Vec3 torque = p.radius[i] * axisSum;
+                // Only the walls within reach (the others are out of contact, with zero history).
+                for (int k = s.wallContacts.start[i]; k < s.wallContacts.start[i + 1]; ++k) {
+                    const int w = s.wallContacts.wall[k];
+                    ContactHistory scratch;
+                    ContactHistory& h =
+                        historyToUse<kAdvanceHistory>(s.wallContacts.history[k], scratch);
+                    const ContactResult r =
+                        walls ? wallKernelResult(*walls, k - k0, nextWallTouch, p.mass[i], h)
+                              : wallContact(model, s.walls[w], p, i, dt, h);
+                    f += r.force;
+                    torque += p.radius[i] * r.torqueAxis;
+                    if (r.normalForce != 0.0 || !r.force.isZero())
+                        wallTouches.push_back({p.id[i], w, -r.force, r.normalForce});
+                    limit.add(r.effectiveMass, r.stiffness);
+                }
+                f += p.mass[i] * model.gravity;
+                p.force.col(i) = f;
+                p.torque.col(i) = torque;
+                p.velocity.col(i) += kick * f / p.mass[i];
+                p.angularVelocity.col(i) += kick * torque / p.inertia[i];
+                vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
             }
-            f += p.mass[i] * model.gravity;
-            p.force.col(i) = f;
-            p.torque.col(i) = torque;
-            p.velocity.col(i) += kick * f / p.mass[i];
-            p.angularVelocity.col(i) += kick * torque / p.inertia[i];
-            vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
         }
         ws.massPerStiffnessPerThread[t] = limit.massPerStiffness;
         speedPerThread[t] = vmax2;

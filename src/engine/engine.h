@@ -81,6 +81,11 @@ struct Workspace {
         BondedKernelOutput bonded;
     };
     std::vector<PairBlock> pairBlocksPerThread;
+    /// The wall kernel's input: each wall with its law, the particle of each wall-list entry, and
+    /// each thread's results for its block of particles.
+    std::vector<WallLaneParams> wallLanes;
+    std::vector<int> wallEntryParticle;
+    std::vector<WallKernelOutput> wallBlocksPerThread;
     /// One particle touching one wall in the last force evaluation.
     struct WallTouch {
         ParticleId id;

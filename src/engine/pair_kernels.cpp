@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/exp.h"
+#include "engine/contact_lane.h"
 
 namespace tabletsim {
 
@@ -16,6 +17,10 @@ namespace tabletsim {
 #include "engine/contact_kernel_body.inc"
 #undef CONTACT_KERNEL_NAME
 
+#define WALL_KERNEL_NAME evaluateWallContactsGeneric
+#include "engine/wall_kernel_body.inc"
+#undef WALL_KERNEL_NAME
+
 #if defined(__x86_64__)
 // pair_kernels_avx2.cpp, pair_kernels_avx512.cpp
 void evaluateBondedPairsAvx2(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
@@ -24,6 +29,9 @@ void evaluateBondedPairsAvx512(const BondedKernelInput& in, BondedKernelOutput& 
                                int end);
 int evaluateContactPairsAvx2(const ContactKernelInput& in, ContactKernelOutput& out, int count);
 int evaluateContactPairsAvx512(const ContactKernelInput& in, ContactKernelOutput& out, int count);
+int evaluateWallContactsAvx2(const WallKernelInput& in, WallKernelOutput& out, int begin, int end);
+int evaluateWallContactsAvx512(const WallKernelInput& in, WallKernelOutput& out, int begin,
+                               int end);
 #endif
 
 void BondedKernelOutput::resize(int n) {
@@ -37,6 +45,14 @@ void ContactKernelOutput::resize(int n) {
     for (std::vector<double>* v :
          {&touching, &fx,  &fy,  &fz,  &ax,         &ay,   &az,   &stiffness, &mEff,  &loadingForce,
           &dist,     &xi0, &xi1, &xi2, &maxOverlap, &sepX, &sepY, &sepZ,      &expAt, &expMax})
+        v->resize(n);
+}
+
+void WallKernelOutput::resize(int n) {
+    touchingEntry.resize(n);
+    for (std::vector<double>* v :
+         {&status, &fx, &fy, &fz, &ax, &ay, &az, &normal, &stiffness, &xi0, &xi1, &xi2, &maxOverlap,
+          &nx, &ny, &nz, &overlap, &expAt, &expMax})
         v->resize(n);
 }
 
@@ -96,6 +112,24 @@ int evaluateContactPairs(KernelIsa isa, const ContactKernelInput& in, ContactKer
 
 int evaluateContactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
     return evaluateContactPairs(widestKernelIsa(), in, out, count);
+}
+
+int evaluateWallContacts(KernelIsa isa, const WallKernelInput& in, WallKernelOutput& out, int begin,
+                         int end) {
+    switch (isa) {
+#if defined(__x86_64__)
+        case KernelIsa::kAvx512:
+            return evaluateWallContactsAvx512(in, out, begin, end);
+        case KernelIsa::kAvx2:
+            return evaluateWallContactsAvx2(in, out, begin, end);
+#endif
+        default:
+            return evaluateWallContactsGeneric(in, out, begin, end);
+    }
+}
+
+int evaluateWallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, int end) {
+    return evaluateWallContacts(widestKernelIsa(), in, out, begin, end);
 }
 
 }  // namespace tabletsim

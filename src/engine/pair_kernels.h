@@ -1,6 +1,6 @@
-// engine/pair_kernels.h — the pair forces of one step as loops over arrays, so the compiler
-// evaluates several pairs at once in vector lanes: bonded pairs (MODEL.md §3–4) and unbonded
-// contacts (§2–3), both with plastic unloading.
+// engine/pair_kernels.h — the contact forces of one step as loops over arrays, so the compiler
+// evaluates several contacts at once in vector lanes: bonded pairs (MODEL.md §3–4), unbonded
+// pairs and particle–wall contacts (§2–3), all with plastic unloading.
 #pragma once
 
 #include <vector>
@@ -68,6 +68,43 @@ struct ContactKernelOutput {
     void resize(int n);
 };
 
+/// One wall as the wall kernel reads it, with its law against the pellet material.
+struct WallLaneParams {
+    double plane;           ///< 1 for a plane, 0 for a cylinder
+    double enabled;         ///< 1 or 0 (a disabled wall touches nothing and keeps histories)
+    double px, py, pz;      ///< plane: a point on it; cylinder: a point on the axis [m]
+    double nx, ny, nz;      ///< plane: unit normal towards the particles
+    double radius;          ///< cylinder radius [m]
+    double zMin, zMax;      ///< cylinder extent along z [m]
+    double vx, vy, vz;      ///< wall velocity [m/s]
+    double k, a, A, B, mu;  ///< Eq. 1 constants [N/m], [1/m], [N], B [-] and μ [-]
+};
+
+/// What the wall kernel reads: one entry per listed particle–wall pair.
+struct WallKernelInput {
+    const int* particle;          ///< entry → particle
+    const int* wall;              ///< entry → wall
+    const WallLaneParams* walls;  ///< by wall
+    const double* position;       ///< [m]
+    const double* velocity;       ///< [m/s]
+    const double* spin;           ///< [1/s]
+    const double* radius;         ///< [m]
+    const double* history;        ///< ξ [m] and δ_max [m], 4 per entry
+    double dt;                    ///< [s]
+};
+
+/// Per entry (from begin): status 0 (the wall is disabled: no force, history kept), 1 (apart:
+/// no force, history reset) or 2 (touching); per touching entry, in order: the entry, the force
+/// on the particle, n × F_t, the normal force, the stiffness for the time step, the new ξ and
+/// δ_max. nx–nz, overlap, expAt and expMax are the kernel's scratch.
+struct WallKernelOutput {
+    std::vector<double> status;
+    std::vector<int> touchingEntry;
+    std::vector<double> fx, fy, fz, ax, ay, az, normal, stiffness, xi0, xi1, xi2, maxOverlap, nx,
+        ny, nz, overlap, expAt, expMax;
+    void resize(int n);
+};
+
 /// The instruction sets the kernels are compiled for.
 enum class KernelIsa { kGeneric, kAvx2, kAvx512 };
 
@@ -90,5 +127,13 @@ int evaluateContactPairs(const ContactKernelInput& in, ContactKernelOutput& out,
 /// The same with a chosen variant, which must be available.
 int evaluateContactPairs(KernelIsa isa, const ContactKernelInput& in, ContactKernelOutput& out,
                          int count);
+
+/// Evaluates the particle–wall entries [begin, end) into out (which holds end − begin entries)
+/// with the widest variant and returns how many touch; every variant gives the scalar path's bits
+/// (tests/unit/test_contact_kernel.cpp).
+int evaluateWallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, int end);
+/// The same with a chosen variant, which must be available.
+int evaluateWallContacts(KernelIsa isa, const WallKernelInput& in, WallKernelOutput& out, int begin,
+                         int end);
 
 }  // namespace tabletsim

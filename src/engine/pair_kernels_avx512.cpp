@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/exp.h"
+#include "engine/contact_lane.h"
 #include "engine/pair_kernels.h"
 
 namespace tabletsim {
@@ -14,5 +15,9 @@ namespace tabletsim {
 #define CONTACT_KERNEL_NAME evaluateContactPairsAvx512
 #include "engine/contact_kernel_body.inc"
 #undef CONTACT_KERNEL_NAME
+
+#define WALL_KERNEL_NAME evaluateWallContactsAvx512
+#include "engine/wall_kernel_body.inc"
+#undef WALL_KERNEL_NAME
 
 }  // namespace tabletsim

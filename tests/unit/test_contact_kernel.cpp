@@ -224,3 +224,234 @@ TEST(ContactKernel, EveryInstructionSetGivesTheSameBits) {
     }
     if (variants == 0) GTEST_SKIP() << "this processor runs the generic loop only";
 }
+
+namespace {
+
+/// Walls of a die: lower punch (Eq. 1), upper punch (linear law, moving), the die cylinder, and a
+/// disabled plane.
+std::vector<WallLaneParams> dieWalls() {
+    const double h = 4e-3, rDie = 2e-3;
+    auto plane = [](double z, double nz, const Vec3& v, const ContactLaw& law, bool enabled) {
+        return WallLaneParams{1.0,      enabled ? 1.0 : 0.0,
+                              0.0,      0.0,
+                              z,        0.0,
+                              0.0,      nz,
+                              0.0,      -INFINITY,
+                              INFINITY, v.x(),
+                              v.y(),    v.z(),
+                              law.k,    law.a,
+                              law.A,    law.B,
+                              kMu};
+    };
+    // The upper punch moves, and slides sideways too (every velocity component is used).
+    return {plane(0.0, 1.0, Vec3::Zero(), kEq1, true),
+            plane(h, -1.0, Vec3(0.01, -0.02, -0.05), kLinear, true),
+            WallLaneParams{0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, rDie, 0.0, h, 0.0, 0.0, 0.0,
+                           kEq1.k, kEq1.a, kEq1.A, kEq1.B, kMu},
+            plane(0.5 * h, 1.0, Vec3::Zero(), kEq1, false)};
+}
+
+/// Where an entry lies against its wall.
+enum WallCase {
+    kWallApart,      ///< δ ≤ 0 (for the die: clearly inside, or below / above its extent)
+    kWallLoading,    ///< δ ≥ δ_max
+    kWallUnloading,  ///< δ_p < δ < δ_max
+    kWallBelowResidual,
+    kWallCases
+};
+
+struct WallBatch {
+    std::vector<WallLaneParams> walls = dieWalls();
+    std::vector<int> particle, wall;
+    std::vector<double> x, v, w, radius, history;
+    std::vector<WallCase> kind;
+    WallKernelInput input() const {
+        return {particle.data(), wall.data(),   walls.data(),   x.data(), v.data(),
+                w.data(),        radius.data(), history.data(), kDt};
+    }
+};
+
+ContactLaw lawOf(const WallLaneParams& w) {
+    return {w.k, w.a, w.A, w.B};
+}
+
+/// Particle e touches wall e % 4 in case (e / 4) % kWallCases; a few extra die entries sit on
+/// either side of its extent, and one particle on the axis of a die narrower than itself.
+WallBatch makeWallBatch(int entries) {
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> u(0.0, 1.0), sym(-1.0, 1.0);
+    WallBatch b;
+    for (int e = 0; e < entries; ++e) {
+        const int wl = e % 4;
+        const WallLaneParams& wall = b.walls[wl];
+        const WallCase kind = static_cast<WallCase>((e / 4) % kWallCases);
+        const double r = 0.35e-3 + 0.15e-3 * u(rng);
+        const ContactLaw law = lawOf(wall);
+        const double peak = (0.005 + 0.02 * u(rng)) * r, residual = law.plasticResidual(peak);
+        double overlap = -0.2 * r * u(rng), maxOverlap = 0.0;
+        if (kind == kWallLoading) overlap = peak * (1.0 + 0.2 * u(rng)), maxOverlap = peak;
+        if (kind == kWallUnloading)
+            overlap = residual + (peak - residual) * (0.01 + 0.98 * u(rng)), maxOverlap = peak;
+        if (kind == kWallBelowResidual)
+            overlap = residual * (0.01 + 0.98 * u(rng)), maxOverlap = peak;
+        Vec3 p;
+        if (wall.plane != 0.0) {
+            p = Vec3(1e-3 * sym(rng), 1e-3 * sym(rng), wall.pz + wall.nz * (r - overlap));
+        } else {
+            const double phi = 2.0 * kPi * u(rng), rho = wall.radius - r + overlap;
+            double z = wall.zMax * u(rng);
+            if (e % 41 == 2) z = wall.zMin - 1e-4;  // beside the die: no contact
+            if (e % 41 == 6) z = wall.zMax + 1e-4;
+            p = Vec3(rho * std::cos(phi), rho * std::sin(phi), z);
+        }
+        for (int d = 0; d < 3; ++d) {
+            b.x.push_back(p[d]);
+            b.v.push_back(0.05 * sym(rng));
+            b.w.push_back(50.0 * sym(rng));
+        }
+        b.radius.push_back(r);
+        b.particle.push_back(e);
+        b.wall.push_back(wl);
+        b.kind.push_back(kind);
+        const double scale = e % 3 == 0 ? 0.0 : (e % 3 == 1 ? 1e-8 : 1e-4);
+        for (int d = 0; d < 3; ++d) b.history.push_back(scale * sym(rng));
+        b.history.push_back(maxOverlap);
+    }
+    return b;
+}
+
+/// wallContact of engine.cpp (the plane or cylinder geometry, contactForce with plastic
+/// unloading) on entry e of the batch: status as the kernel reports it, and the results.
+struct WallReference {
+    double status = 0.0;
+    Vec3 force = Vec3::Zero(), axis = Vec3::Zero();
+    double normal = 0.0, stiffness = 0.0;
+    Vec3 xi = Vec3::Zero();
+    double maxOverlap = 0.0;
+};
+
+WallReference wallReference(const WallBatch& b, int e) {
+    WallReference out;
+    const WallLaneParams& w = b.walls[b.wall[e]];
+    if (w.enabled == 0.0) return out;
+    const int i = b.particle[e];
+    const Vec3 x(&b.x[3 * i]);
+    const double r = b.radius[i];
+    const Vec3 point(w.px, w.py, w.pz), wallNormal(w.nx, w.ny, w.nz);
+    double overlap = 0.0;
+    Vec3 n;
+    if (w.plane != 0.0) {
+        const double gap = (x - point).dot(wallNormal);
+        overlap = r - gap;
+        n = -wallNormal;
+    } else {
+        Vec3 radial = x - point;
+        radial.z() = 0.0;
+        const double rho2 = radial.squaredNorm();
+        const double inside = (w.radius - r) * (1.0 - 1e-9);
+        if (x.z() < w.zMin || x.z() > w.zMax || (inside > 0.0 && rho2 < inside * inside))
+            overlap = -1.0;
+        else {
+            const double rho = std::sqrt(rho2);
+            overlap = r - (w.radius - rho);
+            n = rho > 0.0 ? Vec3(radial / rho) : Vec3::UnitX();
+        }
+    }
+    out.status = overlap <= 0.0 ? 1.0 : 2.0;
+    if (overlap <= 0.0) return out;
+    const Vec3 vRel = Vec3(&b.v[3 * i]) - Vec3(w.vx, w.vy, w.vz) + r * Vec3(&b.w[3 * i]).cross(n);
+    double maxOverlap = b.history[4 * e + 3];
+    Vec3 xi(&b.history[4 * e]);
+    const ContactLaw law = lawOf(w);
+    const double overlapRate = vRel.dot(n);
+    const NormalForce normal = plasticNormalForce(law, overlap, maxOverlap);
+    const Vec3 vt = vRel - overlapRate * n;
+    const Vec3 ft = tangentialForce(xi, n, vt, kDt, tangentialStiffness(normal.loadingStiffness),
+                                    w.mu, normal.force);
+    out.force = -normal.force * n + ft;
+    out.axis = n.cross(ft);
+    out.normal = normal.force;
+    out.stiffness = normal.stiffness;
+    out.xi = xi;
+    out.maxOverlap = maxOverlap;
+    return out;
+}
+
+}  // namespace
+
+// The wall kernel against wallContact's geometry and law, entry by entry, bit for bit: planes
+// with Eq. 1 and a linear law, a moving punch, the die cylinder (inside it, beside its extent),
+// a disabled wall, every plastic case.
+TEST(WallKernel, GivesTheScalarPathsBits) {
+    const int n = 4 * kWallCases * 30 + 3;
+    WallBatch b = makeWallBatch(n);
+    // Entry 2: a particle on the axis of a die narrower than itself (no radial direction, n = x̂).
+    WallLaneParams narrow = b.walls[2];
+    narrow.radius = 0.1e-3;
+    b.walls.push_back(narrow);
+    b.x[6] = b.x[7] = 0.0, b.x[8] = 1e-3;
+    b.wall[2] = 4;
+    const int begin = 2, end = n;  // a range off the vector width, not from entry 0
+    WallKernelOutput o;
+    o.resize(end - begin);
+    const int touching = evaluateWallContacts(KernelIsa::kGeneric, b.input(), o, begin, end);
+    int t = 0;
+    std::vector<int> seen(kWallCases, 0);
+    int disabled = 0, beside = 0;
+    for (int e = begin; e < end; ++e) {
+        const WallReference ref = wallReference(b, e);
+        ASSERT_EQ(o.status[e - begin], ref.status) << e;
+        disabled += b.walls[b.wall[e]].enabled == 0.0;
+        if (ref.status != 2.0) {
+            beside += b.wall[e] == 2 && b.kind[e] != kWallApart;
+            continue;
+        }
+        ++seen[b.kind[e]];
+        ASSERT_LT(t, touching);
+        EXPECT_EQ(o.touchingEntry[t], e);
+        EXPECT_TRUE(same(o.fx[t], ref.force.x()) && same(o.fy[t], ref.force.y()) &&
+                    same(o.fz[t], ref.force.z()))
+            << e << ": " << o.fx[t] << " vs " << ref.force.x();
+        EXPECT_TRUE(same(o.ax[t], ref.axis.x()) && same(o.ay[t], ref.axis.y()) &&
+                    same(o.az[t], ref.axis.z()))
+            << e;
+        EXPECT_TRUE(same(o.normal[t], ref.normal)) << e;
+        EXPECT_TRUE(same(o.stiffness[t], ref.stiffness)) << e;
+        EXPECT_TRUE(same(o.xi0[t], ref.xi.x()) && same(o.xi1[t], ref.xi.y()) &&
+                    same(o.xi2[t], ref.xi.z()))
+            << e;
+        EXPECT_TRUE(same(o.maxOverlap[t], ref.maxOverlap)) << e;
+        ++t;
+    }
+    EXPECT_EQ(t, touching);
+    for (int kind : {kWallLoading, kWallUnloading, kWallBelowResidual})
+        EXPECT_GE(seen[kind], 60) << "case " << kind;
+    EXPECT_GT(disabled, 50) << "the batch should list a disabled wall";
+    EXPECT_GE(beside, 2) << "and die entries beside the die's extent";
+    EXPECT_EQ(o.status[0], 2.0) << "the particle on the narrow die's axis should touch it";
+}
+
+// Every variant the processor runs gives the generic loop's bits.
+TEST(WallKernel, EveryInstructionSetGivesTheSameBits) {
+    const int n = 4 * kWallCases * 30 + 3;
+    const WallBatch b = makeWallBatch(n);
+    auto flatten = [&](KernelIsa isa) {
+        WallKernelOutput o;
+        o.resize(n - 1);
+        const int touching = evaluateWallContacts(isa, b.input(), o, 1, n);
+        std::vector<double> all(o.status.begin(), o.status.end());
+        for (int t = 0; t < touching; ++t) all.push_back(o.touchingEntry[t]);
+        for (const std::vector<double>* v : {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.normal,
+                                             &o.stiffness, &o.xi0, &o.xi1, &o.xi2, &o.maxOverlap})
+            all.insert(all.end(), v->begin(), v->begin() + touching);
+        return all;
+    };
+    const std::vector<double> reference = flatten(KernelIsa::kGeneric);
+    int variants = 0;
+    for (KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+        if (!kernelIsaAvailable(isa)) continue;
+        ++variants;
+        EXPECT_TRUE(bitwiseEqual(flatten(isa), reference)) << static_cast<int>(isa);
+    }
+    if (variants == 0) GTEST_SKIP() << "this processor runs the generic loop only";
+}
