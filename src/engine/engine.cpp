@@ -640,7 +640,7 @@ static void orderByWallThenId(std::vector<Workspace::WallTouch>& touches,
 
 /// Whether this step's pairs go through the vector kernels: plastic unloading (the kernels' law),
 /// one pellet material (one set of constants), and a processor with vector gathers (AVX2 or
-/// AVX-512; the kernels' generic loops run ~10 % slower than the scalar one).
+/// AVX-512; without them the bonded kernel's generic loop ran ~10 % slower than the scalar one).
 static bool usesPairKernels(const Model& model, const State& s) {
     const ParticleStore& p = s.particles;
     return model.vectorKernel && widestKernelIsa() != KernelIsa::kGeneric &&
@@ -724,7 +724,6 @@ static WallKernelInput wallBatch(const Model& model, const State& s, Workspace& 
     ws.wallEntryParticle.resize(wc.wall.size());
     for (int i = 0; i < p.size(); ++i)
         for (int k = wc.start[i]; k < wc.start[i + 1]; ++k) ws.wallEntryParticle[k] = i;
-    static_assert(sizeof(ContactHistory) == 4 * sizeof(double));
     return {ws.wallEntryParticle.data(),
             wc.wall.data(),
             ws.wallLanes.data(),
