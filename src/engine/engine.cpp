@@ -683,8 +683,7 @@ static BondedKernelInput bondedBatch(const Model& model, const State& s, double 
     const ParticleStore& p = s.particles;
     const int m = p.material.front();
     const ContactLaw& law = model.pairLaw(m, m);
-    return {0,
-            nullptr,
+    return {nullptr,
             pl.first.data(),
             pl.second.data(),
             pl.bond.data(),
@@ -786,7 +785,6 @@ static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& cont
     if (nBonded > 0) {
         BondedKernelInput in = bonded;
         in.pair = block.bondedPairs.data();
-        in.count = nBonded;
         evaluateBondedPairs(in, block.bonded, 0, nBonded);
     }
 }

@@ -10,7 +10,6 @@ namespace tabletsim {
 /// What the kernel reads: particle and bond arrays as plain pointers (positions, velocities and
 /// spins 3 doubles per particle; histories 4 doubles per pair: ξ then δ_max).
 struct BondedKernelInput {
-    int count = 0;                  ///< bonded pairs in this batch
     const int* pair;                ///< pair index of each entry
     const int* first;               ///< pair → lower-id particle
     const int* second;              ///< pair → partner
@@ -113,7 +112,7 @@ KernelIsa widestKernelIsa();
 /// Whether this processor runs the variant.
 bool kernelIsaAvailable(KernelIsa isa);
 
-/// Evaluates entries [begin, end) of the batch into out (which holds in.count entries) with the
+/// Evaluates entries [begin, end) of the batch into out (which holds at least end entries) with the
 /// widest variant; every variant gives the same bits (tests/unit/test_bonded_kernel.cpp).
 void evaluateBondedPairs(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end);
 /// The same with a chosen variant, which must be available.
