@@ -41,19 +41,21 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
     const double a = in.a, A = in.A, dt = in.dt;
     const LaneLaw law{in.k, in.a, in.A, in.B, in.friction};
     // 1. Centre distance; a pair touches while 0 < |d| < S (coincident centres have no normal).
+    for (const EntryRange range : wholeVectors(0, count)) {
 #pragma omp simd
-    for (int e = 0; e < count; ++e) {
-        const int c = pairOf[e];
-        const int i = first[c], j = second[c];
-        const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1],
-                     dz = x[3 * j + 2] - x[3 * i + 2];
-        const double sumR = radius[i] + radius[j];
-        const double dist2 = (dx * dx + dy * dy) + dz * dz;
-        touchingOut[e] = (dist2 < sumR * sumR) & (dist2 != 0.0) ? 1.0 : 0.0;
-        sepX[e] = dx;
-        sepY[e] = dy;
-        sepZ[e] = dz;
-        distOut[e] = std::sqrt(dist2);
+        for (int e = range.from; e < range.to; ++e) {
+            const int c = pairOf[e];
+            const int i = first[c], j = second[c];
+            const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1],
+                         dz = x[3 * j + 2] - x[3 * i + 2];
+            const double sumR = radius[i] + radius[j];
+            const double dist2 = (dx * dx + dy * dy) + dz * dz;
+            touchingOut[e] = (dist2 < sumR * sumR) & (dist2 != 0.0) ? 1.0 : 0.0;
+            sepX[e] = dx;
+            sepY[e] = dy;
+            sepZ[e] = dz;
+            distOut[e] = std::sqrt(dist2);
+        }
     }
     // The touching pairs moved to the front, in order: the next passes work on them alone.
     int touching = 0;
@@ -78,37 +80,40 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
         for (int e = 0; e < touching; ++e) expAt[e] = expMax[e] = 1.0;
     }
     // 3. Plastic normal force (Eq. 1 loading, the unloading line), friction (contact_lane.h).
+    for (const EntryRange range : wholeVectors(0, touching)) {
 #pragma omp simd
-    for (int e = 0; e < touching; ++e) {
-        const int c = touchingPair[e];
-        const int i = first[c], j = second[c];
-        const double dx = sepX[e], dy = sepY[e], dz = sepZ[e];
-        const double ri = radius[i], rj = radius[j];
-        const double r = distOut[e];
-        const double nx = dx / r, ny = dy / r, nz = dz / r;
-        const double sx = ri * w[3 * i] + rj * w[3 * j], sy = ri * w[3 * i + 1] + rj * w[3 * j + 1],
-                     sz = ri * w[3 * i + 2] + rj * w[3 * j + 2];
-        const double vx = (v[3 * i] - v[3 * j]) + (sy * nz - sz * ny);
-        const double vy = (v[3 * i + 1] - v[3 * j + 1]) + (sz * nx - sx * nz);
-        const double vz = (v[3 * i + 2] - v[3 * j + 2]) + (sx * ny - sy * nx);
-        const double mi = mass[i], mj = mass[j];
-        const double mEff = mi * mj / (mi + mj);
-        const ContactLane lane = plasticContactLane(
-            law, (ri + rj) - r, nx, ny, nz, vx, vy, vz, history[4 * c], history[4 * c + 1],
-            history[4 * c + 2], history[4 * c + 3], expAt[e], expMax[e], dt);
-        xi0Out[e] = lane.xi0;
-        xi1Out[e] = lane.xi1;
-        xi2Out[e] = lane.xi2;
-        maxOverlapOut[e] = lane.maxOverlap;
-        fx[e] = lane.fx;
-        fy[e] = lane.fy;
-        fz[e] = lane.fz;
-        ax[e] = lane.ax;
-        ay[e] = lane.ay;
-        az[e] = lane.az;
-        stiffnessOut[e] = lane.stiffness;
-        mEffOut[e] = mEff;
-        loadingForceOut[e] = lane.loadingForce;
+        for (int e = range.from; e < range.to; ++e) {
+            const int c = touchingPair[e];
+            const int i = first[c], j = second[c];
+            const double dx = sepX[e], dy = sepY[e], dz = sepZ[e];
+            const double ri = radius[i], rj = radius[j];
+            const double r = distOut[e];
+            const double nx = dx / r, ny = dy / r, nz = dz / r;
+            const double sx = ri * w[3 * i] + rj * w[3 * j],
+                         sy = ri * w[3 * i + 1] + rj * w[3 * j + 1],
+                         sz = ri * w[3 * i + 2] + rj * w[3 * j + 2];
+            const double vx = (v[3 * i] - v[3 * j]) + (sy * nz - sz * ny);
+            const double vy = (v[3 * i + 1] - v[3 * j + 1]) + (sz * nx - sx * nz);
+            const double vz = (v[3 * i + 2] - v[3 * j + 2]) + (sx * ny - sy * nx);
+            const double mi = mass[i], mj = mass[j];
+            const double mEff = mi * mj / (mi + mj);
+            const ContactLane lane = plasticContactLane(
+                law, (ri + rj) - r, nx, ny, nz, vx, vy, vz, history[4 * c], history[4 * c + 1],
+                history[4 * c + 2], history[4 * c + 3], expAt[e], expMax[e], dt);
+            xi0Out[e] = lane.xi0;
+            xi1Out[e] = lane.xi1;
+            xi2Out[e] = lane.xi2;
+            maxOverlapOut[e] = lane.maxOverlap;
+            fx[e] = lane.fx;
+            fy[e] = lane.fy;
+            fz[e] = lane.fz;
+            ax[e] = lane.ax;
+            ay[e] = lane.ay;
+            az[e] = lane.az;
+            stiffnessOut[e] = lane.stiffness;
+            mEffOut[e] = mEff;
+            loadingForceOut[e] = lane.loadingForce;
+        }
     }
     return touching;
 }

@@ -1,5 +1,6 @@
 // engine/contact_lane.h — one vector lane of a collision with plastic unloading and friction, the
-// part the pair and wall kernels share (contact_kernel_body.inc, wall_kernel_body.inc). Branch-free
+// part the pair and wall kernels share (contact_kernel_body.inc, wall_kernel_body.inc), and the
+// whole-vector loop ranges all three kernels run their lanes over. Branch-free
 // (every condition a select), the same IEEE operations in the same order as plasticNormalForce
 // (contact_law.h) and tangentialForce (friction.h) as contactForce in engine.cpp calls them.
 #pragma once
@@ -9,6 +10,35 @@
 namespace tabletsim {
 // Internal linkage: each kernel translation unit compiles its own copy for its instruction set.
 namespace {
+
+/// Entries per iteration of the kernels' vector loops: GCC runs them 16 entries at a time with
+/// AVX-512 (sixteen 32-bit indices per register, the doubles in two) and 8 with AVX2.
+constexpr int kVectorEntries = 16;
+
+/// A range [from, to) of a kernel's entries.
+struct EntryRange {
+    int from, to;
+};
+
+/// The loop ranges covering entries [begin, end) in whole vectors only: [begin, whole) and, for
+/// a remainder, the last kVectorEntries entries again. Every kernel loop writes each entry's
+/// outputs from inputs the loop does not write, so an entry evaluated twice gets the same bits,
+/// and the compiler's scalar remainder loop (a fifth of the bonded kernel's time with ~100 bonds
+/// per block) does not run. Fewer than kVectorEntries entries: [begin, end) as it is.
+struct WholeVectors {
+    EntryRange range[2];
+    int count;
+    const EntryRange* begin() const { return range; }
+    const EntryRange* end() const { return range + count; }
+};
+
+inline WholeVectors wholeVectors(int begin, int end) {
+    const int n = end - begin;
+    if (n < kVectorEntries) return {{{begin, end}, {end, end}}, 1};
+    const int whole = begin + n / kVectorEntries * kVectorEntries;
+    if (whole == end) return {{{begin, end}, {end, end}}, 1};
+    return {{{begin, whole}, {end - kVectorEntries, end}}, 2};
+}
 
 /// A contact's results: force on the first body, n × F_t, the normal force, the stiffness for
 /// the time step, f(δ), and the new history ξ, δ_max.

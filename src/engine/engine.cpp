@@ -759,11 +759,11 @@ static WallKernelInput wallBatch(const Model& model, const State& s, Workspace& 
 
 /// Particles per block of the per-particle loop (their wall contacts go through the wall kernel
 /// together).
-constexpr int kParticleBlock = 128;
+constexpr int kParticleBlock = 512;
 
 /// Pairs per block of the pair loop: each block's unbonded and bonded pairs go through the vector
 /// kernels together, their results stay in the cache until the loop takes them.
-constexpr int kPairBlock = 128;
+constexpr int kPairBlock = 512;
 
 /// Splits the block's pairs [c0, c1) into unbonded and bonded ones (pair order kept) and runs the
 /// two kernels on them.

@@ -39,30 +39,32 @@ int WALL_KERNEL_NAME(const WallKernelInput& in, WallKernelOutput& out, int begin
     const int count = end - begin;
     // 1. Overlap and normal (n from the particle to the wall); status 0: the wall is disabled
     // (history kept), 1: apart (history reset), 2: touching. Entry e is stored at e − begin.
+    for (const EntryRange range : wholeVectors(begin, end)) {
 #pragma omp simd
-    for (int e = begin; e < end; ++e) {
-        const int i = particleOf[e], wl = wallOf[e];
-        const double x0 = x[3 * i], x1 = x[3 * i + 1], x2 = x[3 * i + 2];
-        const double r = radius[i];
-        const double rx = x0 - walls[wl].px, ry = x1 - walls[wl].py, rz = x2 - walls[wl].pz;
-        // Plane: gap = (x − p)·n̂, δ = R − gap, normal −n̂.
-        const double gap = (rx * walls[wl].nx + ry * walls[wl].ny) + rz * walls[wl].nz;
-        const double planeOverlap = r - gap;
-        // Cylinder (die wall): radial distance ρ, δ = R − (R_die − ρ), normal radial/ρ.
-        const double rho2 = (rx * rx + ry * ry) + 0.0 * 0.0;
-        const double inside = (walls[wl].radius - r) * (1.0 - 1e-9);
-        const bool clear = (x2 < walls[wl].zMin) | (x2 > walls[wl].zMax) |
-                           ((inside > 0.0) & (rho2 < inside * inside));
-        const double rho = std::sqrt(rho2);
-        const double cylinderOverlap = clear ? -1.0 : r - (walls[wl].radius - rho);
-        const bool central = rho > 0.0;
-        const bool plane = walls[wl].plane != 0.0;
-        const double overlap = plane ? planeOverlap : cylinderOverlap;
-        nxOut[e - begin] = plane ? -walls[wl].nx : (central ? rx / rho : 1.0);
-        nyOut[e - begin] = plane ? -walls[wl].ny : (central ? ry / rho : 0.0);
-        nzOut[e - begin] = plane ? -walls[wl].nz : (central ? 0.0 / rho : 0.0);
-        overlapOut[e - begin] = overlap;
-        status[e - begin] = walls[wl].enabled == 0.0 ? 0.0 : (overlap <= 0.0 ? 1.0 : 2.0);
+        for (int e = range.from; e < range.to; ++e) {
+            const int i = particleOf[e], wl = wallOf[e];
+            const double x0 = x[3 * i], x1 = x[3 * i + 1], x2 = x[3 * i + 2];
+            const double r = radius[i];
+            const double rx = x0 - walls[wl].px, ry = x1 - walls[wl].py, rz = x2 - walls[wl].pz;
+            // Plane: gap = (x − p)·n̂, δ = R − gap, normal −n̂.
+            const double gap = (rx * walls[wl].nx + ry * walls[wl].ny) + rz * walls[wl].nz;
+            const double planeOverlap = r - gap;
+            // Cylinder (die wall): radial distance ρ, δ = R − (R_die − ρ), normal radial/ρ.
+            const double rho2 = (rx * rx + ry * ry) + 0.0 * 0.0;
+            const double inside = (walls[wl].radius - r) * (1.0 - 1e-9);
+            const bool clear = (x2 < walls[wl].zMin) | (x2 > walls[wl].zMax) |
+                               ((inside > 0.0) & (rho2 < inside * inside));
+            const double rho = std::sqrt(rho2);
+            const double cylinderOverlap = clear ? -1.0 : r - (walls[wl].radius - rho);
+            const bool central = rho > 0.0;
+            const bool plane = walls[wl].plane != 0.0;
+            const double overlap = plane ? planeOverlap : cylinderOverlap;
+            nxOut[e - begin] = plane ? -walls[wl].nx : (central ? rx / rho : 1.0);
+            nyOut[e - begin] = plane ? -walls[wl].ny : (central ? ry / rho : 0.0);
+            nzOut[e - begin] = plane ? -walls[wl].nz : (central ? 0.0 / rho : 0.0);
+            overlapOut[e - begin] = overlap;
+            status[e - begin] = walls[wl].enabled == 0.0 ? 0.0 : (overlap <= 0.0 ? 1.0 : 2.0);
+        }
     }
     // The touching entries moved to the front, in order: the next passes work on them alone.
     int touching = 0;
@@ -85,33 +87,35 @@ int WALL_KERNEL_NAME(const WallKernelInput& in, WallKernelOutput& out, int begin
                                             : std::exp(wall.a * maxOverlap);
     }
     // 3. Plastic normal force and friction (contact_lane.h); the wall has infinite mass.
+    for (const EntryRange range : wholeVectors(0, touching)) {
 #pragma omp simd
-    for (int t = 0; t < touching; ++t) {
-        const int e = touchingEntry[t];
-        const int i = particleOf[e], wl = wallOf[e];
-        const double nx = nxOut[t], ny = nyOut[t], nz = nzOut[t];
-        const double r = radius[i];
-        const double w0 = w[3 * i], w1 = w[3 * i + 1], w2 = w[3 * i + 2];
-        // v_rel = v − v_wall + R·(ω × n)
-        const double vx = (v[3 * i] - walls[wl].vx) + r * (w1 * nz - w2 * ny);
-        const double vy = (v[3 * i + 1] - walls[wl].vy) + r * (w2 * nx - w0 * nz);
-        const double vz = (v[3 * i + 2] - walls[wl].vz) + r * (w0 * ny - w1 * nx);
-        const LaneLaw law{walls[wl].k, walls[wl].a, walls[wl].A, walls[wl].B, walls[wl].mu};
-        const ContactLane lane = plasticContactLane(
-            law, overlapOut[t], nx, ny, nz, vx, vy, vz, history[4 * e], history[4 * e + 1],
-            history[4 * e + 2], history[4 * e + 3], expAt[t], expMax[t], dt);
-        fx[t] = lane.fx;
-        fy[t] = lane.fy;
-        fz[t] = lane.fz;
-        ax[t] = lane.ax;
-        ay[t] = lane.ay;
-        az[t] = lane.az;
-        normalOut[t] = lane.normal;
-        stiffnessOut[t] = lane.stiffness;
-        xi0Out[t] = lane.xi0;
-        xi1Out[t] = lane.xi1;
-        xi2Out[t] = lane.xi2;
-        maxOverlapOut[t] = lane.maxOverlap;
+        for (int t = range.from; t < range.to; ++t) {
+            const int e = touchingEntry[t];
+            const int i = particleOf[e], wl = wallOf[e];
+            const double nx = nxOut[t], ny = nyOut[t], nz = nzOut[t];
+            const double r = radius[i];
+            const double w0 = w[3 * i], w1 = w[3 * i + 1], w2 = w[3 * i + 2];
+            // v_rel = v − v_wall + R·(ω × n)
+            const double vx = (v[3 * i] - walls[wl].vx) + r * (w1 * nz - w2 * ny);
+            const double vy = (v[3 * i + 1] - walls[wl].vy) + r * (w2 * nx - w0 * nz);
+            const double vz = (v[3 * i + 2] - walls[wl].vz) + r * (w0 * ny - w1 * nx);
+            const LaneLaw law{walls[wl].k, walls[wl].a, walls[wl].A, walls[wl].B, walls[wl].mu};
+            const ContactLane lane = plasticContactLane(
+                law, overlapOut[t], nx, ny, nz, vx, vy, vz, history[4 * e], history[4 * e + 1],
+                history[4 * e + 2], history[4 * e + 3], expAt[t], expMax[t], dt);
+            fx[t] = lane.fx;
+            fy[t] = lane.fy;
+            fz[t] = lane.fz;
+            ax[t] = lane.ax;
+            ay[t] = lane.ay;
+            az[t] = lane.az;
+            normalOut[t] = lane.normal;
+            stiffnessOut[t] = lane.stiffness;
+            xi0Out[t] = lane.xi0;
+            xi1Out[t] = lane.xi1;
+            xi2Out[t] = lane.xi2;
+            maxOverlapOut[t] = lane.maxOverlap;
+        }
     }
     return touching;
 }

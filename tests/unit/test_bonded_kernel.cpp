@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "engine/pair_kernels.h"
@@ -177,20 +178,44 @@ TEST(BondedKernel, GivesTheBondLawOnEveryBranch) {
     EXPECT_GT(keeping, 20) << "and leave others short of it";
 }
 
-// Every variant the processor runs gives the generic loop's bits, on the whole batch and on a
-// range that starts and ends off the vector width.
+// Any range of entries (fewer than a vector, whole vectors, whole vectors and a remainder) gives
+// the whole batch's results for them, on every variant: how the loop cuts the entries into
+// vectors changes no bit.
+TEST(BondedKernel, EveryRangeGivesTheWholeBatchsResults) {
+    const int n = 7 * 40 + 3;
+    const Batch b = makeBatch(n);
+    auto entries = [](const BondedKernelOutput& o, int begin, int end) {
+        std::vector<double> all;
+        for (const std::vector<double>* v :
+             {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.applied, &o.stiffness, &o.mEff, &o.dist,
+              &o.xi0, &o.xi1, &o.xi2, &o.broke, &o.reforms})
+            all.insert(all.end(), v->begin() + begin, v->begin() + end);
+        return all;
+    };
+    for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+        if (!kernelIsaAvailable(isa)) continue;
+        const BondedKernelOutput whole = run(isa, b, 0, n);
+        for (int count = 1; count <= 40; ++count)
+            EXPECT_TRUE(bitwiseEqual(entries(run(isa, b, 7, 7 + count), 7, 7 + count),
+                                     entries(whole, 7, 7 + count)))
+                << static_cast<int>(isa) << " entries 7–" << 7 + count;
+    }
+}
+
+// Every variant the processor runs gives the generic loop's bits, on the whole batch, on a range
+// that starts and ends off the vector width, on whole vectors and on fewer entries than a vector.
 TEST(BondedKernel, EveryInstructionSetGivesTheSameBits) {
     const int n = 7 * 40 + 3;
     const Batch b = makeBatch(n);
-    const std::vector<double> reference = flatten(run(KernelIsa::kGeneric, b, 0, n));
-    const std::vector<double> partReference = flatten(run(KernelIsa::kGeneric, b, 5, n - 6));
     int variants = 0;
-    for (KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
-        if (!kernelIsaAvailable(isa)) continue;
-        ++variants;
-        EXPECT_TRUE(bitwiseEqual(flatten(run(isa, b, 0, n)), reference)) << static_cast<int>(isa);
-        EXPECT_TRUE(bitwiseEqual(flatten(run(isa, b, 5, n - 6)), partReference))
-            << static_cast<int>(isa);
+    for (const auto [begin, end] : {std::pair{0, n}, {5, n - 6}, {3, 35}, {5, 14}}) {
+        const std::vector<double> reference = flatten(run(KernelIsa::kGeneric, b, begin, end));
+        for (KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+            if (!kernelIsaAvailable(isa)) continue;
+            ++variants;
+            EXPECT_TRUE(bitwiseEqual(flatten(run(isa, b, begin, end)), reference))
+                << static_cast<int>(isa) << " entries " << begin << "–" << end;
+        }
     }
     if (variants == 0) GTEST_SKIP() << "this processor runs the generic loop only";
 }

@@ -6,9 +6,11 @@
 // Determinism.BondedCompactionIsTheSameOnOneAndTwoThreads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "core/vec.h"
@@ -204,14 +206,34 @@ TEST(ContactKernel, GivesTheScalarPathsBitsForALinearLaw) {
     expectTheScalarPath(kLinear);
 }
 
-// Every variant the processor runs gives the generic loop's bits, for a whole batch and a count
-// off the vector width.
+// Any count (fewer entries than a vector, whole vectors, whole vectors and a remainder) gives the
+// whole batch's results for its entries, on every variant: how the loops cut the entries into
+// vectors changes no bit.
+TEST(ContactKernel, EveryCountGivesTheWholeBatchsResults) {
+    const int n = kCases * 40 + 5;
+    const Batch b = makeBatch(n, kEq1);
+    for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+        if (!kernelIsaAvailable(isa)) continue;
+        const auto whole = run(isa, b, kEq1, n);
+        for (int count = 1; count <= 40; ++count) {
+            auto prefix = whole;
+            prefix.touching = static_cast<int>(
+                std::count(whole.out.touching.begin(), whole.out.touching.begin() + count, 1.0));
+            EXPECT_TRUE(
+                bitwiseEqual(flatten(run(isa, b, kEq1, count), count), flatten(prefix, count)))
+                << static_cast<int>(isa) << " count " << count;
+        }
+    }
+}
+
+// Every variant the processor runs gives the generic loop's bits, for a whole batch, a count off
+// the vector width, one of whole vectors and one shorter than a vector.
 TEST(ContactKernel, EveryInstructionSetGivesTheSameBits) {
     int variants = 0;
     for (const ContactLaw& law : {kEq1, kLinear}) {
         const int n = kCases * 40 + 5;
         const Batch b = makeBatch(n, law);
-        for (int count : {n, n - 11}) {
+        for (int count : {n, n - 11, 32, 9}) {
             const std::vector<double> reference =
                 flatten(run(KernelIsa::kGeneric, b, law, count), count);
             for (KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
@@ -431,27 +453,63 @@ TEST(WallKernel, GivesTheScalarPathsBits) {
     EXPECT_EQ(o.status[0], 2.0) << "the particle on the narrow die's axis should touch it";
 }
 
-// Every variant the processor runs gives the generic loop's bits.
+// Any range of entries gives the whole list's results for them, on every variant.
+TEST(WallKernel, EveryRangeGivesTheWholeListsResults) {
+    const int n = 4 * kWallCases * 30 + 3;
+    const WallBatch b = makeWallBatch(n);
+    auto evaluate = [&](KernelIsa isa, int begin, int end) {
+        WallKernelOutput o;
+        o.resize(end - begin);
+        const int touching = evaluateWallContacts(isa, b.input(), o, begin, end);
+        return std::pair{o, touching};
+    };
+    for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+        if (!kernelIsaAvailable(isa)) continue;
+        const auto [whole, wholeTouching] = evaluate(isa, 0, n);
+        for (int end = 1; end <= 40; ++end) {
+            const auto [part, touching] = evaluate(isa, 0, end);
+            ASSERT_EQ(touching, std::count(whole.status.begin(), whole.status.begin() + end, 2.0));
+            auto prefix = [&](const WallKernelOutput& o, int entries, int touches) {
+                std::vector<double> all(o.status.begin(), o.status.begin() + entries);
+                for (int t = 0; t < touches; ++t) all.push_back(o.touchingEntry[t]);
+                for (const std::vector<double>* v :
+                     {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.normal, &o.stiffness, &o.xi0,
+                      &o.xi1, &o.xi2, &o.maxOverlap})
+                    all.insert(all.end(), v->begin(), v->begin() + touches);
+                return all;
+            };
+            EXPECT_TRUE(bitwiseEqual(prefix(part, end, touching), prefix(whole, end, touching)))
+                << static_cast<int>(isa) << " entries 0–" << end;
+        }
+    }
+}
+
+// Every variant the processor runs gives the generic loop's bits, for a range off the vector
+// width and one shorter than a vector.
 TEST(WallKernel, EveryInstructionSetGivesTheSameBits) {
     const int n = 4 * kWallCases * 30 + 3;
     const WallBatch b = makeWallBatch(n);
-    auto flatten = [&](KernelIsa isa) {
-        WallKernelOutput o;
-        o.resize(n - 1);
-        const int touching = evaluateWallContacts(isa, b.input(), o, 1, n);
-        std::vector<double> all(o.status.begin(), o.status.end());
-        for (int t = 0; t < touching; ++t) all.push_back(o.touchingEntry[t]);
-        for (const std::vector<double>* v : {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.normal,
-                                             &o.stiffness, &o.xi0, &o.xi1, &o.xi2, &o.maxOverlap})
-            all.insert(all.end(), v->begin(), v->begin() + touching);
-        return all;
-    };
-    const std::vector<double> reference = flatten(KernelIsa::kGeneric);
-    int variants = 0;
-    for (KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
-        if (!kernelIsaAvailable(isa)) continue;
-        ++variants;
-        EXPECT_TRUE(bitwiseEqual(flatten(isa), reference)) << static_cast<int>(isa);
+    for (const int end : {n, 10}) {
+        auto flatten = [&](KernelIsa isa) {
+            WallKernelOutput o;
+            o.resize(end - 1);
+            const int touching = evaluateWallContacts(isa, b.input(), o, 1, end);
+            std::vector<double> all(o.status.begin(), o.status.end());
+            for (int t = 0; t < touching; ++t) all.push_back(o.touchingEntry[t]);
+            for (const std::vector<double>* v :
+                 {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.normal, &o.stiffness, &o.xi0, &o.xi1,
+                  &o.xi2, &o.maxOverlap})
+                all.insert(all.end(), v->begin(), v->begin() + touching);
+            return all;
+        };
+        const std::vector<double> reference = flatten(KernelIsa::kGeneric);
+        int variants = 0;
+        for (KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+            if (!kernelIsaAvailable(isa)) continue;
+            ++variants;
+            EXPECT_TRUE(bitwiseEqual(flatten(isa), reference))
+                << static_cast<int>(isa) << " end " << end;
+        }
+        if (variants == 0) GTEST_SKIP() << "this processor runs the generic loop only";
     }
-    if (variants == 0) GTEST_SKIP() << "this processor runs the generic loop only";
 }
