@@ -850,8 +850,10 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         ws.wallTouchesPerThread[t].clear();
     }
 
-#pragma omp parallel if (team)
-    {
+    // The work of one thread (its share of each `omp for`). Without a team it runs directly: an
+    // `omp parallel if (false)` still has libgomp build a one-thread team at each call (with the
+    // drift's, ~5 % of the tablet's step at maximum compression).
+    auto forcesOfThisThread = [&] {
         const int t = omp_get_thread_num();
         StepLimitMinimum limit;
         // 1. Pair forces, each computed once, on the lower-id particle.
@@ -1022,6 +1024,12 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         speedPerThread[t] = vmax2;
         orderByWallThenId(wallTouches, ws.wallTouchScratchPerThread[t],
                           static_cast<int>(s.walls.size()));
+    };
+    if (team) {
+#pragma omp parallel
+        forcesOfThisThread();
+    } else {
+        forcesOfThisThread();
     }
     const double minMassPerStiffness =
         *std::min_element(ws.massPerStiffnessPerThread.begin(), ws.massPerStiffnessPerThread.end());
@@ -1096,16 +1104,19 @@ void step(const Model& model, State& s, Workspace& ws) {
     const int n = p.size();
     const double dt = s.dt;
     const double half = 0.5 * dt;
-    double maxDisplacement2 = 0.0;
-#pragma omp parallel for schedule(static) \
-    reduction(max                         \
-              : maxDisplacement2) if (n > kParallelThreshold)
-    for (int i = 0; i < n; ++i) {
+    // Kick and drift particle i; returns its squared displacement since the last rebuild [m²].
+    auto kickAndDrift = [&](int i) {
         p.velocity.col(i) += half * p.force.col(i) / p.mass[i];
         p.angularVelocity.col(i) += half * p.torque.col(i) / p.inertia[i];
         p.position.col(i) += dt * p.velocity.col(i);
-        maxDisplacement2 = std::max(
-            maxDisplacement2, (p.position.col(i) - ws.referencePosition.col(i)).squaredNorm());
+        return (p.position.col(i) - ws.referencePosition.col(i)).squaredNorm();
+    };
+    double maxDisplacement2 = 0.0;
+    if (n > kParallelThreshold) {
+#pragma omp parallel for schedule(static) reduction(max : maxDisplacement2)
+        for (int i = 0; i < n; ++i) maxDisplacement2 = std::max(maxDisplacement2, kickAndDrift(i));
+    } else {  // (no team: `parallel for if (false)` would still build one)
+        for (int i = 0; i < n; ++i) maxDisplacement2 = std::max(maxDisplacement2, kickAndDrift(i));
     }
     s.time += dt;
     moveWalls(s.walls, s.time, dt);
