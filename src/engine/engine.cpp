@@ -757,6 +757,30 @@ static WallKernelInput wallBatch(const Model& model, const State& s, Workspace& 
     return out;
 }
 
+/// The scatter's sums for the particle whose row the one-thread pair loop is in (its force, its
+/// sum of n × F_t, its contacts), kept out of memory while the row lasts: a row's pairs come one
+/// after another and no pair of the row adds to its own first particle through the partner side,
+/// so these are the sums the loop would have stored, added in the same order. (Each pair adding
+/// into the stored column waited on the previous pair's store.)
+struct RowSums {
+    int owner = -1;
+    Vec3 force, torqueAxis;
+    int contacts = 0;
+    /// Stores the sums of the present row's particle, and loads particle i's (none for i < 0).
+    [[gnu::always_inline]] void moveTo(int i, ParticleStore& p, std::vector<int>& coordination) {
+        if (owner >= 0) {
+            p.force.col(owner) = force;
+            p.torque.col(owner) = torqueAxis;
+            coordination[owner] = contacts;
+        }
+        owner = i;
+        if (i < 0) return;
+        force = p.force.col(i);
+        torqueAxis = p.torque.col(i);
+        contacts = coordination[i];
+    }
+};
+
 /// Particles per block of the per-particle loop (their wall contacts go through the wall kernel
 /// together).
 constexpr int kParticleBlock = 512;
@@ -861,6 +885,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         std::vector<Workspace::BondEvent>& broken = ws.brokenPerThread[t];
         std::int64_t reformed = 0;
         std::vector<Workspace::WallTouch>& wallTouches = ws.wallTouchesPerThread[t];
+        RowSums row;  // the scatter's sums for the row's particle
         // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
         // lanes, and the loop takes each result in pair order where it would have called
         // contactForce or bondedPairForce.
@@ -944,11 +969,12 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 }
                 ws.pairTouching[c] = 1;
                 if (scatter) {
-                    p.force.col(i) += r.force;
+                    if (row.owner != i) row.moveTo(i, p, ws.coordination);
+                    row.force += r.force;
                     p.force.col(j) -= r.force;
-                    p.torque.col(i) += r.torqueAxis;
+                    row.torqueAxis += r.torqueAxis;
                     p.torque.col(j) += r.torqueAxis;
-                    ++ws.coordination[i];
+                    ++row.contacts;
                     ++ws.coordination[j];
                 } else {
                     ws.pairForce.col(c) = r.force;
@@ -956,6 +982,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 }
                 limit.add(r.effectiveMass, r.stiffness);
             }
+            if (scatter) row.moveTo(-1, p, ws.coordination);
         }
         ws.reformedPerThread[t] = reformed;
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
