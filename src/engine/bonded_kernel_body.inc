@@ -55,8 +55,7 @@ void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, in
             const double vz = (v[3 * i + 2] - v[3 * j + 2]) + (sx * ny - sy * nx);
             const double mi = mass[i], mj = mass[j];
             const double mEff = mi * mj / (mi + mj);
-            // Bond force (bond_law.h, bondForce): Eq. 1 at the branch's overlap, with the smoothing
-            // L.
+            // Bond force (bond_law.h, bondForce): Eq. 1 at the branch's overlap, smoothed by L.
             const double rf = formDistance[b], rr = relaxedDistance[b];
             const double width = rr - rf;
             const bool compressed = r <= rr;
