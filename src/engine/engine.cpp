@@ -764,7 +764,7 @@ static WallKernelInput wallBatch(const Model& model, const State& s, Workspace& 
 /// into the stored column waited on the previous pair's store.)
 struct RowSums {
     int owner = -1;
-    Vec3 force, torqueAxis;
+    Vec3 force = Vec3::Zero(), torqueAxis = Vec3::Zero();
     int contacts = 0;
     /// Stores the sums of the present row's particle, and loads particle i's (none for i < 0).
     [[gnu::always_inline]] void moveTo(int i, ParticleStore& p, std::vector<int>& coordination) {
