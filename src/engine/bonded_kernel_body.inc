@@ -6,18 +6,18 @@
 // bits. Needs -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
 void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end) {
     const int* __restrict pairOf = in.pair;
-    const int* __restrict first = in.first;
-    const int* __restrict second = in.second;
+    const int* __restrict first = in.arrays.first;
+    const int* __restrict second = in.arrays.second;
     const int* __restrict bondOf = in.bond;
-    const double* __restrict x = in.position;
-    const double* __restrict v = in.velocity;
-    const double* __restrict w = in.spin;
-    const double* __restrict radius = in.radius;
-    const double* __restrict mass = in.mass;
+    const double* __restrict x = in.arrays.position;
+    const double* __restrict v = in.arrays.velocity;
+    const double* __restrict w = in.arrays.spin;
+    const double* __restrict radius = in.arrays.radius;
+    const double* __restrict mass = in.arrays.mass;
     const double* __restrict formDistance = in.formDistance;
     const double* __restrict relaxedDistance = in.relaxedDistance;
     const double* __restrict breakForce = in.breakForce;
-    const double* __restrict history = in.history;
+    const double* __restrict history = in.arrays.history;
     double* __restrict fx = out.fx.data();
     double* __restrict fy = out.fy.data();
     double* __restrict fz = out.fz.data();

@@ -654,48 +654,37 @@ static_assert(sizeof(ContactHistory) == 4 * sizeof(double) &&
               offsetof(ContactHistory, tangential) == 0 &&
               offsetof(ContactHistory, maxOverlap) == 3 * sizeof(double));
 
-/// The contact kernel's input for this step (its pair list is each block's, set per block).
-static ContactKernelInput contactBatch(const Model& model, const State& s, double dt) {
+/// The pair list and particle arrays the pair kernels read this step.
+static PairArrays pairArrays(const State& s) {
     const PairList& pl = s.pairs;
     const ParticleStore& p = s.particles;
-    const int m = p.material.front();
-    const ContactLaw& law = model.pairLaw(m, m);
-    return {nullptr,
-            pl.first.data(),
+    return {pl.first.data(),
             pl.second.data(),
             p.position.data(),
             p.velocity.data(),
             p.angularVelocity.data(),
             p.radius.data(),
             p.mass.data(),
-            reinterpret_cast<const double*>(pl.history.data()),
-            law.k,
-            law.a,
-            law.A,
-            law.B,
-            model.pairFriction(m, m),
-            dt};
+            reinterpret_cast<const double*>(pl.history.data())};
+}
+
+/// The contact kernel's input for this step (its pair list is each block's, set per block).
+static ContactKernelInput contactBatch(const Model& model, const State& s, double dt) {
+    const int m = s.particles.material.front();
+    const ContactLaw& law = model.pairLaw(m, m);
+    return {nullptr, pairArrays(s), law.k, law.a, law.A, law.B, model.pairFriction(m, m), dt};
 }
 
 /// The bonded kernel's input for this step (its pair list is each block's, set per block).
 static BondedKernelInput bondedBatch(const Model& model, const State& s, double dt) {
-    const PairList& pl = s.pairs;
-    const ParticleStore& p = s.particles;
-    const int m = p.material.front();
+    const int m = s.particles.material.front();
     const ContactLaw& law = model.pairLaw(m, m);
     return {nullptr,
-            pl.first.data(),
-            pl.second.data(),
-            pl.bond.data(),
-            p.position.data(),
-            p.velocity.data(),
-            p.angularVelocity.data(),
-            p.radius.data(),
-            p.mass.data(),
+            pairArrays(s),
+            s.pairs.bond.data(),
             s.bonds.formDistance.data(),
             s.bonds.relaxedDistance.data(),
             s.bonds.breakForce.data(),
-            reinterpret_cast<const double*>(pl.history.data()),
             law.k,
             law.a,
             law.A,

@@ -7,22 +7,27 @@
 
 namespace tabletsim {
 
-/// What the kernel reads: particle and bond arrays as plain pointers (positions, velocities and
-/// spins 3 doubles per particle; histories 4 doubles per pair: ξ then δ_max).
+/// The pair list and particle arrays both pair kernels read, as plain pointers (positions,
+/// velocities and spins 3 doubles per particle; histories 4 doubles per pair: ξ then δ_max).
+struct PairArrays {
+    const int* first;        ///< pair → lower-id particle
+    const int* second;       ///< pair → partner
+    const double* position;  ///< [m]
+    const double* velocity;  ///< [m/s]
+    const double* spin;      ///< [1/s]
+    const double* radius;    ///< [m]
+    const double* mass;      ///< [kg]
+    const double* history;   ///< ξ [m] and δ_max [m], 4 per pair
+};
+
+/// What the bonded kernel reads: the pairs' and particles' arrays and the bonds'.
 struct BondedKernelInput {
     const int* pair;                ///< pair index of each entry
-    const int* first;               ///< pair → lower-id particle
-    const int* second;              ///< pair → partner
+    PairArrays arrays;              ///< pairs and particles
     const int* bond;                ///< pair → bond
-    const double* position;         ///< [m]
-    const double* velocity;         ///< [m/s]
-    const double* spin;             ///< [1/s]
-    const double* radius;           ///< [m]
-    const double* mass;             ///< [kg]
     const double* formDistance;     ///< R_f [m]
     const double* relaxedDistance;  ///< R_r [m]
     const double* breakForce;       ///< F_BMax [N]
-    const double* history;          ///< ξ [m] and δ_max, 4 per pair
     double k, a, A;                 ///< Eq. 1 constants [N/m], [1/m], [N]
     double dampingRatio;            ///< ζ [-]
     double friction;                ///< μ [-]
@@ -41,18 +46,11 @@ struct BondedKernelOutput {
 
 /// What the contact kernel reads for unbonded pairs (one pellet material).
 struct ContactKernelInput {
-    const int* pair;         ///< pair index of each entry
-    const int* first;        ///< pair → lower-id particle
-    const int* second;       ///< pair → partner
-    const double* position;  ///< [m]
-    const double* velocity;  ///< [m/s]
-    const double* spin;      ///< [1/s]
-    const double* radius;    ///< [m]
-    const double* mass;      ///< [kg]
-    const double* history;   ///< ξ [m] and δ_max [m], 4 per pair
-    double k, a, A, B;       ///< Eq. 1 constants [N/m], [1/m], [N] and the elasticity B [-]
-    double friction;         ///< μ [-]
-    double dt;               ///< [s]
+    const int* pair;    ///< pair index of each entry
+    PairArrays arrays;  ///< pairs and particles
+    double k, a, A, B;  ///< Eq. 1 constants [N/m], [1/m], [N] and the elasticity B [-]
+    double friction;    ///< μ [-]
+    double dt;          ///< [s]
 };
 
 /// Per entry, whether the pair touches (1) or not (0); per touching pair, in entry order: its

@@ -39,11 +39,20 @@ struct Batch {
     std::vector<double> x, v, w, radius, mass, rf, rr, breakForce, history;
     std::vector<Branch> branch;
     BondedKernelInput input() const {
-        return {
-            pair.data(),    first.data(),  second.data(), bond.data(), x.data(),  v.data(),
-            w.data(),       radius.data(), mass.data(),   rf.data(),   rr.data(), breakForce.data(),
-            history.data(), kLaw.k,        kLaw.a,        kLaw.A,      0.1,       0.3,
-            2e-7,           kReformLimit};
+        return {pair.data(),
+                {first.data(), second.data(), x.data(), v.data(), w.data(), radius.data(),
+                 mass.data(), history.data()},
+                bond.data(),
+                rf.data(),
+                rr.data(),
+                breakForce.data(),
+                kLaw.k,
+                kLaw.a,
+                kLaw.A,
+                0.1,
+                0.3,
+                2e-7,
+                kReformLimit};
     }
 };
 

@@ -45,11 +45,15 @@ struct Batch {
     std::vector<double> x, v, w, radius, mass, history;
     std::vector<Case> kind;  ///< by pair
     ContactKernelInput input(const ContactLaw& law) const {
-        return {entry.data(),  first.data(), second.data(),
-                x.data(),      v.data(),     w.data(),
-                radius.data(), mass.data(),  history.data(),
-                law.k,         law.a,        law.A,
-                law.B,         kMu,          kDt};
+        return {entry.data(),
+                {first.data(), second.data(), x.data(), v.data(), w.data(), radius.data(),
+                 mass.data(), history.data()},
+                law.k,
+                law.a,
+                law.A,
+                law.B,
+                kMu,
+                kDt};
     }
 };
 
