@@ -74,7 +74,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c, const std::st
                              static_cast<double>(g.steps0),
                              g.nextRow,
                              g.nextFrame,
-                             g.lastContact,
+                             g.lastUnrest,
                              g.turned ? 1.0 : 0.0,
                              g.wallTimeBefore};
     const CompressionReport& r = c.report;

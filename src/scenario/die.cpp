@@ -371,7 +371,7 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks,
     mProgress.steps0 = mState.steps;
     mProgress.nextRow = mState.time;
     mProgress.nextFrame = mState.time + mConfig.output.interval;
-    mProgress.lastContact = mState.time;
+    mProgress.lastUnrest = mState.time;
     mReport.minStep = mReport.maxStep = mState.dt;
     record(onRow);
     emit(sinks, "compress", "start_of_compression");
@@ -414,6 +414,11 @@ CompressionReport DieSimulation::runCompression(const std::vector<FrameSink*>& s
     auto wallSoFar = [&] {
         return g.wallTimeBefore + std::chrono::duration<double>(Clock::now() - wallStart).count();
     };
+    // The fill's rest criterion (settle): translational energy per particle below the threshold.
+    auto bedAtRest = [&] {
+        return kineticEnergy(mState, mWs).translational / mState.particles.size() <
+               mConfig.fill.keThreshold;
+    };
     while (mState.time < g.tEnd) {
         if ((mControl.stopRequested && *mControl.stopRequested) ||
             mState.steps == mControl.stopAfterStep) {
@@ -450,7 +455,11 @@ CompressionReport DieSimulation::runCompression(const std::vector<FrameSink*>& s
             std::max(report.maxLowerForce, mState.walls[kLowerPunch].normalForce);
         report.maxDieRadialForce =
             std::max(report.maxDieRadialForce, mState.walls[kDieWall].normalForce);
-        if (up.contacts > 0) g.lastContact = mState.time;
+        // After h_min the cycle ends once the tablet has been left alone and at rest for
+        // stop_after_release: the upper punch touches nothing and the translational kinetic energy
+        // per particle is below the fill's rest threshold, fill.ke_threshold [choice].
+        if (up.contacts > 0 || (g.turned && cc.stopAfterRelease > 0.0 && !bedAtRest()))
+            g.lastUnrest = mState.time;
         if (!g.turned && mState.time >= g.tTurn) {
             g.turned = true;
             report.bondsAtMax = mState.bonds.aliveCount();
@@ -473,8 +482,8 @@ CompressionReport DieSimulation::runCompression(const std::vector<FrameSink*>& s
         if (g.turned && up.contacts == 0 && report.releaseTime < 0.0)
             report.releaseTime = mState.time;
         if (g.turned && up.contacts > 0) report.releaseTime = -1.0;
-        if (g.turned && cc.stopAfterRelease > 0.0 && up.contacts == 0 &&
-            mState.time - g.lastContact >= cc.stopAfterRelease)
+        if (g.turned && cc.stopAfterRelease > 0.0 &&
+            mState.time - g.lastUnrest >= cc.stopAfterRelease)
             break;
     }
     // The punch leaves the die region: it no longer takes part.

@@ -75,9 +75,9 @@ struct CompressionProgress {
     double t0 = 0.0, tTurn = 0.0, tEnd = 0.0;  ///< start, turn (h_min) and end of the cycle [s]
     std::int64_t steps0 = 0;                   ///< State::steps at the start
     double nextRow = 0.0, nextFrame = 0.0;     ///< next series row and periodic frame [s]
-    double lastContact = 0.0;                  ///< last time the upper punch touched [s]
-    bool turned = false;                       ///< passed h_min
-    double wallTimeBefore = 0.0;               ///< wall time spent before a resume [s]
+    double lastUnrest = 0.0;      ///< last touch of the upper punch or motion after h_min [s]
+    bool turned = false;          ///< passed h_min
+    double wallTimeBefore = 0.0;  ///< wall time spent before a resume [s]
 };
 
 /// How a caller steers a long phase from outside: a stop request (set by a signal handler) and

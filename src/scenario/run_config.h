@@ -61,8 +61,9 @@ struct CompressionConfig {
     double halfPeriod = 0.5;         ///< T_c: time from the start to h_min [s]
     double startGap =
         0.05e-3;  ///< a bed standing above the table: punch starts this far above it [m]
-    double stopAfterRelease =
-        0.05;  ///< end the cycle once the punch has left the tablet this long [s]; 0 = full 2·T_c
+    /// End the cycle once the punch has left the tablet and the bed has been at rest (the fill's
+    /// criterion) this long [s]; 0 = the full 2·T_c.
+    double stopAfterRelease = 0.02;
     bool unload = true;  ///< false: end at maximum compression (calibration runs)
 };
 

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <tuple>
 
 #include "analysis/fields.h"
 #include "analysis/statistics.h"
@@ -160,6 +162,46 @@ TEST(Compaction, ResultsConvergeAsTheStiffnessFactorIsLowered) {
                 << half[q].name << "[" << e << "]: C_c = " << 0.5 * base << " gives "
                 << half[q].values[e] << ", C_c = " << 0.25 * base << " gives "
                 << quarter[q].values[e] << " (rtol " << half[q].rtol << ")";
+}
+
+// docs/model.md, Compaction cycle: after h_min the cycle ends once the upper punch has touched
+// nothing and the bed has been at rest (the fill's criterion, fill.ke_threshold) for
+// compression.stop_after_release, and that tablet is the one the whole up-stroke to 2·T_c leaves:
+// the same bonds, the same strength S_t. A bed that never counts as at rest (threshold 1e-300 J)
+// runs the whole stroke. (This fast case rests ~0.013 s after the release, so the default 0.02 s
+// would end it just before 2·T_c anyway; 0.005 s shows the rule.)
+TEST(Compaction, CycleEndsOnceTheTabletIsLeftAtRestAndTheRestOfTheStrokeChangesNothing) {
+    DieSimulation filled(smallCase());
+    filled.fill({});
+    const double t0 = filled.state().time;
+    auto compressed = [&](double restEnergy) {
+        RunConfig c = smallCase();
+        c.fill.keThreshold = restEnergy;
+        c.compression.stopAfterRelease = 0.005;
+        DieSimulation sim(c);
+        sim.adoptFill(filled.state());
+        const CompressionReport r = sim.compress({});
+        const int n = sim.state().particles.size();
+        return std::make_tuple(r, sim.state().time,
+                               kineticEnergy(sim.state(), sim.workspace()).translational / n);
+    };
+    RunConfig c = smallCase();
+    c.compression.stopAfterRelease = 0.005;
+    const double tEnd = t0 + 2.0 * c.compression.halfPeriod;
+    const auto [early, earlyEnd, earlyEnergy] = compressed(c.fill.keThreshold);
+    const auto [whole, wholeEnd, wholeEnergy] = compressed(1e-300);
+    ASSERT_GT(early.releaseTime, t0 + c.compression.halfPeriod);
+    EXPECT_GE(earlyEnd - early.releaseTime, c.compression.stopAfterRelease);
+    EXPECT_LT(earlyEnd, tEnd - 0.1 * c.compression.halfPeriod) << "the cycle did not end early";
+    EXPECT_LT(earlyEnergy, c.fill.keThreshold);
+    EXPECT_GE(wholeEnd, tEnd);
+    EXPECT_EQ(early.releaseTime, whole.releaseTime);
+    EXPECT_EQ(early.bondsFinal, whole.bondsFinal);
+    EXPECT_EQ(early.bondsReformed, whole.bondsReformed);
+    EXPECT_NEAR(early.strengthFinal, whole.strengthFinal, 1e-9 * whole.strengthFinal);
+    std::printf("release at %.4f s, ends at %.4f s (whole stroke %.4f s), S_t %.10g / %.10g N\n",
+                early.releaseTime - t0, earlyEnd - t0, wholeEnd - t0, early.strengthFinal,
+                whole.strengthFinal);
 }
 
 // Physics sanity: along the loading stroke the punch force and the bond count only rise.
