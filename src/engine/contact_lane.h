@@ -1,11 +1,14 @@
 // engine/contact_lane.h — one vector lane of a collision with plastic unloading and friction, the
-// part the pair and wall kernels share (contact_kernel_body.inc, wall_kernel_body.inc), and the
-// whole-vector loop ranges all three kernels run their lanes over. Branch-free
-// (every condition a select), the same IEEE operations in the same order as plasticNormalForce
-// (contact_law.h) and tangentialForce (friction.h) as contactForce in engine.cpp calls them.
+// part the pair and wall kernels share (contact_kernel_body.inc, wall_kernel_body.inc), the
+// whole-vector loop ranges all three kernels run their lanes over, and the wall kernel's exp memo.
+// The lane is branch-free (every condition a select), the same IEEE operations in the same order as
+// plasticNormalForce (contact_law.h) and tangentialForce (friction.h) as contactForce in engine.cpp
+// calls them.
 #pragma once
 
 #include <cmath>
+
+#include "engine/pair_kernels.h"
 
 namespace tabletsim {
 // Internal linkage: each kernel translation unit compiles its own copy for its instruction set.
@@ -38,6 +41,17 @@ inline WholeVectors wholeVectors(int begin, int end) {
     const int whole = begin + n / kVectorEntries * kVectorEntries;
     if (whole == end) return {{{begin, end}, {end, end}}, 1};
     return {{{begin, whole}, {end - kVectorEntries, end}}, 2};
+}
+
+/// exp(x) through entry k of the memo: libm's exp when the entry holds another argument (the entry
+/// then takes x and exp(x)), the stored value when it holds x; exp's own bits either way.
+[[gnu::always_inline]] inline double memoizedExp(double x, const ExpMemo& memo, int k) {
+    if (memo.argument == nullptr) return std::exp(x);
+    if (!(memo.argument[k] == x)) {
+        memo.value[k] = std::exp(x);
+        memo.argument[k] = x;
+    }
+    return memo.value[k];
 }
 
 /// A contact's results: force on the first body, n × F_t, the normal force, the stiffness for

@@ -694,6 +694,17 @@ static BondedKernelInput bondedBatch(const Model& model, const State& s, double 
             model.bond.reformLimit};
 }
 
+/// The wall kernel's memo of exp(a·δ_max), at least n entries (new ones hold no argument). (Pairs
+/// have none: its 16 B per pair would add ~10 % to a large bed's memory, for the few unbonded
+/// pairs of a tablet.)
+static ExpMemo wallExpMemo(Workspace& ws, int n) {
+    if (ws.wallExpArgument.size() < static_cast<size_t>(n)) {
+        ws.wallExpArgument.resize(n, std::numeric_limits<double>::quiet_NaN());
+        ws.wallExpValue.resize(n);
+    }
+    return {ws.wallExpArgument.data(), ws.wallExpValue.data()};
+}
+
 /// The wall kernel's input for this step: every wall with its law against the pellet material,
 /// and the particle of every wall-list entry (ws.wallLanes, ws.wallEntryParticle).
 static WallKernelInput wallBatch(const Model& model, const State& s, Workspace& ws, double dt) {
@@ -720,7 +731,8 @@ static WallKernelInput wallBatch(const Model& model, const State& s, Workspace& 
             p.angularVelocity.data(),
             p.radius.data(),
             reinterpret_cast<const double*>(wc.history.data()),
-            dt};
+            dt,
+            wallExpMemo(ws, static_cast<int>(wc.wall.size()))};
 }
 
 /// The wall kernel's entry k (from its block's first) as wallContact returns it; t counts the

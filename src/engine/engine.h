@@ -86,6 +86,8 @@ struct Workspace {
     std::vector<WallLaneParams> wallLanes;
     std::vector<int> wallEntryParticle;
     std::vector<WallKernelOutput> wallBlocksPerThread;
+    /// The wall kernel's memo of exp(a·δ_max) by wall-list entry (ExpMemo, pair_kernels.h).
+    std::vector<double> wallExpArgument, wallExpValue;
     /// One particle touching one wall in the last force evaluation.
     struct WallTouch {
         ParticleId id;

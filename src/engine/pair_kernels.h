@@ -20,6 +20,15 @@ struct PairArrays {
     const double* history;   ///< ξ [m] and δ_max [m], 4 per pair
 };
 
+/// A memo of exp(a·δ_max) per wall entry, one (argument, value) each: a contact on its unloading
+/// line keeps δ_max, so Eq. 1's second exponential repeats step after step. Keyed by the exact
+/// argument, so it gives libm's own bits (a stale entry, left by another contact after a list
+/// rebuild, holds exp of its own argument and is replaced). Null: no memo.
+struct ExpMemo {
+    double* argument = nullptr;  ///< a·δ_max last evaluated, per entry (NaN: none) [-]
+    double* value = nullptr;     ///< exp of it [-]
+};
+
 /// What the bonded kernel reads: the pairs' and particles' arrays and the bonds'.
 struct BondedKernelInput {
     const int* pair;                ///< pair index of each entry
@@ -88,6 +97,7 @@ struct WallKernelInput {
     const double* radius;         ///< [m]
     const double* history;        ///< ξ [m] and δ_max [m], 4 per entry
     double dt;                    ///< [s]
+    ExpMemo expMemo;              ///< by entry (read and written by the kernel)
 };
 
 /// Per entry (from begin): status 0 (the wall is disabled: no force, history kept), 1 (apart:

@@ -76,7 +76,8 @@ int WALL_KERNEL_NAME(const WallKernelInput& in, WallKernelOutput& out, int begin
         overlapOut[touching] = overlapOut[k];
         touching += status[k] == 2.0;
     }
-    // 2. exp(a·δ) and exp(a·δ_max) (exponentialTerm) with the wall's law.
+    // 2. exp(a·δ) and exp(a·δ_max) (exponentialTerm) with the wall's law, exp(a·δ_max) through
+    // the memo.
     for (int t = 0; t < touching; ++t) {
         const int e = touchingEntry[t];
         const WallLaneParams& wall = walls[wallOf[e]];
@@ -84,7 +85,7 @@ int WALL_KERNEL_NAME(const WallKernelInput& in, WallKernelOutput& out, int begin
         expAt[t] = wall.A != 0.0 ? std::exp(wall.a * overlap) : 1.0;
         expMax[t] = wall.A == 0.0           ? 1.0
                     : overlap >= maxOverlap ? expAt[t]
-                                            : std::exp(wall.a * maxOverlap);
+                                            : memoizedExp(wall.a * maxOverlap, in.expMemo, e);
     }
     // 3. Plastic normal force and friction (contact_lane.h); the wall has infinite mass.
     for (const EntryRange range : wholeVectors(0, touching)) {

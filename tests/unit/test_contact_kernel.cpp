@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <utility>
 #include <vector>
@@ -515,5 +516,67 @@ TEST(WallKernel, EveryInstructionSetGivesTheSameBits) {
                 << static_cast<int>(isa) << " end " << end;
         }
         if (variants == 0) GTEST_SKIP() << "this processor runs the generic loop only";
+    }
+}
+
+// The wall kernel's memo of exp(a·δ_max) (ExpMemo, pair_kernels.h): empty, filled by the step
+// before, or holding other entries' values (as after a list rebuild), it gives the results
+// without a memo bit for bit on every variant; entries unloading against a wall with Eq. 1 leave
+// a·δ_max and libm's exp of it there, the others (loading, apart, a linear law, a disabled wall)
+// nothing; and the kernel does read it: a value planted for one entry changes that entry's force
+// alone.
+TEST(WallKernel, TheExpMemoGivesLibmsBitsAndIsRead) {
+    const int n = 4 * kWallCases * 30 + 3;
+    const WallBatch b = makeWallBatch(n);
+    std::vector<double> argument(n), value(n);
+    auto evaluate = [&](KernelIsa isa, bool memo) {
+        WallKernelOutput o;
+        o.resize(n);
+        WallKernelInput in = b.input();
+        if (memo) in.expMemo = {argument.data(), value.data()};
+        const int touching = evaluateWallContacts(isa, in, o, 0, n);
+        return std::pair{o, touching};
+    };
+    auto flatten = [&](const std::pair<WallKernelOutput, int>& r) {
+        const WallKernelOutput& o = r.first;
+        std::vector<double> all(o.status.begin(), o.status.begin() + n);
+        for (const std::vector<double>* v : {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.normal,
+                                             &o.stiffness, &o.xi0, &o.xi1, &o.xi2, &o.maxOverlap})
+            all.insert(all.end(), v->begin(), v->begin() + r.second);
+        return all;
+    };
+    for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+        if (!kernelIsaAvailable(isa)) continue;
+        const auto plain = evaluate(isa, false);
+        const std::vector<double> reference = flatten(plain);
+        std::fill(argument.begin(), argument.end(), std::numeric_limits<double>::quiet_NaN());
+        EXPECT_TRUE(bitwiseEqual(flatten(evaluate(isa, true)), reference)) << "empty memo";
+        int unloading = 0, planted = -1;
+        for (int e = 0; e < n; ++e) {
+            const WallLaneParams& w = b.walls[b.wall[e]];
+            if (wallReference(b, e).status == 2.0 && w.A != 0.0 &&
+                (b.kind[e] == kWallUnloading || b.kind[e] == kWallBelowResidual)) {
+                ++unloading;
+                if (planted < 0 && b.kind[e] == kWallUnloading) planted = e;
+                EXPECT_TRUE(same(argument[e], w.a * b.history[4 * e + 3])) << e;
+                EXPECT_TRUE(same(value[e], std::exp(argument[e]))) << e;
+            } else {
+                EXPECT_TRUE(std::isnan(argument[e])) << e << ": no second exponential";
+            }
+        }
+        EXPECT_GE(unloading, 40);
+        EXPECT_TRUE(bitwiseEqual(flatten(evaluate(isa, true)), reference)) << "filled memo";
+        std::rotate(argument.begin(), argument.begin() + 1, argument.end());
+        std::rotate(value.begin(), value.begin() + 1, value.end());
+        EXPECT_TRUE(bitwiseEqual(flatten(evaluate(isa, true)), reference)) << "other entries' memo";
+        std::rotate(argument.rbegin(), argument.rbegin() + 1, argument.rend());
+        std::rotate(value.rbegin(), value.rbegin() + 1, value.rend());
+        ASSERT_GE(planted, 0);
+        value[planted] *= 1.5;
+        const auto r = evaluate(isa, true);
+        ASSERT_EQ(r.second, plain.second);
+        for (int t = 0; t < r.second; ++t)
+            EXPECT_EQ(same(r.first.fx[t], plain.first.fx[t]), r.first.touchingEntry[t] != planted)
+                << "entry " << r.first.touchingEntry[t] << ", planted in entry " << planted;
     }
 }
