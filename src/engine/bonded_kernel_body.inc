@@ -2,8 +2,9 @@
 // set (pair_kernels.cpp, pair_kernels_avx2.cpp, pair_kernels_avx512.cpp). Branch-free: every
 // condition is a select, so the compiler can run the loop in vector lanes. Each lane performs the
 // same IEEE operations, in the same order, as the scalar path does for one pair (bondedPairForce
-// in engine.cpp with bond_law.h and friction.h, then bondReforms), so every variant gives the same
-// bits. Needs -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
+// in engine.cpp with bond_law.h and friction.h, then bondReforms, and the step limit's
+// massPerStiffness), so every variant gives the same bits. Needs -fno-trapping-math (selects may
+// evaluate both sides) and -ffp-contract=off.
 void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end) {
     const int* __restrict pairOf = in.pair;
     const int* __restrict first = in.arrays.first;
@@ -35,8 +36,9 @@ void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, in
     double* __restrict reformsOut = out.reforms.data();
     const double k = in.k, a = in.a, A = in.A, zeta = in.dampingRatio, mu = in.friction, dt = in.dt;
     const double reformLimit = in.reformLimit;
+    double minMassPerStiffness = std::numeric_limits<double>::infinity();
     for (const EntryRange range : wholeVectors(begin, end)) {
-#pragma omp simd
+#pragma omp simd reduction(min : minMassPerStiffness)
         for (int e = range.from; e < range.to; ++e) {
             const int c = pairOf[e];
             const int i = first[c], j = second[c], b = bondOf[c];
@@ -122,6 +124,12 @@ void BONDED_KERNEL_NAME(const BondedKernelInput& in, BondedKernelOutput& out, in
             // bondReforms (bond_law.h, Eq. 4): pressed below B_lim·R_f + (1 − B_lim)·S.
             reformsOut[e] =
                 !broke & (r < reformLimit * rf + (1.0 - reformLimit) * touching) ? 1.0 : 0.0;
+            // The step limit's m_eff/k_eff (time_step.h, massPerStiffness), its minimum over the
+            // entries but those with coincident centres (the scalar path skips them).
+            const double q =
+                stiffness > 0.0 ? mEff / stiffness : std::numeric_limits<double>::infinity();
+            minMassPerStiffness = (r != 0.0) & (q < minMassPerStiffness) ? q : minMassPerStiffness;
         }
     }
+    out.minMassPerStiffness = minMassPerStiffness;
 }

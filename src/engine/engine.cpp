@@ -480,14 +480,13 @@ struct ContactResult {
     return out;
 }
 
-/// The bonded kernel's entry e as bondedPairForce returns it (plastic unloading); takes over its ξ
-/// and the bond's applied force, as bondedPairForce writes them.
+/// The bonded kernel's entry e as bondedPairForce returns it (plastic unloading) but for the step
+/// limit, which the kernel takes over all its entries; takes over its ξ and the bond's applied
+/// force, as bondedPairForce writes them.
 [[gnu::always_inline]] inline ContactResult kernelResult(const BondedKernelOutput& o, int e,
                                                          BondStore& bonds, int b,
                                                          ContactHistory& h) {
-    ContactResult out;
-    out.effectiveMass = o.mEff[e];
-    out.stiffness = o.stiffness[e];
+    ContactResult out;  // (no stiffness: the kernel took its step limit, minMassPerStiffness)
     out.bondBroke = o.broke[e] != 0.0;
     h.tangential = Vec3(o.xi0[e], o.xi1[e], o.xi2[e]);
     bonds.force[b] = o.applied[e];
@@ -807,6 +806,7 @@ static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& cont
         in.pair = block.contactPairs.data();
         evaluateContactPairs(in, block.contact, nContact);
     }
+    block.bonded.minMassPerStiffness = std::numeric_limits<double>::infinity();
     if (nBonded > 0) {
         BondedKernelInput in = bonded;
         in.pair = block.bondedPairs.data();
@@ -898,6 +898,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             if (kernels) {
                 block = &ws.pairBlocksPerThread[t];
                 evaluatePairBlock(pl, contactIn, bondedIn, c0, c1, *block);
+                limit.addMinimum(block->bonded.minMassPerStiffness);
             }
             // The pair's entry in the block's batch, and the next touching unbonded pair's result.
             int nextContact = 0, nextBonded = 0, nextTouching = 0;

@@ -3,6 +3,7 @@
 #include "engine/pair_kernels.h"
 
 #include <cmath>
+#include <limits>
 
 #include "core/exp.h"
 #include "engine/contact_lane.h"

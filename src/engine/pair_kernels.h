@@ -46,10 +46,13 @@ struct BondedKernelInput {
 
 /// Per entry: the force on the first particle, n × F_t, the applied bond force, the contact's
 /// stiffness and effective mass for the time step, the centre distance, the new ξ, whether the
-/// bond broke (1) or not (0) and whether, unbroken, it re-forms (Eq. 4; 1) or not (0).
+/// bond broke (1) or not (0) and whether, unbroken, it re-forms (Eq. 4; 1) or not (0); over the
+/// entries evaluated, the least m_eff/k_eff of the time-step rule (massPerStiffness, time_step.h;
+/// entries with coincident centres left out, ∞ if none).
 struct BondedKernelOutput {
     std::vector<double> fx, fy, fz, ax, ay, az, applied, stiffness, mEff, dist, xi0, xi1, xi2,
         broke, reforms;
+    double minMassPerStiffness = 0.0;  ///< [s²]
     void resize(int n);
 };
 

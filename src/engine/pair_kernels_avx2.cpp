@@ -1,6 +1,7 @@
 // engine/pair_kernels_avx2.cpp — the pair kernels' loops compiled for AVX2 (4 lanes, gathers);
 // chosen at run time when the processor has AVX2 but not AVX-512F.
 #include <cmath>
+#include <limits>
 
 #include "core/exp.h"
 #include "engine/contact_lane.h"

@@ -52,6 +52,13 @@ struct StepLimitMinimum {
             stiffness = contactStiffness;
         }
     }
+
+    /// Takes the minimum m_eff/k_eff of contacts evaluated elsewhere [s²]. The skip test above
+    /// stays exact: it still compares with the contact that set the minimum before, whose ratio
+    /// is not below the new minimum, so whatever it skips cannot lower the new one.
+    void addMinimum(double minMassPerStiffness) {
+        if (minMassPerStiffness < massPerStiffness) massPerStiffness = minMassPerStiffness;
+    }
 };
 
 /// Effective mass of a pair m_i·m_j/(m_i + m_j) [kg]; a wall has infinite mass (pass m_j ≤ 0).

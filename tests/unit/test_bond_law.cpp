@@ -209,3 +209,34 @@ TEST(BondLaw, PairPressedThenPulledFormsReformsAndBreaksWhereExpected) {
     const double pushApart = -pair.s.particles.force(0, 0);
     EXPECT_NEAR(pushApart, kLaw.force(overlap), 1e-9 * kLaw.force(overlap) + 1e-15);
 }
+
+// MODEL.md §6: a bonded pair's stiffness limits the time step, C_c·√(m_eff/k_eff) with k_eff the
+// bond law's, at every step from its forming distance through its rest distance into tension,
+// bit for bit as the rule's formula gives it (the bonded kernel takes this limit over its
+// entries).
+TEST(BondLaw, ABondedPairLimitsTheTimeStepByItsOwnStiffness) {
+    BondParams bp;
+    bp.minForce = 0.01;
+    bp.coefficient = 3e5;
+    bp.relaxation = 0.5;
+    DrivenPair pair(S - 2e-5, bp);
+    pair.stepAt(-0.02);
+    ASSERT_GE(pair.bond(), 0) << "the bond did not form";
+    const double mEff = effectiveMass(pair.s.particles.mass[0], pair.s.particles.mass[1]);
+    const BondShape shape = pair.s.bonds.shape(pair.bond());
+    int checked = 0, pulled = 0;
+    // Pulled apart from R_f through R_r into tension, stopping short of the break.
+    while (bondForce(kLaw, S, shape, pair.distance()).force > -0.5 * shape.breakForce) {
+        pair.stepAt(+0.02);
+        ASSERT_GE(pair.bond(), 0) << "the bond broke";
+        ASSERT_EQ(pair.s.bonds.formDistance[pair.bond()], shape.formDistance);
+        const double k = bondForce(kLaw, S, shape, pair.distance()).stiffness;
+        EXPECT_EQ(pair.ws.contactStepLimit,
+                  contactStepLimit(pair.model.timeStep.stiffnessFactor, mEff, k))
+            << "at r = " << pair.distance();
+        ++checked;
+        pulled += pair.distance() > shape.relaxedDistance;
+    }
+    EXPECT_GT(checked, 100);
+    EXPECT_GT(pulled, 10);
+}

@@ -6,12 +6,14 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <utility>
 #include <vector>
 
 #include "engine/pair_kernels.h"
 #include "model/bond_law.h"
+#include "model/time_step.h"
 
 using namespace tabletsim;
 
@@ -115,7 +117,20 @@ std::vector<double> flatten(const BondedKernelOutput& o) {
          {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.applied, &o.stiffness, &o.mEff, &o.dist,
           &o.xi0, &o.xi1, &o.xi2, &o.broke, &o.reforms})
         all.insert(all.end(), v->begin(), v->end());
+    all.push_back(o.minMassPerStiffness);
     return all;
+}
+
+/// The time-step rule's least m_eff/k_eff over entries [begin, end) of the kernel's results, as
+/// the scalar path's StepLimitMinimum takes it contact by contact.
+double leastMassPerStiffness(const BondedKernelOutput& o, int begin, int end) {
+    StepLimitMinimum limit;
+    for (int e = begin; e < end; ++e) limit.add(o.mEff[e], o.stiffness[e]);
+    return limit.massPerStiffness;
+}
+
+bool same(double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
 BondedKernelOutput run(KernelIsa isa, const Batch& b, int begin, int end) {
@@ -135,12 +150,16 @@ TEST(BondedKernel, GivesTheBondLawOnEveryBranch) {
     const BondedKernelOutput o = run(KernelIsa::kGeneric, b, 0, n);
     std::vector<int> seen(kBranches, 0);
     int slipping = 0, sticking = 0, reforming = 0, keeping = 0;
+    StepLimitMinimum limit;  // the scalar path's step limit, contact by contact
     for (int c = 0; c < n; ++c) {
         const int bond = b.bond[c];
         const double S = b.radius[2 * c] + b.radius[2 * c + 1];
         const BondShape shape{b.rf[bond], b.rr[bond], 0.0, b.breakForce[bond]};
         const BondForce expected = bondForce(kLaw, S, shape, o.dist[c]);
         EXPECT_EQ(o.stiffness[c], expected.stiffness) << c;
+        const double mi = b.mass[2 * c], mj = b.mass[2 * c + 1];
+        EXPECT_TRUE(same(o.mEff[c], effectiveMass(mi, mj))) << c;
+        limit.add(effectiveMass(mi, mj), expected.stiffness);
         const bool broke = b.branch[c] == kBreaking;
         EXPECT_EQ(o.broke[c], broke ? 1.0 : 0.0) << c;
         BondParams params;
@@ -179,6 +198,8 @@ TEST(BondedKernel, GivesTheBondLawOnEveryBranch) {
             (ft > cap * (1.0 - 1e-12) ? slipping : sticking) += 1;
         }
     }
+    EXPECT_TRUE(same(o.minMassPerStiffness, limit.massPerStiffness))
+        << o.minMassPerStiffness << " vs " << limit.massPerStiffness;
     for (int br = 0; br < kBranches; ++br)
         EXPECT_EQ(seen[br], (n - br + kBranches - 1) / kBranches) << br;
     EXPECT_GT(slipping, 20) << "the batch should exercise the Coulomb cap";
@@ -204,10 +225,41 @@ TEST(BondedKernel, EveryRangeGivesTheWholeBatchsResults) {
     for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
         if (!kernelIsaAvailable(isa)) continue;
         const BondedKernelOutput whole = run(isa, b, 0, n);
-        for (int count = 1; count <= 40; ++count)
-            EXPECT_TRUE(bitwiseEqual(entries(run(isa, b, 7, 7 + count), 7, 7 + count),
-                                     entries(whole, 7, 7 + count)))
+        for (int count = 1; count <= 40; ++count) {
+            const BondedKernelOutput part = run(isa, b, 7, 7 + count);
+            EXPECT_TRUE(bitwiseEqual(entries(part, 7, 7 + count), entries(whole, 7, 7 + count)))
                 << static_cast<int>(isa) << " entries 7–" << 7 + count;
+            EXPECT_TRUE(same(part.minMassPerStiffness, leastMassPerStiffness(whole, 7, 7 + count)))
+                << static_cast<int>(isa) << " entries 7–" << 7 + count;
+        }
+    }
+}
+
+// The step limit leaves out a pair with coincident centres (no normal: the scalar path skips it),
+// whatever the kernel computes for it, and is infinite when no entry is left.
+TEST(BondedKernel, StepLimitLeavesOutCoincidentCentres) {
+    const int n = 7 * 4;
+    Batch b = makeBatch(n);
+    const BondedKernelOutput before = run(KernelIsa::kGeneric, b, 0, n);
+    // The entry that sets the minimum, moved onto its partner.
+    int least = 0;
+    for (int c = 1; c < n; ++c)
+        if (before.mEff[c] / before.stiffness[c] < before.mEff[least] / before.stiffness[least])
+            least = c;
+    for (int d = 0; d < 3; ++d) b.x[3 * (2 * least + 1) + d] = b.x[3 * (2 * least) + d];
+    for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+        if (!kernelIsaAvailable(isa)) continue;
+        const BondedKernelOutput o = run(isa, b, 0, n);
+        ASSERT_EQ(o.dist[least], 0.0);
+        StepLimitMinimum limit;
+        for (int c = 0; c < n; ++c)
+            if (c != least) limit.add(before.mEff[c], before.stiffness[c]);
+        EXPECT_TRUE(same(o.minMassPerStiffness, limit.massPerStiffness))
+            << static_cast<int>(isa) << ": " << o.minMassPerStiffness << " vs "
+            << limit.massPerStiffness;
+        EXPECT_GT(o.minMassPerStiffness, leastMassPerStiffness(before, 0, n));
+        EXPECT_EQ(run(isa, b, least, least + 1).minMassPerStiffness,
+                  std::numeric_limits<double>::infinity());
     }
 }
 
