@@ -79,9 +79,11 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
     } else {
         for (int e = 0; e < touching; ++e) expAt[e] = expMax[e] = 1.0;
     }
-    // 3. Plastic normal force (Eq. 1 loading, the unloading line), friction (contact_lane.h).
+    // 3. Plastic normal force (Eq. 1 loading, the unloading line), friction (contact_lane.h), and
+    // the least m_eff/k_eff of the step limit (time_step.h, massPerStiffness).
+    double minMassPerStiffness = std::numeric_limits<double>::infinity();
     for (const EntryRange range : wholeVectors(0, touching)) {
-#pragma omp simd
+#pragma omp simd reduction(min : minMassPerStiffness)
         for (int e = range.from; e < range.to; ++e) {
             const int c = touchingPair[e];
             const int i = first[c], j = second[c];
@@ -113,7 +115,11 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
             stiffnessOut[e] = lane.stiffness;
             mEffOut[e] = mEff;
             loadingForceOut[e] = lane.loadingForce;
+            const double q = lane.stiffness > 0.0 ? mEff / lane.stiffness
+                                                  : std::numeric_limits<double>::infinity();
+            minMassPerStiffness = q < minMassPerStiffness ? q : minMassPerStiffness;
         }
     }
+    out.minMassPerStiffness = minMassPerStiffness;
     return touching;
 }

@@ -496,8 +496,9 @@ struct ContactResult {
     return out;
 }
 
-/// The contact kernel's touching pair k as contactForce returns it (plastic unloading);
-/// takes over its ξ and δ_max, as contactForce writes them.
+/// The contact kernel's touching pair k as contactForce returns it (plastic unloading) but for the
+/// step limit, which the kernel takes over its touching pairs; takes over its ξ and δ_max, as
+/// contactForce writes them.
 [[gnu::always_inline]] inline ContactResult contactKernelResult(const ContactKernelOutput& o, int k,
                                                                 ContactHistory& h) {
     ContactResult out;
@@ -505,8 +506,6 @@ struct ContactResult {
     h.maxOverlap = o.maxOverlap[k];
     out.force = Vec3(o.fx[k], o.fy[k], o.fz[k]);
     out.torqueAxis = Vec3(o.ax[k], o.ay[k], o.az[k]);
-    out.effectiveMass = o.mEff[k];
-    out.stiffness = o.stiffness[k];
     out.loadingForce = o.loadingForce[k];
     return out;
 }
@@ -790,7 +789,7 @@ constexpr int kParticleBlock = 512;
 constexpr int kPairBlock = 512;
 
 /// Splits the block's pairs [c0, c1) into unbonded and bonded ones (pair order kept) and runs the
-/// two kernels on them.
+/// two kernels on them (a kernel with no pairs reports no step limit).
 static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& contact,
                               const BondedKernelInput& bonded, int c0, int c1,
                               Workspace::PairBlock& block) {
@@ -801,6 +800,7 @@ static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& cont
         else
             block.bondedPairs[nBonded++] = c;
     }
+    block.contact.minMassPerStiffness = std::numeric_limits<double>::infinity();
     if (nContact > 0) {
         ContactKernelInput in = contact;
         in.pair = block.contactPairs.data();
@@ -898,6 +898,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             if (kernels) {
                 block = &ws.pairBlocksPerThread[t];
                 evaluatePairBlock(pl, contactIn, bondedIn, c0, c1, *block);
+                limit.addMinimum(block->contact.minMassPerStiffness);
                 limit.addMinimum(block->bonded.minMassPerStiffness);
             }
             // The pair's entry in the block's batch, and the next touching unbonded pair's result.

@@ -67,13 +67,15 @@ struct ContactKernelInput {
 
 /// Per entry, whether the pair touches (1) or not (0); per touching pair, in entry order: its
 /// pair index, the force on the first particle, n × F_t, the stiffness and effective mass for the
-/// time step, f(δ) for bond formation, the centre distance, the new ξ and δ_max. sepX–sepZ
-/// (x_j − x_i), expAt and expMax are the kernel's scratch.
+/// time step, f(δ) for bond formation, the centre distance, the new ξ and δ_max; over the touching
+/// pairs, the least m_eff/k_eff of the time-step rule (massPerStiffness, time_step.h; ∞ if none).
+/// sepX–sepZ (x_j − x_i), expAt and expMax are the kernel's scratch.
 struct ContactKernelOutput {
     std::vector<double> touching;
     std::vector<int> touchingPair;
     std::vector<double> fx, fy, fz, ax, ay, az, stiffness, mEff, loadingForce, dist, xi0, xi1, xi2,
         maxOverlap, sepX, sepY, sepZ, expAt, expMax;
+    double minMassPerStiffness = 0.0;  ///< [s²]
     void resize(int n);
 };
 

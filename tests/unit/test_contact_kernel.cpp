@@ -18,6 +18,7 @@
 #include "engine/pair_kernels.h"
 #include "model/contact_law.h"
 #include "model/friction.h"
+#include "model/time_step.h"
 
 using namespace tabletsim;
 
@@ -121,6 +122,7 @@ std::vector<double> flatten(const Run& r, int count) {
          {&o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az, &o.stiffness, &o.mEff, &o.loadingForce, &o.dist,
           &o.xi0, &o.xi1, &o.xi2, &o.maxOverlap})
         all.insert(all.end(), v->begin(), v->begin() + r.touching);
+    all.push_back(o.minMassPerStiffness);
     return all;
 }
 
@@ -141,6 +143,7 @@ void expectTheScalarPath(const ContactLaw& law) {
     const ContactKernelOutput& o = r.out;
     int k = 0, slipping = 0, sticking = 0;
     std::vector<int> seen(kCases, 0);
+    StepLimitMinimum limit;  // the scalar path's step limit, contact by contact
     for (int e = 0; e < n; ++e) {
         const int c = b.entry[e];
         const int i = b.first[c], j = b.second[c];
@@ -181,6 +184,7 @@ void expectTheScalarPath(const ContactLaw& law) {
         EXPECT_TRUE(same(o.stiffness[k], normal.stiffness)) << c;
         EXPECT_TRUE(same(o.loadingForce[k], normal.loadingForce)) << c;
         EXPECT_TRUE(same(o.mEff[k], mi * mj / (mi + mj))) << c;
+        limit.add(effectiveMass(mi, mj), normal.stiffness);
         EXPECT_TRUE(same(o.maxOverlap[k], maxOverlap)) << c;
         EXPECT_TRUE(same(o.xi0[k], tangential.x()) && same(o.xi1[k], tangential.y()) &&
                     same(o.xi2[k], tangential.z()))
@@ -192,6 +196,8 @@ void expectTheScalarPath(const ContactLaw& law) {
         ++k;
     }
     EXPECT_EQ(k, r.touching);
+    EXPECT_TRUE(same(o.minMassPerStiffness, limit.massPerStiffness))
+        << o.minMassPerStiffness << " vs " << limit.massPerStiffness;
     for (int kind : {kFirstTouch, kLoading, kUnloading, kBelowResidual})
         EXPECT_GE(seen[kind], 40) << "case " << kind;
     EXPECT_GT(slipping, 20) << "the batch should exercise the Coulomb cap";
@@ -224,6 +230,10 @@ TEST(ContactKernel, EveryCountGivesTheWholeBatchsResults) {
             auto prefix = whole;
             prefix.touching = static_cast<int>(
                 std::count(whole.out.touching.begin(), whole.out.touching.begin() + count, 1.0));
+            StepLimitMinimum limit;  // over the prefix's touching pairs
+            for (int k = 0; k < prefix.touching; ++k)
+                limit.add(whole.out.mEff[k], whole.out.stiffness[k]);
+            prefix.out.minMassPerStiffness = limit.massPerStiffness;
             EXPECT_TRUE(
                 bitwiseEqual(flatten(run(isa, b, kEq1, count), count), flatten(prefix, count)))
                 << static_cast<int>(isa) << " count " << count;
