@@ -52,8 +52,8 @@ LineFit fitLine(const std::vector<double>& x, const std::vector<double>& y) {
         mx += x[k];
         my += y[k];
     }
-    mx /= n;
-    my /= n;
+    mx /= static_cast<double>(n);
+    my /= static_cast<double>(n);
     double sxx = 0.0, sxy = 0.0, syy = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
         sxx += (x[k] - mx) * (x[k] - mx);

@@ -216,9 +216,10 @@ nlohmann::json compactionAnalysisSummary(const CompressionReport& r, const State
     const MeanSd st = meanSd(strengths);
     j["bond_strength_mean_N"] = st.mean;
     j["bond_strength_sd_N"] = st.sd;
-    j["bonds_per_particle"] = s.particles.size() > 0 ? 2.0 * live.size() / s.particles.size() : 0.0;
+    j["bonds_per_particle"] =
+        s.particles.size() > 0 ? 2.0 * static_cast<double>(live.size()) / s.particles.size() : 0.0;
     j["reformings_per_bond_formed"] =
-        b.formed > 0 ? static_cast<double>(b.reformed) / b.formed : 0.0;
+        b.formed > 0 ? static_cast<double>(b.reformed) / static_cast<double>(b.formed) : 0.0;
     std::stable_sort(live.begin(), live.end(),
                      [&](int x, int y) { return b.formTime[x] < b.formTime[y]; });
     const std::size_t first = std::max<std::size_t>(1, live.size() / 10);
@@ -231,8 +232,8 @@ nlohmann::json compactionAnalysisSummary(const CompressionReport& r, const State
             rSum += std::hypot(mid.x(), mid.y());
             hSum += mid.z();
         }
-        j["first_bonds_mean_r_m"] = rSum / first;
-        j["first_bonds_mean_h_m"] = hSum / first;
+        j["first_bonds_mean_r_m"] = rSum / static_cast<double>(first);
+        j["first_bonds_mean_h_m"] = hSum / static_cast<double>(first);
     }
     return j;
 }

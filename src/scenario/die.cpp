@@ -38,10 +38,11 @@ std::vector<double> drawDiameters(const ParticlesConfig& p, int count, Rng& rng)
                 const size_t n = p.diameterList.size();
                 // The list itself when the counts agree, otherwise a seeded sample with
                 // replacement.
-                d[i] =
-                    static_cast<size_t>(count) == n
-                        ? p.diameterList[i]
-                        : p.diameterList[std::min(n - 1, static_cast<size_t>(rng.uniform01() * n))];
+                d[i] = static_cast<size_t>(count) == n
+                           ? p.diameterList[i]
+                           : p.diameterList[std::min(
+                                 n - 1,
+                                 static_cast<size_t>(rng.uniform01() * static_cast<double>(n)))];
                 break;
             }
         }
