@@ -15,6 +15,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <numeric>
 #include <sstream>
 #include <thread>
 
@@ -712,7 +713,15 @@ int seriesCommand(const RunOptions& o) {
     for (size_t k = 0; k < fills.size(); ++k)
         for (double h : base.series.thicknesses) jobs.push_back({k, h});
     std::vector<nlohmann::json> results(jobs.size());
-    runParallel(jobs.size(), [&](size_t j) {
+    // Thinnest tablets first: they take the most steps, so the tablets left when a core runs out
+    // of work are short ones and the other core waits less at the end. Results keep their job's
+    // place, so the table (and its sums) do not depend on this order.
+    std::vector<size_t> order(jobs.size());
+    std::iota(order.begin(), order.end(), size_t{0});
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return jobs[a].h < jobs[b].h; });
+    runParallel(jobs.size(), [&](size_t next) {
+        const size_t j = order[next];
         RunConfig c = base;
         c.seed = base.series.seeds[jobs[j].seed];
         c.compression.minSeparation = jobs[j].h;
