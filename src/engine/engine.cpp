@@ -704,7 +704,8 @@ static ExpMemo wallExpMemo(Workspace& ws, int n) {
 }
 
 /// The wall kernel's input for this step: every wall with its law against the pellet material,
-/// and the particle of every wall-list entry (ws.wallLanes, ws.wallEntryParticle).
+/// the particle of every wall-list entry and the exp memo (ws.wallLanes, ws.wallEntryParticle,
+/// ws.wallExpArgument/Value).
 static WallKernelInput wallBatch(const Model& model, const State& s, Workspace& ws, double dt) {
     const ParticleStore& p = s.particles;
     const int m = p.material.front();

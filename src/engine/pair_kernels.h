@@ -45,9 +45,10 @@ struct BondedKernelInput {
 };
 
 /// Per entry: the force on the first particle, n × F_t, the applied bond force, the contact's
-/// stiffness and effective mass for the time step, the centre distance, the new ξ, whether the
-/// bond broke (1) or not (0) and whether, unbroken, it re-forms (Eq. 4; 1) or not (0); over the
-/// entries evaluated, the least m_eff/k_eff of the time-step rule (massPerStiffness, time_step.h;
+/// stiffness and effective mass (which only the tests read: the engine takes the step limit from
+/// the minimum below), the centre distance, the new ξ, whether the bond broke (1) or not (0) and
+/// whether, unbroken, it re-forms (Eq. 4; 1) or not (0); over the entries evaluated, the least
+/// m_eff/k_eff of the time-step rule (massPerStiffness, time_step.h;
 /// entries with coincident centres left out, ∞ if none).
 struct BondedKernelOutput {
     std::vector<double> fx, fy, fz, ax, ay, az, applied, stiffness, mEff, dist, xi0, xi1, xi2,
@@ -66,8 +67,9 @@ struct ContactKernelInput {
 };
 
 /// Per entry, whether the pair touches (1) or not (0); per touching pair, in entry order: its
-/// pair index, the force on the first particle, n × F_t, the stiffness and effective mass for the
-/// time step, f(δ) for bond formation, the centre distance, the new ξ and δ_max; over the touching
+/// pair index, the force on the first particle, n × F_t, the stiffness and effective mass (which
+/// only the tests read: the engine takes the step limit from the minimum below), f(δ) for bond
+/// formation, the centre distance, the new ξ and δ_max; over the touching
 /// pairs, the least m_eff/k_eff of the time-step rule (massPerStiffness, time_step.h; ∞ if none).
 /// sepX–sepZ (x_j − x_i), expAt and expMax are the kernel's scratch.
 struct ContactKernelOutput {
