@@ -85,7 +85,8 @@ void moveWalls(std::vector<Wall>& walls, double t, double dt) {
 
 namespace {
 
-/// Bins particles into cells of edge >= the interaction range; fills ws.cellStart/cellParticles.
+/// Bins particles into cells of edge >= the interaction range; fills ws.cellStart, cellParticles
+/// and the cell-ordered copies cellX/Y/Z, cellRadius and cellId.
 struct Grid {
     Vec3 origin;
     double cell = 1.0;
@@ -128,28 +129,58 @@ Grid binParticles(const ParticleStore& p, double range, Workspace& ws) {
     ws.cellParticles.resize(n);
     std::vector<int> fill(ws.cellStart.begin(), ws.cellStart.end() - 1);
     for (int i = 0; i < n; ++i) ws.cellParticles[fill[cellOf[i]]++] = i;
+    ws.cellX.resize(n);
+    ws.cellY.resize(n);
+    ws.cellZ.resize(n);
+    ws.cellRadius.resize(n);
+    ws.cellId.resize(n);
+    for (int k = 0; k < n; ++k) {
+        const int i = ws.cellParticles[k];
+        ws.cellX[k] = p.position(0, i);
+        ws.cellY[k] = p.position(1, i);
+        ws.cellZ[k] = p.position(2, i);
+        ws.cellRadius[k] = p.radius[i];
+        ws.cellId[k] = p.id[i];
+    }
     return g;
 }
 
-/// Calls visit(j) for every particle j with id[j] > id[i] within R_i + R_j + skin of particle i.
+/// Calls visit(j) for every particle j with id[j] > id[i] within R_i + R_j + skin of particle i
+/// (|x_j − x_i|² < (R_i + R_j + skin)², the squared norm summed as Eigen's squaredNorm sums it).
+/// The cells of one grid row are consecutive, so each of the 9 rows of the 3×3×3 block around i
+/// is one run of the cell-ordered copies, read in order. The test is branch-free: a run's hits
+/// are collected in `hits` (scratch, any size), then visited (a branch per candidate mispredicted
+/// for about half of the near ones, whose ids are above or below at random).
 template <class Visit>
 void forEachNeighbor(const ParticleStore& p, const Grid& g, const Workspace& ws, int i, double skin,
-                     Visit&& visit) {
-    const Vec3 xi = p.position.col(i);
-    int ix, iy, iz;
-    g.locate(xi, ix, iy, iz);
+                     std::vector<int>& hits, Visit&& visit) {
+    const double xi = p.position(0, i), yi = p.position(1, i), zi = p.position(2, i);
+    const double ri = p.radius[i];
     const ParticleId idi = p.id[i];
+    int ix, iy, iz;
+    g.locate(p.position.col(i), ix, iy, iz);
+    const int x0 = std::max(0, ix - 1), x1 = std::min(g.nx - 1, ix + 1);
+    const double* __restrict cx = ws.cellX.data();
+    const double* __restrict cy = ws.cellY.data();
+    const double* __restrict cz = ws.cellZ.data();
+    const double* __restrict cr = ws.cellRadius.data();
+    const ParticleId* __restrict cid = ws.cellId.data();
     for (int z = std::max(0, iz - 1); z <= std::min(g.nz - 1, iz + 1); ++z)
-        for (int y = std::max(0, iy - 1); y <= std::min(g.ny - 1, iy + 1); ++y)
-            for (int x = std::max(0, ix - 1); x <= std::min(g.nx - 1, ix + 1); ++x) {
-                const int c = g.index(x, y, z);
-                for (int k = ws.cellStart[c]; k < ws.cellStart[c + 1]; ++k) {
-                    const int j = ws.cellParticles[k];
-                    if (p.id[j] <= idi) continue;
-                    const double range = p.radius[i] + p.radius[j] + skin;
-                    if ((p.position.col(j) - xi).squaredNorm() < range * range) visit(j);
-                }
+        for (int y = std::max(0, iy - 1); y <= std::min(g.ny - 1, iy + 1); ++y) {
+            const int k0 = ws.cellStart[g.index(x0, y, z)];
+            const int k1 = ws.cellStart[g.index(x1, y, z) + 1];
+            if (hits.size() < static_cast<size_t>(k1 - k0)) hits.resize(k1 - k0);
+            int* __restrict hit = hits.data();
+            int found = 0;
+            for (int k = k0; k < k1; ++k) {
+                const double dx = cx[k] - xi, dy = cy[k] - yi, dz = cz[k] - zi;
+                const double range = ri + cr[k] + skin;
+                const bool near = (dx * dx + dy * dy) + dz * dz < range * range;
+                hit[found] = k;
+                found += static_cast<int>(near) & static_cast<int>(cid[k] > idi);
             }
+            for (int h = 0; h < found; ++h) visit(ws.cellParticles[hit[h]]);
+        }
 }
 
 }  // namespace
@@ -251,10 +282,11 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         const int begin = static_cast<int>(static_cast<std::int64_t>(n) * t / team);
         const int end = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
         std::vector<std::pair<ParticleId, int>>& rows = ws.rowsPerThread[t];  // reserved, empty
+        std::vector<int> hits;
         for (int i = begin; i < end; ++i) {
             const size_t rowBegin = rows.size();
             auto add = [&](int j) { rows.emplace_back(p.id[j], j); };
-            forEachNeighbor(p, grid, ws, i, model.skin, add);
+            forEachNeighbor(p, grid, ws, i, model.skin, hits, add);
             forEachDistantBond(i, add);
             std::sort(rows.begin() + rowBegin, rows.end());
             next.rowStart[i + 1] = static_cast<int>(rows.size() - rowBegin);

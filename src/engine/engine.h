@@ -101,7 +101,12 @@ struct Workspace {
     std::vector<std::vector<WallTouch>> wallTouchScratchPerThread;  ///< ordering scratch
     std::vector<int> coordination;  ///< particle–particle contacts per particle
     std::vector<int> indexOfId;     ///< storage index of each id, −1 where absent
+    /// The neighbour grid: each cell's particles (storage indices) from cellStart[cell], and
+    /// their positions [m], radii [m] and ids copied in the same order, so that a search reads
+    /// a run of cells as one run of arrays.
     std::vector<int> cellStart, cellParticles;
+    std::vector<double> cellX, cellY, cellZ, cellRadius;
+    std::vector<ParticleId> cellId;
     /// Neighbour rows (partner id, index) found by each thread during a rebuild.
     std::vector<std::vector<std::pair<ParticleId, int>>> rowsPerThread;
     std::vector<double> speedPerThread;             ///< max |v|² found by each thread [m²/s²]

@@ -60,6 +60,26 @@ TEST(Neighbors, ListEqualsBruteForceWithinCutoff) {
     }
 }
 
+// A particle far from the rest makes the grid cap its cell count and grow its cells: the search
+// over runs of cells must still find every pair, each row in partner-id order.
+TEST(Neighbors, ListEqualsBruteForceOnACoarsenedGrid) {
+    Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
+    State s = randomBox(600, 5, 8e-3);
+    s.particles.add(600, Vec3(0.3, -0.2, 0.5), 0.4e-3, kPelletDensity, 0);  // the stray one
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    std::set<std::pair<ParticleId, ParticleId>> listed;
+    for (int i = 0; i < s.particles.size(); ++i)
+        for (int c = s.pairs.rowStart[i]; c < s.pairs.rowStart[i + 1]; ++c) {
+            EXPECT_EQ(s.pairs.first[c], i);
+            if (c > s.pairs.rowStart[i]) EXPECT_LT(s.pairs.secondId[c - 1], s.pairs.secondId[c]);
+            listed.insert({s.particles.id[i], s.pairs.secondId[c]});
+        }
+    EXPECT_EQ(listed, bruteForce(s.particles, model.skin));
+    EXPECT_GT(listed.size(), 1000u);
+}
+
 // While particles move, the contacts the engine evaluates are exactly the touching pairs.
 TEST(Neighbors, ContactsStayExactWhileParticlesMove) {
     Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
