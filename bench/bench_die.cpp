@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/heap.h"
 #include "core/rng.h"
 #include "dense_bed.h"
 #include "engine/engine.h"
@@ -230,6 +231,7 @@ int runBed(const std::string& path, const std::string& lawName, long steps, doub
 }  // namespace
 
 int main(int argc, char** argv) {
+    keepFreedBlocksInTheHeap();  // as tabletsim does
     try {
         if (argc >= 4 && std::string(argv[1]) == "bed") {
             std::uint64_t seed = 1;

@@ -4,9 +4,11 @@
 
 #include "app/commands.h"
 #include "core/errors.h"
+#include "core/heap.h"
 
 int main(int argc, char** argv) {
     using namespace tabletsim;
+    keepFreedBlocksInTheHeap();
     CLI::App app{"tabletsim — DEM simulation of pharmaceutical tablet compaction"};
     app.require_subcommand(1);
 
