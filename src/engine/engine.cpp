@@ -327,6 +327,12 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         }
     }
     for (auto& rows : ws.rowsPerThread) std::vector<std::pair<ParticleId, int>>().swap(rows);
+    // The grid's copies serve the search only (36 B per particle, not held between rebuilds).
+    std::vector<double>().swap(ws.cellX);
+    std::vector<double>().swap(ws.cellY);
+    std::vector<double>().swap(ws.cellZ);
+    std::vector<double>().swap(ws.cellRadius);
+    std::vector<ParticleId>().swap(ws.cellId);
     const int nPairs = next.rowStart[n];
 
     // Incoming lists: for each particle, the pairs where it is `second`, in owner-id order.

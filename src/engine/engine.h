@@ -103,7 +103,7 @@ struct Workspace {
     std::vector<int> indexOfId;     ///< storage index of each id, −1 where absent
     /// The neighbour grid: each cell's particles (storage indices) from cellStart[cell], and
     /// their positions [m], radii [m] and ids copied in the same order, so that a search reads
-    /// a run of cells as one run of arrays.
+    /// a run of cells as one run of arrays (the copies are freed after the search).
     std::vector<int> cellStart, cellParticles;
     std::vector<double> cellX, cellY, cellZ, cellRadius;
     std::vector<ParticleId> cellId;
