@@ -819,6 +819,39 @@ struct RowSums {
     }
 };
 
+}  // namespace
+
+void BlockSplit::rebalance(int blocks, int threads) {
+    const bool fresh =
+        static_cast<int>(bounds.size()) != threads + 1 ||
+        static_cast<int>(share.size()) != threads || static_cast<int>(seconds.size()) != threads ||
+        std::any_of(seconds.begin(), seconds.end(), [](double t) { return !(t > 0.0); });
+    if (fresh) {
+        share.assign(threads, 1.0 / threads);
+    } else {
+        // Blocks per second of each thread (one with no blocks counts as one, so that it keeps a
+        // share it can measure), then halfway from the last shares to the rates' shares.
+        std::vector<double> rate(threads);
+        double sum = 0.0;
+        for (int t = 0; t < threads; ++t) {
+            rate[t] = std::max(bounds[t + 1] - bounds[t], 1) / seconds[t];
+            sum += rate[t];
+        }
+        for (int t = 0; t < threads; ++t) share[t] = 0.5 * share[t] + 0.5 * rate[t] / sum;
+    }
+    bounds.assign(threads + 1, 0);
+    double cumulative = 0.0;
+    for (int t = 0; t + 1 < threads; ++t) {
+        cumulative += share[t];
+        bounds[t + 1] =
+            std::clamp(static_cast<int>(std::lround(cumulative * blocks)), bounds[t], blocks);
+    }
+    bounds[threads] = blocks;
+    seconds.assign(threads, 0.0);
+}
+
+namespace {
+
 /// Particles per block of the per-particle loop (their wall contacts go through the wall kernel
 /// together).
 constexpr int kParticleBlock = 512;
@@ -826,6 +859,24 @@ constexpr int kParticleBlock = 512;
 /// Pairs per block of the pair loop: each block's unbonded and bonded pairs go through the vector
 /// kernels together, their results stay in the cache until the loop takes them.
 constexpr int kPairBlock = 512;
+
+/// A thread's range of a loop's blocks, and when it started on them [s] (omp_get_wtime).
+struct BlockRange {
+    int begin, end;
+    double start;
+};
+
+/// Thread t's blocks of a loop of `blocks`: all of them outside a team, its range of `split` in a
+/// team of the split's size, an equal share in a team of another size.
+BlockRange rangeOfThisThread(const BlockSplit& split, int blocks, int t) {
+    const int team = omp_get_num_threads();
+    const double start = omp_get_wtime();
+    if (team == 1) return {0, blocks, start};
+    if (static_cast<int>(split.bounds.size()) == team + 1 && split.bounds.back() == blocks)
+        return {split.bounds[t], split.bounds[t + 1], start};
+    return {static_cast<int>(static_cast<std::int64_t>(blocks) * t / team),
+            static_cast<int>(static_cast<std::int64_t>(blocks) * (t + 1) / team), start};
+}
 
 /// Splits the block's pairs [c0, c1) into unbonded and bonded ones (pair order kept) and runs the
 /// two kernels on them (a kernel with no pairs reports no step limit).
@@ -898,6 +949,12 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             block.bonded.resize(kPairBlock);
         }
     }
+    const int pairBlocks = (nPairs + kPairBlock - 1) / kPairBlock;
+    const int particleBlocks = (n + kParticleBlock - 1) / kParticleBlock;
+    if (team) {
+        ws.pairSplit.rebalance(pairBlocks, nThreads);
+        ws.particleSplit.rebalance(particleBlocks, nThreads);
+    }
     ws.massPerStiffnessPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
     std::vector<double>& speedPerThread = ws.speedPerThread;
     speedPerThread.assign(nThreads, 0.0);
@@ -929,9 +986,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
         // lanes, and the loop takes each result in pair order where it would have called
         // contactForce or bondedPairForce.
-        const int blocks = (nPairs + kPairBlock - 1) / kPairBlock;
-#pragma omp for schedule(static)
-        for (int blk = 0; blk < blocks; ++blk) {
+        const BlockRange pairRange = rangeOfThisThread(ws.pairSplit, pairBlocks, t);
+        for (int blk = pairRange.begin; blk < pairRange.end; ++blk) {
             const int c0 = blk * kPairBlock, c1 = std::min(nPairs, c0 + kPairBlock);
             Workspace::PairBlock* block = nullptr;
             if (kernels) {
@@ -1027,13 +1083,14 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             if (scatter) row.moveTo(-1, p, ws.coordination);
         }
         ws.reformedPerThread[t] = reformed;
+        if (team) ws.pairSplit.seconds[t] = omp_get_wtime() - pairRange.start;
+#pragma omp barrier  // (the per-particle sums read every thread's pairs)
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
         // In blocks of particles; with the kernels each block's wall contacts are first evaluated
         // in vector lanes, and the loop takes each result where it would have called wallContact.
         double vmax2 = 0.0;
-        const int particleBlocks = (n + kParticleBlock - 1) / kParticleBlock;
-#pragma omp for schedule(static)
-        for (int blk = 0; blk < particleBlocks; ++blk) {
+        const BlockRange particleRange = rangeOfThisThread(ws.particleSplit, particleBlocks, t);
+        for (int blk = particleRange.begin; blk < particleRange.end; ++blk) {
             const int i0 = blk * kParticleBlock, i1 = std::min(n, i0 + kParticleBlock);
             const int k0 = s.wallContacts.start[i0];
             WallKernelOutput* walls = nullptr;
@@ -1089,6 +1146,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
             }
         }
+        if (team) ws.particleSplit.seconds[t] = omp_get_wtime() - particleRange.start;
         ws.massPerStiffnessPerThread[t] = limit.massPerStiffness;
         speedPerThread[t] = vmax2;
         orderByWallThenId(wallTouches, ws.wallTouchScratchPerThread[t],

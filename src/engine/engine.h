@@ -67,6 +67,25 @@ struct State {
     double maxSpeed = 0.0;  ///< max |v| after the last step [m/s]
 };
 
+/// A loop's blocks split among a team's threads as contiguous ranges, sized by each thread's
+/// speed at the last step, so a thread on a slower core gets fewer blocks (this machine's two
+/// cores differ by up to 30–50 %) while every thread keeps about the same part of the particles
+/// in its cache from step to step (a dynamic schedule moved the blocks around and cost +20 %).
+/// The split never changes a result: every block's work is independent and the sums are made in
+/// a fixed order afterwards.
+struct BlockSplit {
+    std::vector<double> share;    ///< each thread's fraction of the blocks [-]
+    std::vector<int> bounds;      ///< thread t takes blocks [bounds[t], bounds[t + 1])
+    std::vector<double> seconds;  ///< each thread's time for its range at the last step [s]
+    /// Sets the ranges for `blocks` blocks and `threads` threads: equal ranges when the last
+    /// split was for another thread count or has no time for some thread, else shares that move
+    /// halfway from the last ones towards those each thread would finish in equal time at its
+    /// measured speed (the halfway step damps the noise of one step's timing). Shares are
+    /// fractions of the blocks, kept unrounded, so they carry over when a rebuild changes the
+    /// block count and a share can shrink below one block.
+    void rebalance(int blocks, int threads);
+};
+
 /// Per-step scratch and caches owned by the engine; never needed to continue a run.
 struct Workspace {
     Matrix3X referencePosition;  ///< positions at the last neighbor build [m]
@@ -81,6 +100,8 @@ struct Workspace {
         BondedKernelOutput bonded;
     };
     std::vector<PairBlock> pairBlocksPerThread;
+    /// How a team splits the pair blocks and the particle blocks (BlockSplit).
+    BlockSplit pairSplit, particleSplit;
     /// The wall kernel's input: each wall with its law, the particle of each wall-list entry, and
     /// each thread's results for its block of particles.
     std::vector<WallLaneParams> wallLanes;

@@ -49,8 +49,12 @@ bool bitwiseEqual(const std::vector<double>& a, const std::vector<double>& b) {
 /// the plain reference path (no skin: a fresh neighbour search at every step).
 enum class Neighbors { kVerlet, kVerletSorted, kSearchEveryStep };
 
+/// How a team splits its blocks: by the threads' measured speeds, or as if one thread were 1000×
+/// slower than the other (planted timings before every step: that thread ends with no blocks).
+enum class Split { kMeasured, kFirstThreadSlow, kSecondThreadSlow };
+
 std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorderMidway,
-                         Neighbors neighbors = Neighbors::kVerlet) {
+                         Neighbors neighbors = Neighbors::kVerlet, Split split = Split::kMeasured) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
     RunConfig config = smallPour(seed);
@@ -71,9 +75,27 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
                 order[i] = static_cast<int>((i * 389) % order.size());
             reorderParticles(sim.state(), sim.workspace(), order);
         }
+        if (split != Split::kMeasured) {
+            const std::vector<double> seconds = split == Split::kFirstThreadSlow
+                                                    ? std::vector<double>{1.0, 1e-3}
+                                                    : std::vector<double>{1e-3, 1.0};
+            sim.workspace().pairSplit.seconds = seconds;
+            sim.workspace().particleSplit.seconds = seconds;
+        }
         step(model, sim.state(), sim.workspace());
     }
     omp_set_num_threads(saved);
+    if (split != Split::kMeasured) {
+        const std::vector<int>& bounds = sim.workspace().pairSplit.bounds;
+        EXPECT_EQ(bounds.size(), 3u);
+        const int firstShare = bounds[1] - bounds[0], secondShare = bounds[2] - bounds[1];
+        const int slow = split == Split::kFirstThreadSlow ? 0 : 1;
+        EXPECT_EQ(slow == 0 ? firstShare : secondShare, 0)
+            << "the slow thread should end with no pair blocks";
+        // The last step's times: the thread that had no blocks took (almost) none.
+        const std::vector<double>& seconds = sim.workspace().pairSplit.seconds;
+        EXPECT_LT(seconds[slow], 0.2 * seconds[1 - slow]) << "the loop does not follow the split";
+    }
     const std::int64_t builds = sim.state().neighborBuilds - buildsBefore;
     if (neighbors == Neighbors::kSearchEveryStep)
         EXPECT_EQ(builds, steps) << "the reference path searches neighbours at every step";
@@ -100,6 +122,46 @@ TEST(Determinism, OneAndTwoThreadsAndZOrderResortingGiveTheSameState) {
     const std::vector<double> reference = pour(3, 1, kSteps, false);
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false)));
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false, Neighbors::kVerletSorted)));
+}
+
+// A team gives the same state whichever way it splits the pair and particle blocks.
+TEST(Determinism, TheTeamsSplitOfTheBlocksChangesNothing) {
+    const std::vector<double> reference = pour(3, 1, kSteps, false);
+    EXPECT_TRUE(bitwiseEqual(
+        reference, pour(3, 2, kSteps, false, Neighbors::kVerlet, Split::kFirstThreadSlow)));
+    EXPECT_TRUE(bitwiseEqual(
+        reference, pour(3, 2, kSteps, false, Neighbors::kVerlet, Split::kSecondThreadSlow)));
+}
+
+// BlockSplit: equal ranges to begin with; then shares that move halfway towards equal times and
+// carry over to another block count; the ranges always cover every block once, in order.
+TEST(Determinism, BlockSplitFollowsTheThreadsSpeeds) {
+    BlockSplit split;
+    split.rebalance(100, 2);
+    EXPECT_EQ(split.bounds, (std::vector<int>{0, 50, 100}));
+    split.seconds = {1.0, 3.0};  // the second thread 3× slower per block
+    split.rebalance(100, 2);
+    // Equal times would give it 25 blocks; halfway from 50: 37.5 → the first thread 62 or 63.
+    EXPECT_NEAR(split.bounds[1], 62.5, 0.5);
+    EXPECT_EQ(split.bounds.back(), 100);
+    for (int k = 0; k < 30; ++k) {
+        const double first = split.bounds[1] * 1.0, second = (100 - split.bounds[1]) * 3.0;
+        split.seconds = {first, second};  // the same speeds, measured again
+        split.rebalance(100, 2);
+    }
+    EXPECT_NEAR(split.bounds[1], 75, 1) << "converges to equal times";
+    split.seconds = {1.0, 0.0};  // a thread with no time: start again
+    split.rebalance(100, 2);
+    EXPECT_EQ(split.bounds, (std::vector<int>{0, 50, 100}));
+    split.seconds = {1.0, 3.0};
+    split.rebalance(200, 2);  // a rebuild changed the block count: the shares carry over
+    EXPECT_NEAR(split.bounds[1], 125, 1);
+    split.seconds = {1.0, 1.0};
+    split.rebalance(7, 3);  // another thread count: equal ranges
+    EXPECT_EQ(split.bounds.size(), 4u);
+    EXPECT_EQ(split.bounds.front(), 0);
+    EXPECT_EQ(split.bounds.back(), 7);
+    for (int t = 0; t < 3; ++t) EXPECT_LE(split.bounds[t], split.bounds[t + 1]);
 }
 
 // The plain reference path (a neighbour search at every step, no skin) against the Verlet list,
