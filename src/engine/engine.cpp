@@ -149,8 +149,8 @@ Grid binParticles(const ParticleStore& p, double range, Workspace& ws) {
 /// (|x_j − x_i|² < (R_i + R_j + skin)², the squared norm summed as Eigen's squaredNorm sums it).
 /// The cells of one grid row are consecutive, so each of the 9 rows of the 3×3×3 block around i
 /// is one run of the cell-ordered copies, read in order. The test is branch-free: a run's hits
-/// are collected in `hits` (scratch, any size), then visited (a branch per candidate mispredicted
-/// for about half of the near ones, whose ids are above or below at random).
+/// are collected in `hits` (scratch, any size), then visited. (A branch per candidate, as before,
+/// mispredicted for about half of the near ones, whose ids are above or below at random.)
 template <class Visit>
 void forEachNeighbor(const ParticleStore& p, const Grid& g, const Workspace& ws, int i, double skin,
                      std::vector<int>& hits, Visit&& visit) {

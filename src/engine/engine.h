@@ -70,7 +70,7 @@ struct State {
 /// A loop's blocks split among a team's threads as contiguous ranges, sized by each thread's
 /// speed at the last step, so a thread on a slower core gets fewer blocks (this machine's two
 /// cores differ by up to 30–50 %) while every thread keeps about the same part of the particles
-/// in its cache from step to step (a dynamic schedule moved the blocks around and cost +20 %).
+/// in its cache from step to step (a dynamic schedule moved the blocks around and cost +20–40 %).
 /// The split never changes a result: every block's work is independent and the sums are made in
 /// a fixed order afterwards.
 struct BlockSplit {
