@@ -757,9 +757,7 @@ static WallKernelInput wallBatch(const Model& model, const State& s, Workspace& 
                                 model.pairFriction(w.material, m)});
     }
     const WallContactList& wc = s.wallContacts;
-    ws.wallEntryParticle.resize(wc.wall.size());
-    for (int i = 0; i < p.size(); ++i)
-        for (int k = wc.start[i]; k < wc.start[i + 1]; ++k) ws.wallEntryParticle[k] = i;
+    ws.wallEntryParticle.resize(wc.wall.size());  // (filled by each block of the particle loop)
     return {ws.wallEntryParticle.data(),
             wc.wall.data(),
             ws.wallLanes.data(),
@@ -1098,6 +1096,9 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             if (kernels) {
                 walls = &ws.wallBlocksPerThread[t];
                 const int k1 = s.wallContacts.start[i1];
+                for (int i = i0; i < i1; ++i)
+                    for (int k = s.wallContacts.start[i]; k < s.wallContacts.start[i + 1]; ++k)
+                        ws.wallEntryParticle[k] = i;
                 if (walls->status.size() < static_cast<size_t>(k1 - k0)) walls->resize(k1 - k0);
                 evaluateWallContacts(wallIn, *walls, k0, k1);
             }
@@ -1239,9 +1240,25 @@ void step(const Model& model, State& s, Workspace& ws) {
         return (p.position.col(i) - ws.referencePosition.col(i)).squaredNorm();
     };
     double maxDisplacement2 = 0.0;
-    if (n > kParallelThreshold) {
-#pragma omp parallel for schedule(static) reduction(max : maxDisplacement2)
-        for (int i = 0; i < n; ++i) maxDisplacement2 = std::max(maxDisplacement2, kickAndDrift(i));
+    const int nThreads = omp_get_max_threads();
+    if (nThreads > 1 && n > kParallelThreshold) {
+        // In blocks split by the threads' speeds, as the force pass's loops (BlockSplit).
+        const int blocks = (n + kParticleBlock - 1) / kParticleBlock;
+        ws.driftSplit.rebalance(blocks, nThreads);
+        ws.driftMaxPerThread.assign(nThreads, 0.0);
+#pragma omp parallel
+        {
+            const int t = omp_get_thread_num();
+            const BlockRange range = rangeOfThisThread(ws.driftSplit, blocks, t);
+            const int end = std::min(n, range.end * kParticleBlock);
+            double largest = 0.0;
+            for (int i = range.begin * kParticleBlock; i < end; ++i)
+                largest = std::max(largest, kickAndDrift(i));
+            ws.driftMaxPerThread[t] = largest;
+            ws.driftSplit.seconds[t] = omp_get_wtime() - range.start;
+        }
+        maxDisplacement2 =
+            *std::max_element(ws.driftMaxPerThread.begin(), ws.driftMaxPerThread.end());
     } else {  // (no team: `parallel for if (false)` would still build one)
         for (int i = 0; i < n; ++i) maxDisplacement2 = std::max(maxDisplacement2, kickAndDrift(i));
     }

@@ -100,8 +100,9 @@ struct Workspace {
         BondedKernelOutput bonded;
     };
     std::vector<PairBlock> pairBlocksPerThread;
-    /// How a team splits the pair blocks and the particle blocks (BlockSplit).
-    BlockSplit pairSplit, particleSplit;
+    /// How a team splits the pair blocks, the particle blocks and the drift's (BlockSplit).
+    BlockSplit pairSplit, particleSplit, driftSplit;
+    std::vector<double> driftMaxPerThread;  ///< each thread's largest squared drift [m²]
     /// The wall kernel's input: each wall with its law, the particle of each wall-list entry, and
     /// each thread's results for its block of particles.
     std::vector<WallLaneParams> wallLanes;

@@ -133,6 +133,47 @@ TEST(Determinism, TheTeamsSplitOfTheBlocksChangesNothing) {
         reference, pour(3, 2, kSteps, false, Neighbors::kVerlet, Split::kSecondThreadSlow)));
 }
 
+namespace {
+
+/// The state after `steps` of a pour of 2500 pellets (above the drift's parallel threshold, which
+/// counts particles alone), with the drift's split planted as if the thread `slow` (0 or 1; −1:
+/// none) were 1000× slower than the other; checks that that thread ends with no drift blocks.
+std::vector<double> largePour(int threads, int steps, int slow) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    RunConfig config = smallPour(7);
+    config.particles.count = 2500;
+    DieSimulation sim(config);
+    sim.startFill();
+    const Model model = sim.model();
+    for (int k = 0; k < steps; ++k) {
+        if (slow >= 0)
+            sim.workspace().driftSplit.seconds =
+                slow == 0 ? std::vector<double>{1.0, 1e-3} : std::vector<double>{1e-3, 1.0};
+        step(model, sim.state(), sim.workspace());
+    }
+    omp_set_num_threads(saved);
+    if (slow >= 0) {
+        const std::vector<int>& bounds = sim.workspace().driftSplit.bounds;
+        EXPECT_EQ(bounds.size(), 3u);
+        EXPECT_EQ(bounds[slow + 1] - bounds[slow], 0)
+            << "the slow thread should end with no drift blocks";
+        const std::vector<double>& seconds = sim.workspace().driftSplit.seconds;
+        EXPECT_LT(seconds[slow], 0.2 * seconds[1 - slow]) << "the drift does not follow the split";
+    }
+    return snapshot(sim.state());
+}
+
+}  // namespace
+
+// The drift's blocks, too, may go to either thread without changing a bit.
+TEST(Determinism, TheDriftsSplitChangesNothing) {
+    constexpr int kDriftSteps = 400;
+    const std::vector<double> reference = largePour(1, kDriftSteps, -1);
+    EXPECT_TRUE(bitwiseEqual(reference, largePour(2, kDriftSteps, 0)));
+    EXPECT_TRUE(bitwiseEqual(reference, largePour(2, kDriftSteps, 1)));
+}
+
 // BlockSplit: equal ranges to begin with; then shares that move halfway towards equal times and
 // carry over to another block count; the ranges always cover every block once, in order.
 TEST(Determinism, BlockSplitFollowsTheThreadsSpeeds) {
