@@ -888,17 +888,69 @@ static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& cont
         else
             block.bondedPairs[nBonded++] = c;
     }
+    block.contactCount = nContact;
+    block.bondedCount = nBonded;
+    block.touchingCount = 0;
     block.contact.minMassPerStiffness = std::numeric_limits<double>::infinity();
     if (nContact > 0) {
         ContactKernelInput in = contact;
         in.pair = block.contactPairs.data();
-        evaluateContactPairs(in, block.contact, nContact);
+        block.touchingCount = evaluateContactPairs(in, block.contact, nContact);
     }
     block.bonded.minMassPerStiffness = std::numeric_limits<double>::infinity();
     if (nBonded > 0) {
         BondedKernelInput in = bonded;
         in.pair = block.bondedPairs.data();
         evaluateBondedPairs(in, block.bonded, 0, nBonded);
+    }
+}
+
+/// The block's unbonded pairs' results stored as the pair loop stores them with the per-pair
+/// buffers: ξ and δ_max into the history, the force and n × F_t into the buffers, the touching
+/// flag; an apart pair gets a fresh history and zero force. Branch-free: an apart pair copies the
+/// zero entry put after the kernel's touching pairs (whether a listed pair touches is close to a
+/// coin toss in a dense bed, which a branch would mispredict).
+static void storeUnbondedResults(Workspace::PairBlock& block, PairList& pl, Workspace& ws) {
+    ContactKernelOutput& o = block.contact;
+    const int zero = block.touchingCount;
+    for (std::vector<double>* v :
+         {&o.xi0, &o.xi1, &o.xi2, &o.maxOverlap, &o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az})
+        (*v)[zero] = 0.0;
+    double* __restrict history = reinterpret_cast<double*>(pl.history.data());
+    double* __restrict force = ws.pairForce.data();
+    double* __restrict axis = ws.pairTorqueAxis.data();
+    std::uint8_t* __restrict touchingOut = ws.pairTouching.data();
+    int next = 0;  // the next touching pair's result
+    for (int e = 0; e < block.contactCount; ++e) {
+        const int c = block.contactPairs[e];
+        const int touching = o.touching[e] != 0.0;
+        const int k = touching ? next : zero;
+        next += touching;
+        history[4 * c] = o.xi0[k];
+        history[4 * c + 1] = o.xi1[k];
+        history[4 * c + 2] = o.xi2[k];
+        history[4 * c + 3] = o.maxOverlap[k];
+        force[3 * c] = o.fx[k];
+        force[3 * c + 1] = o.fy[k];
+        force[3 * c + 2] = o.fz[k];
+        axis[3 * c] = o.ax[k];
+        axis[3 * c + 1] = o.ay[k];
+        axis[3 * c + 2] = o.az[k];
+        touchingOut[c] = static_cast<std::uint8_t>(touching);
+    }
+}
+
+/// The bonds the block's touching unbonded pairs form (MODEL.md §4: f(δ) above the threshold),
+/// in pair order, shaped at the current distance.
+static void formBondsOfBlock(const Model& model, const ParticleStore& p, const PairList& pl,
+                             const Workspace::PairBlock& block,
+                             std::vector<Workspace::BondEvent>& formed) {
+    const ContactKernelOutput& o = block.contact;
+    for (int k = 0; k < block.touchingCount; ++k) {
+        if (!bondForms(model.bond, o.loadingForce[k])) continue;
+        const int c = o.touchingPair[k];
+        formed.push_back(
+            {c, shapeBond(model.bond, p.radius[pl.first[c]], p.radius[pl.second[c]], o.dist[k])});
     }
 }
 
@@ -932,6 +984,9 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     }
     ws.pairTouching.resize(nPairs);
     const bool kernels = usesPairKernels(model, s);
+    // With the buffers, the unbonded pairs' kernel results are stored in one pass of their own
+    // (storeUnbondedResults); the pair-by-pair loop then takes the bonded pairs alone.
+    const bool storesUnbondedApart = kernels && !scatter && kAdvanceHistory;
     const ContactKernelInput contactIn =
         kernels ? contactBatch(model, s, dt) : ContactKernelInput{};
     const BondedKernelInput bondedIn = kernels ? bondedBatch(model, s, dt) : BondedKernelInput{};
@@ -943,7 +998,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         for (Workspace::PairBlock& block : ws.pairBlocksPerThread) {
             block.contactPairs.resize(kPairBlock);
             block.bondedPairs.resize(kPairBlock);
-            block.contact.resize(kPairBlock);
+            block.contact.resize(kPairBlock + 1);  // (+1: storeUnbondedResults' zero entry)
             block.bonded.resize(kPairBlock);
         }
     }
@@ -994,12 +1049,19 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 limit.addMinimum(block->contact.minMassPerStiffness);
                 limit.addMinimum(block->bonded.minMassPerStiffness);
             }
+            const bool bondedOnly = block && storesUnbondedApart;
+            if (bondedOnly) {
+                storeUnbondedResults(*block, pl, ws);
+                if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
+            }
             // The pair's entry in the block's batch, and the next touching unbonded pair's result.
             int nextContact = 0, nextBonded = 0, nextTouching = 0;
-            for (int c = c0; c < c1; ++c) {
+            const int count = bondedOnly ? block->bondedCount : c1 - c0;
+            for (int q = 0; q < count; ++q) {
+                const int c = bondedOnly ? block->bondedPairs[q] : c0 + q;
                 const int i = pl.first[c], j = pl.second[c];
                 const int bond = pl.bond[c];
-                const int e = bond < 0 ? nextContact++ : nextBonded++;
+                const int e = bondedOnly ? q : bond < 0 ? nextContact++ : nextBonded++;
                 ContactHistory scratch;
                 ContactHistory& h = historyToUse<kAdvanceHistory>(pl.history[c], scratch);
                 ContactResult r;

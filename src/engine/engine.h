@@ -96,6 +96,8 @@ struct Workspace {
     /// pair order, and the kernels' results for them.
     struct PairBlock {
         std::vector<int> contactPairs, bondedPairs;
+        int contactCount = 0, bondedCount = 0;  ///< entries of each kind
+        int touchingCount = 0;                  ///< of the unbonded entries, those touching
         ContactKernelOutput contact;
         BondedKernelOutput bonded;
     };
