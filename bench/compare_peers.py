@@ -12,8 +12,9 @@ through sudo).
   bench/compare_peers.py [--build build] [--out build/bench_compare] [--sizes 616,20000,200000]
                          [--threads 1,2] [--repeat 3]
 
-Each timing is the best of --repeat runs (this machine's speed drifts by up to 30 % between
-runs); N ≥ 100000 runs once.
+Each timing is the best of --repeat rounds, each round running every code once (this machine's
+speed drifts by tens of per cent within minutes, so a slow stretch falls on all codes alike);
+N ≥ 100000 runs one round. compare.json keeps every run's rate besides the best.
 """
 import argparse
 import json
@@ -157,20 +158,31 @@ def main():
             def best(runs, faster):
                 return max(runs, key=faster)
 
-            for law in ("linear", "eq1"):
-                r["tabletsim_" + law] = best([ours(law) for _ in range(repeat)],
-                                             lambda x: x["particle_steps_per_s"])
-            r["liggghts"] = best([run_peer("liggghts",
-                                           os.path.join(ROOT, "bench/peers/die_liggghts.in"),
-                                           dict(common, punch=stl), threads,
-                                           os.path.join(out, "liggghts_%d_%d.log" % (n, threads)))
-                                  for _ in range(repeat)], lambda x: -x["loop_s"])
-            r["lammps"] = best([run_peer("lmp", os.path.join(ROOT, "bench/peers/die_lammps.in"),
-                                         common, threads,
-                                         os.path.join(out, "lammps_%d_%d.log" % (n, threads)))
-                                for _ in range(repeat)], lambda x: -x["loop_s"])
-            r["repeat"] = repeat
+            # Round by round, every code once per round: a slow stretch of the machine (its speed
+            # drifts by tens of per cent within minutes) then falls on all of them alike.
+            runs = {"tabletsim_linear": [], "tabletsim_eq1": [], "liggghts": [], "lammps": []}
+            for _ in range(repeat):
+                for law in ("linear", "eq1"):
+                    runs["tabletsim_" + law].append(ours(law))
+                runs["liggghts"].append(run_peer(
+                    "liggghts", os.path.join(ROOT, "bench/peers/die_liggghts.in"),
+                    dict(common, punch=stl), threads,
+                    os.path.join(out, "liggghts_%d_%d.log" % (n, threads))))
+                runs["lammps"].append(run_peer(
+                    "lmp", os.path.join(ROOT, "bench/peers/die_lammps.in"), common, threads,
+                    os.path.join(out, "lammps_%d_%d.log" % (n, threads))))
             ps = n * steps
+            for law in ("linear", "eq1"):
+                r["tabletsim_" + law] = best(runs["tabletsim_" + law],
+                                             lambda x: x["particle_steps_per_s"])
+            for peer in ("liggghts", "lammps"):
+                r[peer] = best(runs[peer], lambda x: -x["loop_s"])
+            # Every run's rate, in run order, to show the spread behind the best.
+            r["runs_particle_steps_per_s"] = {
+                code: [x["particle_steps_per_s"] if "particle_steps_per_s" in x
+                       else ps / x["loop_s"] for x in results]
+                for code, results in runs.items()}
+            r["repeat"] = repeat
             ours = r["tabletsim_linear"]["particle_steps_per_s"]
             eq1 = r["tabletsim_eq1"]["particle_steps_per_s"]
             lig = ps / r["liggghts"]["loop_s"]
