@@ -1038,7 +1038,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         RowSums row;  // the scatter's sums for the row's particle
         // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
         // lanes, and the loop takes each result in pair order where it would have called
-        // contactForce or bondedPairForce.
+        // contactForce or bondedPairForce (with the per-pair buffers, the bonded ones only: the
+        // unbonded ones go through storeUnbondedResults).
         const BlockRange pairRange = rangeOfThisThread(ws.pairSplit, pairBlocks, t);
         for (int blk = pairRange.begin; blk < pairRange.end; ++blk) {
             const int c0 = blk * kPairBlock, c1 = std::min(nPairs, c0 + kPairBlock);
