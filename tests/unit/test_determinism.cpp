@@ -53,6 +53,21 @@ enum class Neighbors { kVerlet, kVerletSorted, kSearchEveryStep };
 /// slower than the other (planted timings before every step: that thread ends with no blocks).
 enum class Split { kMeasured, kFirstThreadSlow, kSecondThreadSlow };
 
+/// A split's per-thread times as if thread `slow` (0 or 1) were 1000× slower than the other.
+std::vector<double> plantedSeconds(int slow) {
+    return slow == 0 ? std::vector<double>{1.0, 1e-3} : std::vector<double>{1e-3, 1.0};
+}
+
+/// After steps with plantedSeconds(slow): the slow thread ends with no blocks of `loop`, and at the
+/// last step it took (almost) no time.
+void expectSlowThreadIdle(const BlockSplit& split, int slow, const char* loop) {
+    ASSERT_EQ(split.bounds.size(), 3u);
+    EXPECT_EQ(split.bounds[slow + 1] - split.bounds[slow], 0)
+        << "the slow thread should end with no " << loop << " blocks";
+    EXPECT_LT(split.seconds[slow], 0.2 * split.seconds[1 - slow])
+        << "the " << loop << " loop does not follow the split";
+}
+
 std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorderMidway,
                          Neighbors neighbors = Neighbors::kVerlet, Split split = Split::kMeasured) {
     const int saved = omp_get_max_threads();
@@ -76,26 +91,17 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
             reorderParticles(sim.state(), sim.workspace(), order);
         }
         if (split != Split::kMeasured) {
-            const std::vector<double> seconds = split == Split::kFirstThreadSlow
-                                                    ? std::vector<double>{1.0, 1e-3}
-                                                    : std::vector<double>{1e-3, 1.0};
+            const std::vector<double> seconds =
+                plantedSeconds(split == Split::kFirstThreadSlow ? 0 : 1);
             sim.workspace().pairSplit.seconds = seconds;
             sim.workspace().particleSplit.seconds = seconds;
         }
         step(model, sim.state(), sim.workspace());
     }
     omp_set_num_threads(saved);
-    if (split != Split::kMeasured) {
-        const std::vector<int>& bounds = sim.workspace().pairSplit.bounds;
-        EXPECT_EQ(bounds.size(), 3u);
-        const int firstShare = bounds[1] - bounds[0], secondShare = bounds[2] - bounds[1];
-        const int slow = split == Split::kFirstThreadSlow ? 0 : 1;
-        EXPECT_EQ(slow == 0 ? firstShare : secondShare, 0)
-            << "the slow thread should end with no pair blocks";
-        // The last step's times: the thread that had no blocks took (almost) none.
-        const std::vector<double>& seconds = sim.workspace().pairSplit.seconds;
-        EXPECT_LT(seconds[slow], 0.2 * seconds[1 - slow]) << "the loop does not follow the split";
-    }
+    if (split != Split::kMeasured)
+        expectSlowThreadIdle(sim.workspace().pairSplit, split == Split::kFirstThreadSlow ? 0 : 1,
+                             "pair");
     const std::int64_t builds = sim.state().neighborBuilds - buildsBefore;
     if (neighbors == Neighbors::kSearchEveryStep)
         EXPECT_EQ(builds, steps) << "the reference path searches neighbours at every step";
@@ -147,20 +153,11 @@ std::vector<double> largePour(int threads, int steps, int slow) {
     sim.startFill();
     const Model model = sim.model();
     for (int k = 0; k < steps; ++k) {
-        if (slow >= 0)
-            sim.workspace().driftSplit.seconds =
-                slow == 0 ? std::vector<double>{1.0, 1e-3} : std::vector<double>{1e-3, 1.0};
+        if (slow >= 0) sim.workspace().driftSplit.seconds = plantedSeconds(slow);
         step(model, sim.state(), sim.workspace());
     }
     omp_set_num_threads(saved);
-    if (slow >= 0) {
-        const std::vector<int>& bounds = sim.workspace().driftSplit.bounds;
-        EXPECT_EQ(bounds.size(), 3u);
-        EXPECT_EQ(bounds[slow + 1] - bounds[slow], 0)
-            << "the slow thread should end with no drift blocks";
-        const std::vector<double>& seconds = sim.workspace().driftSplit.seconds;
-        EXPECT_LT(seconds[slow], 0.2 * seconds[1 - slow]) << "the drift does not follow the split";
-    }
+    if (slow >= 0) expectSlowThreadIdle(sim.workspace().driftSplit, slow, "drift");
     return snapshot(sim.state());
 }
 
