@@ -1331,7 +1331,11 @@ void step(const Model& model, State& s, Workspace& ws) {
     if (ws.needsRebuild || maxDisplacement2 > halfSkin * halfSkin) {
         if (model.sortEveryBuilds > 0 && n >= model.sortMinParticles &&
             s.neighborBuilds % model.sortEveryBuilds == 0) {
-            reorderParticles(s, ws, zOrder(p, 2.0 * ws.maxRadius + model.skin));
+            const std::vector<int> order = zOrder(p, 2.0 * ws.maxRadius + model.skin);
+            if (resortBringsPartnersNearer(s.pairs, order)) {
+                reorderParticles(s, ws, order);
+                ++ws.resorts;
+            }
         }
         buildPairs(model, s, ws);
         buildWallContacts(model, s, ws);
@@ -1341,6 +1345,20 @@ void step(const Model& model, State& s, Workspace& ws) {
     computeForcesAndKick</*kAdvanceHistory=*/true>(model, s, ws, dt, half);
     ++s.steps;
     s.dt = nextTimeStep(model.timeStep, dt, ws.contactStepLimit, ws.minRadius, s.maxSpeed);
+}
+
+bool resortBringsPartnersNearer(const PairList& pairs, const std::vector<int>& order) {
+    const size_t nPairs = pairs.first.size();
+    if (nPairs == 0 || pairs.second.size() != nPairs) return true;
+    std::vector<int> newIndex(order.size());
+    for (size_t k = 0; k < order.size(); ++k) newIndex[order[k]] = static_cast<int>(k);
+    std::int64_t now = 0, after = 0;  // sums of |index distance| over the pairs
+    for (size_t c = 0; c < nPairs; ++c) {
+        const int i = pairs.first[c], j = pairs.second[c];
+        now += std::abs(i - j);
+        after += std::abs(newIndex[i] - newIndex[j]);
+    }
+    return static_cast<double>(after) < kResortGain * static_cast<double>(now);
 }
 
 void reorderParticles(State& s, Workspace& ws, const std::vector<int>& order) {

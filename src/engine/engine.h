@@ -38,8 +38,9 @@ struct Model {
     /// that the tests hold the kernels to, bit for bit.
     bool vectorKernel = true;
     /// From sortMinParticles particles on, storage is re-sorted along a Z-order curve every
-    /// sortEveryBuilds neighbor builds (0 = never), so that neighbours in space are neighbours in
-    /// memory. Results do not depend on storage order (tests/unit/test_determinism.cpp).
+    /// sortEveryBuilds neighbor builds (0 = never) where that brings pair partners nearer in
+    /// storage (resortBringsPartnersNearer), so that neighbours in space are neighbours in memory.
+    /// Results do not depend on storage order (tests/unit/test_determinism.cpp).
     int sortMinParticles = 4096;
     std::int64_t sortEveryBuilds = 16;
     BondParams bond;
@@ -160,6 +161,8 @@ struct Workspace {
     /// Storage indices in id order at the last neighbour build (then one thread sums each pair's
     /// force into its particles as it goes, without the per-pair buffers).
     bool storageInIdOrder = false;
+    /// Z-order re-sorts done (a due re-sort that would not bring partners nearer is skipped).
+    std::int64_t resorts = 0;
 };
 
 /// Kinetic energy per particle and the global sums, in id order (deterministic).
@@ -181,6 +184,16 @@ void initialize(const Model& model, State& state, Workspace& ws);
 /// One velocity-Verlet step of length state.dt: half kick, drift, walls to t + Δt, forces, half
 /// kick; then chooses the next Δt.
 void step(const Model& model, State& state, Workspace& ws);
+
+/// Whether storage order `order` (new index k holds old index order[k]) brings the pairs' partners
+/// nearer in storage than they are: their mean index distance falls below kResortGain times the
+/// present one. Without a pair list to judge by, it does.
+bool resortBringsPartnersNearer(const PairList& pairs, const std::vector<int>& order);
+
+/// A due re-sort is done only when it cuts the pairs' mean index distance to this fraction or less
+/// [choice]: after a few particle moves the present order is as local as a fresh one, and keeping
+/// it keeps storage in id order where it was (the one-thread scatter; engine.cpp).
+inline constexpr double kResortGain = 0.8;
 
 /// Reorders particle storage (new index k holds old index order[k]; a subset removes particles)
 /// together with their wall history; the pair list is rebuilt at the next step, history kept by id.

@@ -103,6 +103,8 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
         expectSlowThreadIdle(sim.workspace().pairSplit, split == Split::kFirstThreadSlow ? 0 : 1,
                              "pair");
     const std::int64_t builds = sim.state().neighborBuilds - buildsBefore;
+    if (neighbors == Neighbors::kVerletSorted)
+        EXPECT_GE(sim.workspace().resorts, 2) << "the pour's storage should be re-sorted";
     if (neighbors == Neighbors::kSearchEveryStep)
         EXPECT_EQ(builds, steps) << "the reference path searches neighbours at every step";
     else

@@ -100,3 +100,67 @@ TEST(Neighbors, ContactsStayExactWhileParticlesMove) {
     }
     EXPECT_GT(s.neighborBuilds, 1);
 }
+
+namespace {
+
+/// Pairs (k, k + 1) of a chain whose particle k sits at storage index at(k).
+PairList chainPairs(int n, int (*at)(int, int)) {
+    PairList pl;
+    for (int k = 0; k + 1 < n; ++k) {
+        pl.first.push_back(at(k, n));
+        pl.second.push_back(at(k + 1, n));
+    }
+    return pl;
+}
+
+int inChainOrder(int k, int) {
+    return k;
+}
+int scattered(int k, int n) {
+    return static_cast<int>((static_cast<long>(k) * 389) % n);
+}
+
+}  // namespace
+
+// The re-sort's test: partners' mean index distance must fall to kResortGain of what it is.
+TEST(Neighbors, AResortMustBringPartnersNearer) {
+    const int n = 1000;
+    std::vector<int> identity(n), reversed(n), chainOrder(n);
+    for (int k = 0; k < n; ++k) {
+        identity[k] = k;
+        reversed[k] = n - 1 - k;
+        chainOrder[k] = scattered(k, n);  // new index k holds the chain's k-th particle
+    }
+    const PairList inOrder = chainPairs(n, inChainOrder);
+    EXPECT_FALSE(resortBringsPartnersNearer(inOrder, identity)) << "nothing to gain";
+    EXPECT_FALSE(resortBringsPartnersNearer(inOrder, reversed)) << "the same distances";
+    // Storage scattered (mean distance ~n/3): putting the chain in order brings them to 1.
+    const PairList scatteredChain = chainPairs(n, scattered);
+    EXPECT_TRUE(resortBringsPartnersNearer(scatteredChain, chainOrder));
+    EXPECT_FALSE(resortBringsPartnersNearer(scatteredChain, identity));
+    EXPECT_TRUE(resortBringsPartnersNearer(PairList{}, identity)) << "no list to judge by";
+}
+
+// In the engine: a due re-sort of a box stored out of spatial order happens; the next ones, with
+// the particles a step further, would not bring partners nearer and are skipped, so storage keeps
+// its order (and ids their order where storage was in id order).
+TEST(Neighbors, ADueResortIsSkippedWhereStorageIsAlreadyLocal) {
+    Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
+    model.sortMinParticles = 0;
+    model.sortEveryBuilds = 1;  // due at every build
+    State s = randomBox(600, 11, 8e-3);
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    ASSERT_FALSE(ws.storageInIdOrder) << "randomBox scatters its ids";
+    std::vector<ParticleId> idsAfterFirst;
+    for (int k = 0; k < 6; ++k) {
+        ws.needsRebuild = true;  // a build, and so a due re-sort, at every step
+        step(model, s, ws);
+        if (k == 0) idsAfterFirst = s.particles.id;
+    }
+    EXPECT_EQ(s.neighborBuilds, 7);
+    EXPECT_EQ(ws.resorts, 1) << "only the first re-sort brings partners nearer";
+    EXPECT_EQ(s.particles.id, idsAfterFirst) << "skipped re-sorts keep the storage order";
+    EXPECT_GT(s.pairs.size(), 1000);
+}
