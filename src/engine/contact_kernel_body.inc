@@ -3,10 +3,11 @@
 // IEEE operations, in the same order, as the scalar path does for one unbonded pair (the pair loop
 // in engine.cpp with contactForce, plasticNormalForce of contact_law.h and tangentialForce of
 // friction.h; the law's part in contact_lane.h), so every variant gives the same bits. Passes: the
-// distance (vector lanes), the touching pairs picked out, Eq. 1's exponentials with libm's exp as
-// the scalar path calls it (a plain loop; none for a linear law, A = 0), everything else for the
-// touching pairs (vector lanes, branch-free: each condition is a select). Needs -fno-trapping-math
-// (selects may evaluate both sides) and -ffp-contract=off.
+// distance (vector lanes), the touching pairs picked out, Eq. 1's exponentials with std::exp's
+// bits (the AVX2 and AVX-512 variants in lanes through glibcExp where it matches libm, otherwise a
+// plain loop calling std::exp as the scalar path does; none for a linear law, A = 0), everything
+// else for the touching pairs (vector lanes, branch-free: each condition is a select). Needs
+// -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
 int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
     const int* __restrict pairOf = in.pair;
     const int* __restrict first = in.arrays.first;
@@ -69,12 +70,37 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
     }
     // 2. exp(a·δ) and exp(a·δ_max) (exponentialTerm): only where the pair touches, only for Eq. 1.
     if (A != 0.0) {
-        for (int e = 0; e < touching; ++e) {
-            const int c = touchingPair[e];
-            const double overlap = (radius[first[c]] + radius[second[c]]) - distOut[e];
-            const double maxOverlap = history[4 * c + 3];
-            expAt[e] = std::exp(a * overlap);
-            expMax[e] = overlap >= maxOverlap ? expAt[e] : std::exp(a * maxOverlap);
+        bool inLanes = false;
+#ifdef CONTACT_KERNEL_GLIBC_EXP
+        // glibcExp in vector lanes where it gives std::exp's bits (vectorExpMatchesLibm), unless
+        // an argument lies beyond its main path (never in a die: that is a·δ ≥ 512).
+        if (vectorExpMatchesLibm()) {
+            double beyond = 0.0;
+            for (const EntryRange range : wholeVectors(0, touching)) {
+#pragma omp simd reduction(max : beyond)
+                for (int e = range.from; e < range.to; ++e) {
+                    const int c = touchingPair[e];
+                    const double overlap = (radius[first[c]] + radius[second[c]]) - distOut[e];
+                    const double maxOverlap = history[4 * c + 3];
+                    const double ex = glibcExp(a * overlap);
+                    expAt[e] = ex;
+                    expMax[e] = overlap >= maxOverlap ? ex : glibcExp(a * maxOverlap);
+                    const bool covered =
+                        glibcExpCovers(a * overlap) & glibcExpCovers(a * maxOverlap);
+                    beyond = covered ? beyond : 1.0;
+                }
+            }
+            inLanes = beyond == 0.0;
+        }
+#endif
+        if (!inLanes) {
+            for (int e = 0; e < touching; ++e) {
+                const int c = touchingPair[e];
+                const double overlap = (radius[first[c]] + radius[second[c]]) - distOut[e];
+                const double maxOverlap = history[4 * c + 3];
+                expAt[e] = std::exp(a * overlap);
+                expMax[e] = overlap >= maxOverlap ? expAt[e] : std::exp(a * maxOverlap);
+            }
         }
     } else {
         for (int e = 0; e < touching; ++e) expAt[e] = expMax[e] = 1.0;

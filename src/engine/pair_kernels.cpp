@@ -2,10 +2,13 @@
 // run-time choice of the AVX2 or AVX-512 variant.
 #include "engine/pair_kernels.h"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "core/exp.h"
+#include "core/glibc_exp.h"
 #include "engine/contact_lane.h"
 
 namespace tabletsim {
@@ -57,13 +60,35 @@ void WallKernelOutput::resize(int n) {
         v->resize(n);
 }
 
+bool vectorExpMatchesLibm() {
+    static const bool matches = [] {
+        // Eq. 1's range (a·δ up to ~10), both signs up to the main path's end, and the small-x
+        // seam; a different exp differs from glibc's in about a quarter of its results.
+        std::uint64_t bits = 0x9e3779b97f4a7c15ULL;
+        for (int k = 0; k < 20000; ++k) {
+            bits = bits * 6364136223846793005ULL + 1442695040888963407ULL;
+            const double unit = static_cast<double>(bits >> 11) * 0x1p-53;  // [0, 1)
+            const double x = k % 4 == 0   ? 12.0 * unit
+                             : k % 4 == 1 ? 1022.0 * unit - 511.0
+                             : k % 4 == 2 ? std::ldexp(unit, -40 - k % 20)
+                                          : -12.0 * unit;
+            if (!glibcExpCovers(x)) continue;
+            if (std::bit_cast<std::uint64_t>(glibcExp(x)) !=
+                std::bit_cast<std::uint64_t>(std::exp(x)))
+                return false;
+        }
+        return true;
+    }();
+    return matches;
+}
+
 bool kernelIsaAvailable(KernelIsa isa) {
     switch (isa) {
         case KernelIsa::kGeneric:
             return true;
 #if defined(__x86_64__)
-        case KernelIsa::kAvx2:
-            return __builtin_cpu_supports("avx2");
+        case KernelIsa::kAvx2:  // (compiled with FMA for glibcExp)
+            return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
         case KernelIsa::kAvx512:
             return __builtin_cpu_supports("avx512f");
 #endif

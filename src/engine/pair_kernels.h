@@ -127,6 +127,11 @@ KernelIsa widestKernelIsa();
 /// Whether this processor runs the variant.
 bool kernelIsaAvailable(KernelIsa isa);
 
+/// Whether glibcExp (core/glibc_exp.h) gives std::exp's bits on this machine, checked once on
+/// 20 000 arguments: then the AVX2 and AVX-512 contact kernels take Eq. 1's exponentials in vector
+/// lanes; otherwise they call std::exp one by one, as the scalar path does.
+bool vectorExpMatchesLibm();
+
 /// Evaluates entries [begin, end) of the batch into out (which holds at least end entries) with the
 /// widest variant; every variant gives the same bits (tests/unit/test_bonded_kernel.cpp).
 void evaluateBondedPairs(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end);

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "core/exp.h"
+#include "core/glibc_exp.h"
 #include "engine/contact_lane.h"
 #include "engine/pair_kernels.h"
 
@@ -13,9 +14,11 @@ namespace tabletsim {
 #include "engine/bonded_kernel_body.inc"
 #undef BONDED_KERNEL_NAME
 
+#define CONTACT_KERNEL_GLIBC_EXP  // Eq. 1's exponentials in lanes (with FMA)
 #define CONTACT_KERNEL_NAME evaluateContactPairsAvx512
 #include "engine/contact_kernel_body.inc"
 #undef CONTACT_KERNEL_NAME
+#undef CONTACT_KERNEL_GLIBC_EXP
 
 #define WALL_KERNEL_NAME evaluateWallContactsAvx512
 #include "engine/wall_kernel_body.inc"

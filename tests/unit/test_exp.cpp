@@ -1,5 +1,6 @@
 // tests/unit/test_exp.cpp — reproducibleExp (core/exp.h) against the long-double exponential: at
-// most 1 ulp off over the whole double range, exact where Eq. 1 needs it, std::exp's limits.
+// most 1 ulp off over the whole double range, exact where Eq. 1 needs it, std::exp's limits; and
+// glibcExp (core/glibc_exp.h) against std::exp, bit for bit.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,8 @@
 #include <random>
 
 #include "core/exp.h"
+#include "core/glibc_exp.h"
+#include "engine/pair_kernels.h"
 
 using namespace tabletsim;
 
@@ -56,4 +59,35 @@ TEST(ReproducibleExp, CoversTheWholeDoubleRange) {
     EXPECT_EQ(reproducibleExp(-746.0), 0.0);
     EXPECT_EQ(reproducibleExp(-std::numeric_limits<double>::infinity()), 0.0);
     EXPECT_TRUE(std::isnan(reproducibleExp(std::numeric_limits<double>::quiet_NaN())));
+}
+
+// glibcExp is glibc's exp written out: on this platform (Debian 12, glibc 2.36, a processor with
+// FMA and AVX2, where libm runs its FMA variant) every result must have std::exp's bits, which is
+// what lets the contact kernels take Eq. 1's exponentials in vector lanes and still give the
+// scalar path's bits. Elsewhere the kernels' own check (vectorExpMatchesLibm) turns it off; this
+// test then says so by failing.
+TEST(GlibcExp, GivesStdExpsBitsOnItsMainPath) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> main(-511.99, 511.99), law(0.0, 20.0);
+    auto same = [](double x) {
+        return std::bit_cast<std::uint64_t>(glibcExp(x)) ==
+               std::bit_cast<std::uint64_t>(std::exp(x));
+    };
+    int differ = 0;
+    for (int n = 0; n < 400000; ++n)
+        for (double x : {main(rng), law(rng), -law(rng), std::ldexp(law(rng), -20 - n % 40)})
+            differ += !same(x);
+    // The seams: below 2^-54 glibc returns 1 + x; the table's 128 steps of ln2/128.
+    for (double x : {0.0, -0.0, 0x1p-54, -0x1p-54, 0x1.fffffffffffffp-55, 0x1p-60, 1e-300})
+        differ += !same(x);
+    for (int k = -1000; k <= 1000; ++k) {
+        const double seam = k * 0x1.62e42fefa39efp-8;  // k·ln2/128
+        for (double x : {seam, std::nextafter(seam, -1e9), std::nextafter(seam, 1e9)})
+            differ += !same(x);
+    }
+    EXPECT_EQ(differ, 0) << "glibcExp no longer follows this libm's exp";
+    EXPECT_TRUE(vectorExpMatchesLibm()) << "the kernels' check disagrees with this test";
+    EXPECT_TRUE(glibcExpCovers(511.9) && glibcExpCovers(-511.9));
+    EXPECT_FALSE(glibcExpCovers(512.0) || glibcExpCovers(-600.0) ||
+                 glibcExpCovers(std::numeric_limits<double>::quiet_NaN()));
 }
