@@ -876,11 +876,24 @@ BlockRange rangeOfThisThread(const BlockSplit& split, int blocks, int t) {
             static_cast<int>(static_cast<std::int64_t>(blocks) * (t + 1) / team), start};
 }
 
+/// Asks for the histories of the next block's pairs [c1, c1 + (c1 − c0)) to be brought into the
+/// cache while this block runs. The kernels gather the touching pairs' histories, about every
+/// other pair's, and the processor's own prefetcher does not follow gathers: their misses were
+/// the largest single stall of the 20 000 bed's step.
+static void prefetchNextHistories(const PairList& pl, int c0, int c1) {
+    const char* history = reinterpret_cast<const char*>(pl.history.data());
+    const int end = std::min(pl.size(), c1 + (c1 - c0));
+    constexpr int kPairsPerLine = 64 / sizeof(ContactHistory);
+    for (int c = c1; c < end; c += kPairsPerLine)
+        __builtin_prefetch(history + sizeof(ContactHistory) * static_cast<std::size_t>(c));
+}
+
 /// Splits the block's pairs [c0, c1) into unbonded and bonded ones (pair order kept) and runs the
 /// two kernels on them (a kernel with no pairs reports no step limit).
 static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& contact,
                               const BondedKernelInput& bonded, int c0, int c1,
                               Workspace::PairBlock& block) {
+    prefetchNextHistories(pl, c0, c1);
     int nContact = 0, nBonded = 0;
     for (int c = c0; c < c1; ++c) {
         if (pl.bond[c] < 0)
