@@ -879,8 +879,11 @@ BlockRange rangeOfThisThread(const BlockSplit& split, int blocks, int t) {
 /// Asks for the histories of the next block's pairs [c1, c1 + (c1 − c0)) to be brought into the
 /// cache while this block runs. The kernels gather the touching pairs' histories, about every
 /// other pair's, and the processor's own prefetcher does not follow gathers: their misses were
-/// the largest single stall of the 20 000 bed's step.
+/// the largest single stall of the 20 000 bed's step. Not for a list whose histories fit the L2
+/// (1 MB here; the paper tablet's take 0.1 MB).
 static void prefetchNextHistories(const PairList& pl, int c0, int c1) {
+    constexpr int kMinPairs = (1 << 20) / sizeof(ContactHistory);
+    if (pl.size() < kMinPairs) return;
     const char* history = reinterpret_cast<const char*>(pl.history.data());
     const int end = std::min(pl.size(), c1 + (c1 - c0));
     constexpr int kPairsPerLine = 64 / sizeof(ContactHistory);

@@ -20,8 +20,10 @@ namespace tabletsim {
 #undef CONTACT_KERNEL_NAME
 #undef CONTACT_KERNEL_GLIBC_EXP
 
+#define WALL_KERNEL_GLIBC_EXP  // exp(a·δ) in lanes (with FMA)
 #define WALL_KERNEL_NAME evaluateWallContactsAvx2
 #include "engine/wall_kernel_body.inc"
 #undef WALL_KERNEL_NAME
+#undef WALL_KERNEL_GLIBC_EXP
 
 }  // namespace tabletsim

@@ -3,8 +3,10 @@
 // operations, in the same order, as wallContact in engine.cpp (plane or cylinder geometry, then
 // contactForce; the law's part in contact_lane.h), so every variant gives the same bits. Passes:
 // geometry of every entry (vector lanes; plane and cylinder both computed, one selected), the
-// touching entries moved to the front, libm's exp for them (a plain loop, as the scalar path
-// calls it; none where the wall's law has A = 0), the contact law for the touching ones.
+// touching entries moved to the front, exp(a·δ) and exp(a·δ_max) for them with std::exp's bits
+// (exp(a·δ) in lanes through glibcExp in the AVX2 and AVX-512 variants where it matches libm,
+// otherwise libm's exp in a plain loop as the scalar path calls it; none where the wall's law has
+// A = 0), the contact law for the touching ones.
 // Needs -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
 int WALL_KERNEL_NAME(const WallKernelInput& in, WallKernelOutput& out, int begin, int end) {
     const int* __restrict particleOf = in.particle;
@@ -77,12 +79,29 @@ int WALL_KERNEL_NAME(const WallKernelInput& in, WallKernelOutput& out, int begin
         touching += status[k] == 2.0;
     }
     // 2. exp(a·δ) and exp(a·δ_max) (exponentialTerm) with the wall's law, exp(a·δ_max) through
-    // the memo.
+    // the memo; exp(a·δ) in vector lanes through glibcExp where it gives std::exp's bits (as in
+    // the contact kernel).
+    bool expInLanes = false;
+#ifdef WALL_KERNEL_GLIBC_EXP
+    if (vectorExpMatchesLibm()) {
+        double beyond = 0.0;
+        for (const EntryRange range : wholeVectors(0, touching)) {
+#pragma omp simd reduction(max : beyond)
+            for (int t = range.from; t < range.to; ++t) {
+                const WallLaneParams& wall = walls[wallOf[touchingEntry[t]]];
+                const double argument = wall.a * overlapOut[t];
+                expAt[t] = wall.A != 0.0 ? glibcExp(argument) : 1.0;
+                beyond = (wall.A == 0.0) | glibcExpCovers(argument) ? beyond : 1.0;
+            }
+        }
+        expInLanes = beyond == 0.0;
+    }
+#endif
     for (int t = 0; t < touching; ++t) {
         const int e = touchingEntry[t];
         const WallLaneParams& wall = walls[wallOf[e]];
         const double overlap = overlapOut[t], maxOverlap = history[4 * e + 3];
-        expAt[t] = wall.A != 0.0 ? std::exp(wall.a * overlap) : 1.0;
+        if (!expInLanes) expAt[t] = wall.A != 0.0 ? std::exp(wall.a * overlap) : 1.0;
         expMax[t] = wall.A == 0.0           ? 1.0
                     : overlap >= maxOverlap ? expAt[t]
                                             : memoizedExp(wall.a * maxOverlap, in.expMemo, e);
