@@ -128,8 +128,8 @@ KernelIsa widestKernelIsa();
 bool kernelIsaAvailable(KernelIsa isa);
 
 /// Whether glibcExp (core/glibc_exp.h) gives std::exp's bits on this machine, checked once on
-/// 20 000 arguments: then the AVX2 and AVX-512 contact kernels take Eq. 1's exponentials in vector
-/// lanes; otherwise they call std::exp one by one, as the scalar path does.
+/// 20 000 arguments: then the AVX2 and AVX-512 contact and wall kernels take Eq. 1's exponentials
+/// in vector lanes; otherwise they call std::exp one by one, as the scalar path does.
 bool vectorExpMatchesLibm();
 
 /// Evaluates entries [begin, end) of the batch into out (which holds at least end entries) with the
