@@ -64,8 +64,8 @@ TEST(ReproducibleExp, CoversTheWholeDoubleRange) {
 // glibcExp is glibc's exp written out: on this platform (Debian 12, glibc 2.36, a processor with
 // FMA and AVX2, where libm runs its FMA variant) every result must have std::exp's bits, which is
 // what lets the contact and wall kernels take Eq. 1's exponentials in vector lanes and still give
-// the scalar path's bits. Elsewhere the kernels' own check (vectorExpMatchesLibm) turns it off; this
-// test then says so by failing.
+// the scalar path's bits. Elsewhere the kernels' own check (vectorExpMatchesLibm) turns it off;
+// this test then says so by failing.
 TEST(GlibcExp, GivesStdExpsBitsOnItsMainPath) {
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> main(-511.99, 511.99), law(0.0, 20.0);
