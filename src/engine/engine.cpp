@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <limits>
 #include <numeric>
+#include <thread>
+#include <type_traits>
 
 #include "model/friction.h"
 
@@ -599,7 +602,7 @@ void applyBondEvents(const Model& model, State& s, Workspace& ws) {
     const Vec3 x = p.position.col(i);
     const double r = p.radius[i];
     double overlap = 0.0;
-    Vec3 n;
+    Vec3 n = Vec3::Zero();  // (set wherever the particle overlaps the wall)
     if (w.kind == Wall::Kind::kPlane) {
         const double gap = (x - w.point).dot(w.normal);
         overlap = r - gap;
@@ -891,14 +894,44 @@ static void prefetchNextHistories(const PairList& pl, int c0, int c1) {
         __builtin_prefetch(history + sizeof(ContactHistory) * static_cast<std::size_t>(c));
 }
 
+/// Runs the two kernels on the block's batches of unbonded and bonded pairs (a kernel with no
+/// pairs reports no step limit).
+static void runPairKernels(const ContactKernelInput& contact, const BondedKernelInput& bonded,
+                           Workspace::PairBlock& block) {
+    block.touchingCount = 0;
+    block.contact.minMassPerStiffness = std::numeric_limits<double>::infinity();
+    if (block.contactCount > 0) {
+        ContactKernelInput in = contact;
+        in.pair = block.contactPairs.data();
+        block.touchingCount = evaluateContactPairs(in, block.contact, block.contactCount);
+    }
+    block.bonded.minMassPerStiffness = std::numeric_limits<double>::infinity();
+    if (block.bondedCount > 0) {
+        BondedKernelInput in = bonded;
+        in.pair = block.bondedPairs.data();
+        evaluateBondedPairs(in, block.bonded, 0, block.bondedCount);
+    }
+}
+
+/// Waits until `flag`, which another thread of the team sets by release stores, is above `value`
+/// (spinning first: the wait is short where the team has a core per thread).
+static void waitUntilAbove(int& flag, int value) {
+    const std::atomic_ref<int> published(flag);
+    for (int spins = 0; published.load(std::memory_order_acquire) <= value; ++spins)
+        if (spins > 1000) std::this_thread::yield();
+}
+
 /// Splits the block's pairs [c0, c1) into unbonded and bonded ones (pair order kept) and runs the
-/// two kernels on them (a kernel with no pairs reports no step limit).
+/// kernels on them. Pairs whose partner's index is `crossingFrom` or above are left out: a team's
+/// scatter has their partners' threads evaluate them (crossing pairs; INT_MAX: no such pairs).
 static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& contact,
-                              const BondedKernelInput& bonded, int c0, int c1,
+                              const BondedKernelInput& bonded, int c0, int c1, int crossingFrom,
                               Workspace::PairBlock& block) {
     prefetchNextHistories(pl, c0, c1);
     int nContact = 0, nBonded = 0;
+    const bool skips = crossingFrom != std::numeric_limits<int>::max();
     for (int c = c0; c < c1; ++c) {
+        if (skips && pl.second[c] >= crossingFrom) continue;
         if (pl.bond[c] < 0)
             block.contactPairs[nContact++] = c;
         else
@@ -906,19 +939,24 @@ static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& cont
     }
     block.contactCount = nContact;
     block.bondedCount = nBonded;
-    block.touchingCount = 0;
-    block.contact.minMassPerStiffness = std::numeric_limits<double>::infinity();
-    if (nContact > 0) {
-        ContactKernelInput in = contact;
-        in.pair = block.contactPairs.data();
-        block.touchingCount = evaluateContactPairs(in, block.contact, nContact);
+    runPairKernels(contact, bonded, block);
+}
+
+/// The same for the listed pairs [pairs, pairs + count), count ≤ kPairBlock.
+static void evaluatePairList(const PairList& pl, const ContactKernelInput& contact,
+                             const BondedKernelInput& bonded, const int* pairs, int count,
+                             Workspace::PairBlock& block) {
+    int nContact = 0, nBonded = 0;
+    for (int q = 0; q < count; ++q) {
+        const int c = pairs[q];
+        if (pl.bond[c] < 0)
+            block.contactPairs[nContact++] = c;
+        else
+            block.bondedPairs[nBonded++] = c;
     }
-    block.bonded.minMassPerStiffness = std::numeric_limits<double>::infinity();
-    if (nBonded > 0) {
-        BondedKernelInput in = bonded;
-        in.pair = block.bondedPairs.data();
-        evaluateBondedPairs(in, block.bonded, 0, nBonded);
-    }
+    block.contactCount = nContact;
+    block.bondedCount = nBonded;
+    runPairKernels(contact, bonded, block);
 }
 
 /// The block's unbonded pairs' results stored as the pair loop stores them with the per-pair
@@ -970,6 +1008,77 @@ static void formBondsOfBlock(const Model& model, const ParticleStore& p, const P
     }
 }
 
+/// Pair c's result r, where it is entry e of its block's kernel batch (block null: no kernels)
+/// and nextTouching counts the batch's touching unbonded pairs taken so far; its history advanced
+/// (kAdvanceHistory), its bond events recorded as thread t's. Returns whether the pair touches.
+template <bool kAdvanceHistory>
+[[gnu::always_inline]] inline bool evaluatePair(const Model& model, State& s, Workspace& ws, int t,
+                                                double dt, int c, int i, int j, int bond,
+                                                const Workspace::PairBlock* block, int e,
+                                                int& nextTouching, ContactResult& r) {
+    const ParticleStore& p = s.particles;
+    PairList& pl = s.pairs;
+    ContactHistory scratch;
+    ContactHistory& h = historyToUse<kAdvanceHistory>(pl.history[c], scratch);
+    double dist = 0.0;
+    bool touching = true;
+    bool reforms = false;  // a bonded pair pressed past Eq. 4's limit
+    if (block && bond < 0) {
+        touching = block->contact.touching[e] != 0.0;
+        if (touching) {
+            const int k = nextTouching++;
+            r = contactKernelResult(block->contact, k, h);
+            dist = block->contact.dist[k];
+        }
+    } else if (block && block->bonded.dist[e] != 0.0) {
+        // (coincident centres, no normal, take the scalar path, which skips the pair)
+        r = kernelResult(block->bonded, e, s.bonds, bond, h);
+        dist = block->bonded.dist[e];
+        reforms = block->bonded.reforms[e] != 0.0;
+    } else {
+        const Vec3 d = p.position.col(j) - p.position.col(i);
+        const double sumR = p.radius[i] + p.radius[j];
+        const double dist2 = d.squaredNorm();
+        touching = !((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0);
+        if (touching) {
+            dist = std::sqrt(dist2);
+            const Vec3 nrm = d / dist;
+            const Vec3 vRel = p.velocity.col(i) - p.velocity.col(j) +
+                              (p.radius[i] * Vec3(p.angularVelocity.col(i)) +
+                               p.radius[j] * Vec3(p.angularVelocity.col(j)))
+                                  .cross(nrm);
+            const int mi = p.material[i], mj = p.material[j];
+            const ContactLaw& law = model.pairLaw(mi, mj);
+            const double mEff = effectiveMass(p.mass[i], p.mass[j]);
+            r = bond >= 0 ? bondedPairForce(model, law, model.pairFriction(mi, mj), s.bonds, bond,
+                                            sumR, dist, nrm, vRel, mEff, dt, h)
+                          : contactForce(model, law, model.pairFriction(mi, mj), sumR - dist, nrm,
+                                         vRel, mEff, dt, h);
+            reforms = bond >= 0 && !r.bondBroke &&
+                      bondReforms(model.bond, s.bonds.formDistance[bond], sumR, dist);
+        }
+    }
+    if (!touching) {
+        h = ContactHistory{};
+        ws.pairTouching[c] = 0;
+        return false;
+    }
+    if (bond < 0) {
+        if (model.bondsEnabled && bondForms(model.bond, r.loadingForce))
+            ws.formedPerThread[t].push_back(
+                {c, shapeBond(model.bond, p.radius[i], p.radius[j], dist)});
+    } else if (r.bondBroke) {
+        ws.brokenPerThread[t].push_back({c, {}});
+    } else if (reforms) {
+        // Eq. 4: pressed further, the bond re-forms at the current distance.
+        s.bonds.setShape(bond, shapeBond(model.bond, p.radius[i], p.radius[j], dist));
+        ++s.bonds.reformCount[bond];
+        ++ws.reformedPerThread[t];
+    }
+    ws.pairTouching[c] = 1;
+    return true;
+}
+
 /// Forces and torques on every particle and wall at the current positions, using the current
 /// (half-step) velocities for rates; history advances by dt unless kAdvanceHistory is false (then
 /// every contact works on a copy and the stored histories keep their bits). Then kicks velocities
@@ -981,18 +1090,23 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     const int n = p.size();
     const int nPairs = pl.size();
     const int nThreads = omp_get_max_threads();
-    // On one thread, with storage in id order, each pair adds its force to both particles as it
-    // is computed: pairs come in row order, so every particle receives its incoming pairs (by
-    // owner id) and then its own row (by partner id), the order in which a team's per-particle
-    // loop sums them from the per-pair buffers. The same sums bit for bit, with no buffers.
     const bool team = nThreads > 1 && n + nPairs > kParallelThreshold;
-    const bool scatter = !team && ws.storageInIdOrder;
+    // With storage in id order each pair adds its force to both particles as it is computed (the
+    // scatter): pairs come in row order, so every particle receives its incoming pairs (by owner
+    // id) and then its own row (by partner id), the order in which the per-particle loop sums them
+    // from the per-pair buffers. The same sums bit for bit, with no buffers.
+    // A team splits the particles into segments, thread t taking the rows of segment t. A pair
+    // whose partner lies in a later segment (a crossing pair) is evaluated by the partner's
+    // thread, which takes all the crossing pairs into its segment, in pair order, before its own
+    // rows, and publishes their results; the owner's thread adds each to its row where the row
+    // reaches it. A particle's crossing pairs come first in its order (their owners' ids are
+    // lower than its segment's), so every particle's sums are one thread's, to the bit.
+    const bool scatter = ws.storageInIdOrder;
+    const bool teamScatter = team && scatter;
     if (scatter) {
         ws.pairForce = Matrix3X();
         ws.pairTorqueAxis = Matrix3X();
-        p.force.setZero();   // pair force sums first
-        p.torque.setZero();  // sums of n × F_t first
-        ws.coordination.assign(n, 0);
+        ws.coordination.resize(n);  // (each thread zeroes its segment's sums)
     } else {
         ws.pairForce.resize(3, nPairs);
         ws.pairTorqueAxis.resize(3, nPairs);
@@ -1024,6 +1138,23 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         ws.pairSplit.rebalance(pairBlocks, nThreads);
         ws.particleSplit.rebalance(particleBlocks, nThreads);
     }
+    // The scatter's segments: a team's start at the owner of the pair where the pair split puts
+    // each thread's first block (so the split's measured shares carry over).
+    std::vector<int>& segment = ws.scatterSegment;
+    segment.assign(nThreads + 1, n);
+    segment[0] = 0;
+    if (teamScatter) {
+        for (int t = 1; t < nThreads; ++t) {
+            const std::int64_t c = std::min<std::int64_t>(
+                static_cast<std::int64_t>(ws.pairSplit.bounds[t]) * kPairBlock, nPairs);
+            segment[t] = std::max(segment[t - 1], c < nPairs ? pl.first[c] : n);
+        }
+        ws.crossingPerThread.resize(nThreads);
+        for (Workspace::CrossingPairs& crossing : ws.crossingPerThread) {
+            crossing.listed = 0;
+            crossing.done = 0;
+        }
+    }
     ws.massPerStiffnessPerThread.assign(nThreads, std::numeric_limits<double>::infinity());
     std::vector<double>& speedPerThread = ws.speedPerThread;
     speedPerThread.assign(nThreads, 0.0);
@@ -1048,119 +1179,163 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         StepLimitMinimum limit;
         // 1. Pair forces, each computed once, on the lower-id particle.
         std::vector<Workspace::BondEvent>& formed = ws.formedPerThread[t];
-        std::vector<Workspace::BondEvent>& broken = ws.brokenPerThread[t];
-        std::int64_t reformed = 0;
         std::vector<Workspace::WallTouch>& wallTouches = ws.wallTouchesPerThread[t];
-        RowSums row;  // the scatter's sums for the row's particle
-        // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
-        // lanes, and the loop takes each result in pair order where it would have called
-        // contactForce or bondedPairForce (with the per-pair buffers, the bonded ones only: the
-        // unbonded ones go through storeUnbondedResults).
-        const BlockRange pairRange = rangeOfThisThread(ws.pairSplit, pairBlocks, t);
-        for (int blk = pairRange.begin; blk < pairRange.end; ++blk) {
-            const int c0 = blk * kPairBlock, c1 = std::min(nPairs, c0 + kPairBlock);
-            Workspace::PairBlock* block = nullptr;
-            if (kernels) {
-                block = &ws.pairBlocksPerThread[t];
-                evaluatePairBlock(pl, contactIn, bondedIn, c0, c1, *block);
-                limit.addMinimum(block->contact.minMassPerStiffness);
-                limit.addMinimum(block->bonded.minMassPerStiffness);
-            }
-            const bool bondedOnly = block && storesUnbondedApart;
-            if (bondedOnly) {
-                storeUnbondedResults(*block, pl, ws);
-                if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
-            }
-            // The pair's entry in the block's batch, and the next touching unbonded pair's result.
-            int nextContact = 0, nextBonded = 0, nextTouching = 0;
-            const int count = bondedOnly ? block->bondedCount : c1 - c0;
-            for (int q = 0; q < count; ++q) {
-                const int c = bondedOnly ? block->bondedPairs[q] : c0 + q;
-                const int i = pl.first[c], j = pl.second[c];
-                const int bond = pl.bond[c];
-                const int e = bondedOnly ? q : bond < 0 ? nextContact++ : nextBonded++;
-                ContactHistory scratch;
-                ContactHistory& h = historyToUse<kAdvanceHistory>(pl.history[c], scratch);
-                ContactResult r;
-                double dist = 0.0;
-                bool touching = true;
-                bool reforms = false;  // a bonded pair pressed past Eq. 4's limit
-                if (block && bond < 0) {
-                    touching = block->contact.touching[e] != 0.0;
-                    if (touching) {
-                        const int k = nextTouching++;
-                        r = contactKernelResult(block->contact, k, h);
-                        dist = block->contact.dist[k];
-                    }
-                } else if (block && block->bonded.dist[e] != 0.0) {
-                    // (coincident centres, no normal, take the scalar path, which skips the pair)
-                    r = kernelResult(block->bonded, e, s.bonds, bond, h);
-                    dist = block->bonded.dist[e];
-                    reforms = block->bonded.reforms[e] != 0.0;
-                } else {
-                    const Vec3 d = p.position.col(j) - p.position.col(i);
-                    const double sumR = p.radius[i] + p.radius[j];
-                    const double dist2 = d.squaredNorm();
-                    touching = !((bond < 0 && dist2 >= sumR * sumR) || dist2 == 0.0);
-                    if (touching) {
-                        dist = std::sqrt(dist2);
-                        const Vec3 nrm = d / dist;
-                        const Vec3 vRel = p.velocity.col(i) - p.velocity.col(j) +
-                                          (p.radius[i] * Vec3(p.angularVelocity.col(i)) +
-                                           p.radius[j] * Vec3(p.angularVelocity.col(j)))
-                                              .cross(nrm);
-                        const int mi = p.material[i], mj = p.material[j];
-                        const ContactLaw& law = model.pairLaw(mi, mj);
-                        const double mEff = effectiveMass(p.mass[i], p.mass[j]);
-                        r = bond >= 0
-                                ? bondedPairForce(model, law, model.pairFriction(mi, mj), s.bonds,
-                                                  bond, sumR, dist, nrm, vRel, mEff, dt, h)
-                                : contactForce(model, law, model.pairFriction(mi, mj), sumR - dist,
-                                               nrm, vRel, mEff, dt, h);
-                        reforms = bond >= 0 && !r.bondBroke &&
-                                  bondReforms(model.bond, s.bonds.formDistance[bond], sumR, dist);
-                    }
-                }
-                if (!touching) {
-                    h = ContactHistory{};
-                    ws.pairTouching[c] = 0;
-                    if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
-                        ws.pairForce.col(c).setZero();
-                        ws.pairTorqueAxis.col(c).setZero();
-                    }
-                    continue;
-                }
-                if (bond < 0) {
-                    if (model.bondsEnabled && bondForms(model.bond, r.loadingForce))
-                        formed.push_back(
-                            {c, shapeBond(model.bond, p.radius[i], p.radius[j], dist)});
-                } else if (r.bondBroke) {
-                    broken.push_back({c, {}});
-                } else if (reforms) {
-                    // Eq. 4: pressed further, the bond re-forms at the current distance.
-                    s.bonds.setShape(bond, shapeBond(model.bond, p.radius[i], p.radius[j], dist));
-                    ++s.bonds.reformCount[bond];
-                    ++reformed;
-                }
-                ws.pairTouching[c] = 1;
-                if (scatter) {
-                    if (row.owner != i) row.moveTo(i, p, ws.coordination);
-                    row.force += r.force;
-                    p.force.col(j) -= r.force;
-                    row.torqueAxis += r.torqueAxis;
-                    p.torque.col(j) += r.torqueAxis;
-                    ++row.contacts;
-                    ++ws.coordination[j];
-                } else {
-                    ws.pairForce.col(c) = r.force;
-                    ws.pairTorqueAxis.col(c) = r.torqueAxis;
-                }
-                limit.add(r.effectiveMass, r.stiffness);
-            }
-            if (scatter) row.moveTo(-1, p, ws.coordination);
+
+        // This thread's pairs [cBegin, cEnd): with the scatter, the rows of its segment, whose
+        // sums it zeroes first; with the buffers, its range of the pair split's blocks.
+        int cBegin = 0, cEnd = nPairs, crossingFrom = n;
+        const double pairStart = omp_get_wtime();
+        if (scatter) {
+            const int m0 = segment[t], m1 = segment[t + 1];
+            cBegin = pl.rowStart[m0];
+            cEnd = pl.rowStart[m1];
+            crossingFrom = m1;
+            p.force.middleCols(m0, m1 - m0).setZero();   // pair force sums first
+            p.torque.middleCols(m0, m1 - m0).setZero();  // sums of n × F_t first
+            std::fill(ws.coordination.begin() + m0, ws.coordination.begin() + m1, 0);
+        } else {
+            const BlockRange range = rangeOfThisThread(ws.pairSplit, pairBlocks, t);
+            cBegin = range.begin * kPairBlock;
+            cEnd = std::min(nPairs, range.end * kPairBlock);
         }
-        ws.reformedPerThread[t] = reformed;
-        if (team) ws.pairSplit.seconds[t] = omp_get_wtime() - pairRange.start;
+        // A team's scatter, thread t as the partners' thread: lists the crossing pairs into its
+        // segment (from the earlier segments' rows), evaluates them in pair order through the
+        // kernels, adds each to its partner's sums (they come first in the partner's order), and
+        // publishes the results block by block for the owners' threads.
+        auto evaluateCrossingPairs = [&] {
+            Workspace::CrossingPairs& mine = ws.crossingPerThread[t];
+            mine.pairs.clear();
+            mine.firstOfSegment.assign(t + 1, 0);
+            mine.taken.assign(nThreads, 0);
+            for (int u = 0; u < t; ++u) {
+                mine.firstOfSegment[u] = static_cast<int>(mine.pairs.size());
+                for (int c = pl.rowStart[segment[u]]; c < pl.rowStart[segment[u + 1]]; ++c) {
+                    const int j = pl.second[c];
+                    if (j >= segment[t] && j < crossingFrom) mine.pairs.push_back(c);
+                }
+            }
+            mine.firstOfSegment[t] = static_cast<int>(mine.pairs.size());
+            mine.results.resize(mine.pairs.size());
+            std::atomic_ref<int>(mine.listed).store(1, std::memory_order_release);
+            const int count = static_cast<int>(mine.pairs.size());
+            for (int q0 = 0; q0 < count; q0 += kPairBlock) {
+                const int q1 = std::min(count, q0 + kPairBlock);
+                Workspace::PairBlock* block = nullptr;
+                if (kernels) {
+                    block = &ws.pairBlocksPerThread[t];
+                    evaluatePairList(pl, contactIn, bondedIn, mine.pairs.data() + q0, q1 - q0,
+                                     *block);
+                    limit.addMinimum(block->contact.minMassPerStiffness);
+                    limit.addMinimum(block->bonded.minMassPerStiffness);
+                }
+                int nextContact = 0, nextBonded = 0, nextTouching = 0;
+                for (int q = q0; q < q1; ++q) {
+                    const int c = mine.pairs[q];
+                    const int i = pl.first[c], j = pl.second[c];
+                    const int bond = pl.bond[c];
+                    const int e = bond < 0 ? nextContact++ : nextBonded++;
+                    ContactResult r;
+                    Workspace::CrossingResult& x = mine.results[q];
+                    x.touching = evaluatePair<kAdvanceHistory>(model, s, ws, t, dt, c, i, j, bond,
+                                                               block, e, nextTouching, r);
+                    x.force = r.force;
+                    x.torqueAxis = r.torqueAxis;
+                    if (!x.touching) continue;
+                    limit.add(r.effectiveMass, r.stiffness);
+                    p.force.col(j) -= r.force;
+                    p.torque.col(j) += r.torqueAxis;
+                    ++ws.coordination[j];
+                }
+                std::atomic_ref<int>(mine.done).store(q1, std::memory_order_release);
+            }
+        };
+        // A team's scatter, thread t as the owner: the result of its next crossing pair into
+        // particle j's segment, once j's thread has published it.
+        auto takeCrossingResult = [&](int j) -> const Workspace::CrossingResult& {
+            int v = t + 1;  // j's thread
+            while (j >= segment[v + 1]) ++v;
+            Workspace::CrossingPairs& theirs = ws.crossingPerThread[v];
+            waitUntilAbove(theirs.listed, 0);
+            const int k = theirs.firstOfSegment[t] + ws.crossingPerThread[t].taken[v]++;
+            waitUntilAbove(theirs.done, k);
+            return theirs.results[k];
+        };
+        if (teamScatter) evaluateCrossingPairs();
+        // The loop over this thread's pairs, compiled apart for a team's scatter (the only one
+        // with crossing pairs to take) to keep the others' loop as lean as it was.
+        auto pairLoop = [&](auto crossingTag) {
+            constexpr bool kCrossing = decltype(crossingTag)::value;
+            RowSums row;  // the scatter's sums for the row's particle
+            // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
+            // lanes, and the loop takes each result in pair order where it would have called
+            // contactForce or bondedPairForce (with the per-pair buffers, the bonded ones only: the
+            // unbonded ones go through storeUnbondedResults).
+            for (int c0 = cBegin; c0 < cEnd; c0 += kPairBlock) {
+                const int c1 = std::min(cEnd, c0 + kPairBlock);
+                Workspace::PairBlock* block = nullptr;
+                if (kernels) {
+                    block = &ws.pairBlocksPerThread[t];
+                    evaluatePairBlock(pl, contactIn, bondedIn, c0, c1,
+                                      kCrossing ? crossingFrom : std::numeric_limits<int>::max(),
+                                      *block);
+                    limit.addMinimum(block->contact.minMassPerStiffness);
+                    limit.addMinimum(block->bonded.minMassPerStiffness);
+                }
+                const bool bondedOnly = block && storesUnbondedApart;
+                if (bondedOnly) {
+                    storeUnbondedResults(*block, pl, ws);
+                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
+                }
+                // The pair's entry in the block's batch, and the next touching unbonded pair's
+                // result.
+                int nextContact = 0, nextBonded = 0, nextTouching = 0;
+                const int count = bondedOnly ? block->bondedCount : c1 - c0;
+                for (int q = 0; q < count; ++q) {
+                    const int c = bondedOnly ? block->bondedPairs[q] : c0 + q;
+                    const int i = pl.first[c], j = pl.second[c];
+                    // A crossing pair: evaluated by j's thread, which added it to j's sums.
+                    if (kCrossing && j >= crossingFrom) {
+                        const Workspace::CrossingResult& x = takeCrossingResult(j);
+                        if (!x.touching) continue;
+                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
+                        row.force += x.force;
+                        row.torqueAxis += x.torqueAxis;
+                        ++row.contacts;
+                        continue;
+                    }
+                    const int bond = pl.bond[c];
+                    const int e = bondedOnly ? q : bond < 0 ? nextContact++ : nextBonded++;
+                    ContactResult r;
+                    if (!evaluatePair<kAdvanceHistory>(model, s, ws, t, dt, c, i, j, bond, block, e,
+                                                       nextTouching, r)) {
+                        if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
+                            ws.pairForce.col(c).setZero();
+                            ws.pairTorqueAxis.col(c).setZero();
+                        }
+                        continue;
+                    }
+                    if (scatter) {
+                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
+                        row.force += r.force;
+                        p.force.col(j) -= r.force;
+                        row.torqueAxis += r.torqueAxis;
+                        p.torque.col(j) += r.torqueAxis;
+                        ++row.contacts;
+                        ++ws.coordination[j];
+                    } else {
+                        ws.pairForce.col(c) = r.force;
+                        ws.pairTorqueAxis.col(c) = r.torqueAxis;
+                    }
+                    limit.add(r.effectiveMass, r.stiffness);
+                }
+                if (scatter) row.moveTo(-1, p, ws.coordination);
+            }
+        };
+        if (teamScatter)
+            pairLoop(std::true_type{});
+        else
+            pairLoop(std::false_type{});
+        if (team) ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
 #pragma omp barrier  // (the per-particle sums read every thread's pairs)
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
         // In blocks of particles; with the kernels each block's wall contacts are first evaluated
@@ -1238,6 +1413,9 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     } else {
         forcesOfThisThread();
     }
+    if (teamScatter)
+        for (const Workspace::CrossingPairs& crossing : ws.crossingPerThread)
+            ws.crossingPairsEvaluated += static_cast<std::int64_t>(crossing.pairs.size());
     const double minMassPerStiffness =
         *std::min_element(ws.massPerStiffnessPerThread.begin(), ws.massPerStiffnessPerThread.end());
     ws.contactStepLimit = std::isfinite(minMassPerStiffness)

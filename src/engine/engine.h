@@ -90,7 +90,7 @@ struct BlockSplit {
 /// Per-step scratch and caches owned by the engine; never needed to continue a run.
 struct Workspace {
     Matrix3X referencePosition;  ///< positions at the last neighbor build [m]
-    Matrix3X pairForce;       ///< (3 x pairs) force on `first` [N]; empty when one thread scatters
+    Matrix3X pairForce;  ///< (3 x pairs) force on `first` [N]; empty when the pair loop scatters
     Matrix3X pairTorqueAxis;  ///< (3 x pairs) n × F_t; torque on a side = R·(n × F_t) [N]; ditto
     std::vector<std::uint8_t> pairTouching;  ///< 1 where the pair is in contact
     /// One thread's block of pairs for the vector kernels: its unbonded and its bonded pairs, in
@@ -103,6 +103,27 @@ struct Workspace {
         BondedKernelOutput bonded;
     };
     std::vector<PairBlock> pairBlocksPerThread;
+    /// With storage in id order a team scatters too: thread t takes the rows of particles
+    /// [scatterSegment[t], scatterSegment[t + 1]). A pair whose partner lies in a later segment (a
+    /// crossing pair) is evaluated by the partner's thread, before its own rows, and its result is
+    /// passed to the owner's thread through that thread's CrossingPairs.
+    std::vector<int> scatterSegment;
+    struct CrossingResult {
+        Vec3 force;       ///< on `first` [N]
+        Vec3 torqueAxis;  ///< n × F_t [N]
+        bool touching;
+    };
+    /// One thread's crossing pairs: those into its segment, in pair order, and their results.
+    struct alignas(64) CrossingPairs {
+        int listed = 0;  ///< 1 once `pairs` and `firstOfSegment` are this step's (release store)
+        int done = 0;    ///< results written so far (release store)
+        std::vector<int> pairs;
+        std::vector<CrossingResult> results;
+        std::vector<int> firstOfSegment;  ///< where each earlier segment's pairs begin in `pairs`
+        std::vector<int> taken;  ///< as the owner: results taken so far from each later thread
+    };
+    std::vector<CrossingPairs> crossingPerThread;
+    std::int64_t crossingPairsEvaluated = 0;  ///< by teams' scatters so far (pair-steps)
     /// How a team splits the pair blocks, the particle blocks and the drift's (BlockSplit).
     BlockSplit pairSplit, particleSplit, driftSplit;
     std::vector<double> driftMaxPerThread;  ///< each thread's largest squared drift [m²]
@@ -158,8 +179,8 @@ struct Workspace {
     double minRadius = 0.0;  ///< smallest and largest radius, set by initialize() [m]
     double maxRadius = 0.0;
     bool needsRebuild = true;
-    /// Storage indices in id order at the last neighbour build (then one thread sums each pair's
-    /// force into its particles as it goes, without the per-pair buffers).
+    /// Storage indices in id order at the last neighbour build (then the pair loop sums each
+    /// pair's force into its particles as it goes, without the per-pair buffers).
     bool storageInIdOrder = false;
     /// Z-order re-sorts done (a due re-sort that would not bring partners nearer is skipped).
     std::int64_t resorts = 0;

@@ -268,9 +268,11 @@ std::vector<double> compressOnThreads(RunConfig c, const State& fill, int thread
     const CompressionReport r = sim.compress({});
     omp_set_num_threads(saved);
     const State& s = sim.state();
-    if (threads == 1)
-        EXPECT_TRUE(sim.workspace().storageInIdOrder)
-            << "one thread should add each pair's force to its particles as it goes";
+    EXPECT_TRUE(sim.workspace().storageInIdOrder)
+        << "the pair loop should add each pair's force to its particles as it goes";
+    if (threads > 1)  // the team's scatter: the later segments' threads took crossing pairs
+        EXPECT_GT(sim.workspace().crossingPairsEvaluated, 1000000)
+            << "a team should pass crossing pairs between its threads";
     EXPECT_EQ(!sim.workspace().pairBlocksPerThread.empty(),
               vectorKernel && widestKernelIsa() != KernelIsa::kGeneric)
         << "the pairs should go through the kernels exactly when they are on";
@@ -296,8 +298,10 @@ std::vector<double> compressOnThreads(RunConfig c, const State& fill, int thread
 }  // namespace
 
 // Bonds form, re-form and break in pair order whatever thread found them: a bonded compaction
-// cycle above the parallel threshold ends bitwise the same on one and two threads, and the same
-// as with the scalar reference loop for bonded pairs instead of the vector kernel.
+// cycle above the parallel threshold ends bitwise the same on one, two and three threads, and the
+// same as with the scalar reference loop for bonded pairs instead of the vector kernel. Storage
+// stays in id order, so every team scatters, with the crossing pairs of each segment taken by the
+// later segments' threads (three threads: also from the first segment into the third).
 TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     RunConfig c;
     c.seed = 11;
@@ -314,6 +318,7 @@ TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     const std::vector<double> reference = compressOnThreads(c, fill, 1, /*vectorKernel=*/false);
     EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 1)));
     EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 2)));
+    EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 3)));
 }
 
 namespace {
