@@ -338,18 +338,22 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
     std::vector<ParticleId>().swap(ws.cellId);
     const int nPairs = next.rowStart[n];
 
-    // Incoming lists: for each particle, the pairs where it is `second`, in owner-id order.
-    next.incomingStart.assign(n + 1, 0);
-    for (int c = 0; c < nPairs; ++c) ++next.incomingStart[next.second[c] + 1];
-    std::partial_sum(next.incomingStart.begin(), next.incomingStart.end(),
-                     next.incomingStart.begin());
-    next.incoming.resize(nPairs);
-    std::vector<int> fill(next.incomingStart.begin(), next.incomingStart.end() - 1);
-    for (int id = 0; id < static_cast<int>(ws.indexOfId.size()); ++id) {
-        const int i = ws.indexOfId[id];
-        if (i < 0) continue;
-        for (int c = next.rowStart[i]; c < next.rowStart[i + 1]; ++c)
-            next.incoming[fill[next.second[c]]++] = c;
+    // Incoming lists: for each particle, the pairs where it is `second`, in owner-id order. Only
+    // the per-pair buffers' sums read them: with storage in id order the pair loop scatters.
+    ws.storageInIdOrder = std::is_sorted(p.id.begin(), p.id.end());
+    if (!ws.storageInIdOrder) {
+        next.incomingStart.assign(n + 1, 0);
+        for (int c = 0; c < nPairs; ++c) ++next.incomingStart[next.second[c] + 1];
+        std::partial_sum(next.incomingStart.begin(), next.incomingStart.end(),
+                         next.incomingStart.begin());
+        next.incoming.resize(nPairs);
+        std::vector<int> fill(next.incomingStart.begin(), next.incomingStart.end() - 1);
+        for (int id = 0; id < static_cast<int>(ws.indexOfId.size()); ++id) {
+            const int i = ws.indexOfId[id];
+            if (i < 0) continue;
+            for (int c = next.rowStart[i]; c < next.rowStart[i + 1]; ++c)
+                next.incoming[fill[next.second[c]]++] = c;
+        }
     }
     // Drop broken bonds from the store and point the pairs at the compacted indices.
     const std::vector<int> bondMap = s.bonds.compact();
@@ -357,7 +361,6 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         if (b >= 0) b = bondMap[b];
     s.pairs = std::move(next);
     ws.referencePosition = p.position;
-    ws.storageInIdOrder = std::is_sorted(p.id.begin(), p.id.end());
     ws.needsRebuild = false;
     ++s.neighborBuilds;
 }

@@ -29,9 +29,10 @@ struct PairList {
     std::vector<int> second;             ///< storage index of the higher-id particle
     std::vector<ParticleId> secondId;    ///< id of `second` (rows are sorted by it)
     std::vector<ContactHistory> history;
-    std::vector<int> bond;           ///< index into the bond store, −1 when unbonded
-    std::vector<int> incomingStart;  ///< (N + 1) offsets into incoming
-    std::vector<int> incoming;       ///< pairs in which a particle is `second`, by partner id
+    std::vector<int> bond;  ///< index into the bond store, −1 when unbonded
+    /// (N + 1) offsets into incoming; both empty where storage is in id order (not needed there)
+    std::vector<int> incomingStart;
+    std::vector<int> incoming;  ///< pairs in which a particle is `second`, by partner id
 
     int size() const { return static_cast<int>(first.size()); }
 };
