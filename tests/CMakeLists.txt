@@ -28,7 +28,10 @@ set(THREADED_TEST_PROPERTIES PROCESSORS 2 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 add_executable(threaded_tests unit/test_determinism.cpp)
 target_link_libraries(threaded_tests PRIVATE tabletsim_core GTest::gtest_main)
 target_include_directories(threaded_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-gtest_discover_tests(threaded_tests PROPERTIES LABELS unit ${THREADED_TEST_PROPERTIES} DISCOVERY_TIMEOUT 60)
+# (TIMEOUT: a team whose threads wait for each other hangs where it should fail; the longest of
+# these takes under a minute.)
+gtest_discover_tests(threaded_tests PROPERTIES LABELS unit ${THREADED_TEST_PROPERTIES} TIMEOUT 300
+                     DISCOVERY_TIMEOUT 60)
 
 add_executable(regression_tests
   regression/test_fill.cpp

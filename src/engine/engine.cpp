@@ -870,10 +870,10 @@ struct BlockRange {
     double start;
 };
 
-/// Thread t's blocks of a loop of `blocks`: all of them outside a team, its range of `split` in a
-/// team of the split's size, an equal share in a team of another size.
-BlockRange rangeOfThisThread(const BlockSplit& split, int blocks, int t) {
-    const int team = omp_get_num_threads();
+/// Thread t's blocks of a loop of `blocks` in a team of `team` threads: all of them for one
+/// thread, its range of `split` in a team of the split's size, an equal share in a team of another
+/// size.
+BlockRange rangeOfThisThread(const BlockSplit& split, int blocks, int t, int team) {
     const double start = omp_get_wtime();
     if (team == 1) return {0, blocks, start};
     if (static_cast<int>(split.bounds.size()) == team + 1 && split.bounds.back() == blocks)
@@ -914,6 +914,15 @@ static void runPairKernels(const ContactKernelInput& contact, const BondedKernel
         in.pair = block.bondedPairs.data();
         evaluateBondedPairs(in, block.bonded, 0, block.bondedCount);
     }
+}
+
+/// Whether a parallel region opened here runs on `threads` threads, as a team's scatter needs
+/// (every segment has its thread, and threads wait for each other's crossing pairs): not where
+/// the runtime may give fewer (dynamic adjustment, a thread limit, a region nested in an active
+/// one, which gets one thread).
+static bool regionGetsEveryThread(int threads) {
+    return !omp_get_dynamic() && omp_get_thread_limit() >= threads &&
+           omp_get_active_level() < omp_get_max_active_levels();
 }
 
 /// Waits until `flag`, which another thread of the team sets by release stores, is above `value`
@@ -1105,7 +1114,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     // reaches it. A particle's crossing pairs come first in its order (their owners' ids are
     // lower than its segment's), so every particle's sums are one thread's, to the bit.
     const bool scatter = ws.storageInIdOrder;
-    const bool teamScatter = team && scatter;
+    const bool teamScatter = team && scatter && regionGetsEveryThread(nThreads);
     if (scatter) {
         ws.pairForce = Matrix3X();
         ws.pairTorqueAxis = Matrix3X();
@@ -1178,7 +1187,9 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     // `omp parallel if (false)` still has libgomp build a one-thread team at each call (with the
     // drift's, ~5 % of the tablet's step at maximum compression).
     auto forcesOfThisThread = [&] {
-        const int t = omp_get_thread_num();
+        // (Without a team this is thread 0 of 1, whatever region a caller may have it in.)
+        const int t = team ? omp_get_thread_num() : 0;
+        const int threadsHere = team ? omp_get_num_threads() : 1;
         StepLimitMinimum limit;
         // 1. Pair forces, each computed once, on the lower-id particle.
         std::vector<Workspace::BondEvent>& formed = ws.formedPerThread[t];
@@ -1197,7 +1208,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             p.torque.middleCols(m0, m1 - m0).setZero();  // sums of n × F_t first
             std::fill(ws.coordination.begin() + m0, ws.coordination.begin() + m1, 0);
         } else {
-            const BlockRange range = rangeOfThisThread(ws.pairSplit, pairBlocks, t);
+            const BlockRange range = rangeOfThisThread(ws.pairSplit, pairBlocks, t, threadsHere);
             cBegin = range.begin * kPairBlock;
             cEnd = std::min(nPairs, range.end * kPairBlock);
         }
@@ -1339,12 +1350,18 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         else
             pairLoop(std::false_type{});
         if (team) ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
-#pragma omp barrier  // (the per-particle sums read every thread's pairs)
+        // (The per-particle sums read every thread's pairs. Without a team there is no barrier to
+        // pass: one here would bind to a caller's enclosing parallel region and wait for its
+        // threads.)
+        if (team) {
+#pragma omp barrier
+        }
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
         // In blocks of particles; with the kernels each block's wall contacts are first evaluated
         // in vector lanes, and the loop takes each result where it would have called wallContact.
         double vmax2 = 0.0;
-        const BlockRange particleRange = rangeOfThisThread(ws.particleSplit, particleBlocks, t);
+        const BlockRange particleRange =
+            rangeOfThisThread(ws.particleSplit, particleBlocks, t, threadsHere);
         for (int blk = particleRange.begin; blk < particleRange.end; ++blk) {
             const int i0 = blk * kParticleBlock, i1 = std::min(n, i0 + kParticleBlock);
             const int k0 = s.wallContacts.start[i0];
@@ -1411,7 +1428,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                           static_cast<int>(s.walls.size()));
     };
     if (team) {
-#pragma omp parallel
+#pragma omp parallel num_threads(nThreads)
         forcesOfThisThread();
     } else {
         forcesOfThisThread();
@@ -1509,7 +1526,8 @@ void step(const Model& model, State& s, Workspace& ws) {
 #pragma omp parallel
         {
             const int t = omp_get_thread_num();
-            const BlockRange range = rangeOfThisThread(ws.driftSplit, blocks, t);
+            const BlockRange range =
+                rangeOfThisThread(ws.driftSplit, blocks, t, omp_get_num_threads());
             const int end = std::min(n, range.end * kParticleBlock);
             double largest = 0.0;
             for (int i = range.begin * kParticleBlock; i < end; ++i)

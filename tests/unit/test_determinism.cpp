@@ -132,6 +132,21 @@ TEST(Determinism, OneAndTwoThreadsAndZOrderResortingGiveTheSameState) {
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false, Neighbors::kVerletSorted)));
 }
 
+// Stepped inside another parallel region (a caller running its own runs on a team) the engine's
+// region is nested and gets one thread whatever it asks for. A team's scatter, whose threads wait
+// for each other's crossing pairs, would never end there; the engine takes the per-pair buffers
+// instead, with the same bits.
+TEST(Determinism, ASimulationSteppedInsideAParallelRegionGivesTheSameState) {
+    const std::vector<double> reference = pour(3, 1, kSteps, false);
+    std::vector<double> nested;
+#pragma omp parallel num_threads(2)
+    {
+#pragma omp masked
+        nested = pour(3, 2, kSteps, false);
+    }
+    EXPECT_TRUE(bitwiseEqual(reference, nested));
+}
+
 // A team gives the same state whichever way it splits the pair and particle blocks.
 TEST(Determinism, TheTeamsSplitOfTheBlocksChangesNothing) {
     const std::vector<double> reference = pour(3, 1, kSteps, false);
