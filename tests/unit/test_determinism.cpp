@@ -134,8 +134,8 @@ TEST(Determinism, OneAndTwoThreadsAndZOrderResortingGiveTheSameState) {
 
 // Stepped inside another parallel region (a caller running its own runs on a team) the engine's
 // region is nested and gets one thread whatever it asks for. A team's scatter, whose threads wait
-// for each other's crossing pairs, would never end there; the engine takes the per-pair buffers
-// instead, with the same bits.
+// for each other's crossing pairs, would never end there, so that one thread scatters every row;
+// below the parallel threshold the force pass must not take the caller's team for its own.
 TEST(Determinism, ASimulationSteppedInsideAParallelRegionGivesTheSameState) {
     const std::vector<double> reference = pour(3, 1, kSteps, false);
     std::vector<double> nested;
