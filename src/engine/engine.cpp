@@ -897,6 +897,14 @@ static void prefetchNextHistories(const PairList& pl, int c0, int c1) {
         __builtin_prefetch(history + sizeof(ContactHistory) * static_cast<std::size_t>(c));
 }
 
+/// Waits until `flag`, which another thread of the team sets by release stores, is above `value`
+/// (spinning first: the wait is short where the team has a core per thread).
+static void waitUntilAbove(int& flag, int value) {
+    const std::atomic_ref<int> published(flag);
+    for (int spins = 0; published.load(std::memory_order_acquire) <= value; ++spins)
+        if (spins > 1000) std::this_thread::yield();
+}
+
 /// Runs the two kernels on the block's batches of unbonded and bonded pairs (a kernel with no
 /// pairs reports no step limit).
 static void runPairKernels(const ContactKernelInput& contact, const BondedKernelInput& bonded,
@@ -925,25 +933,16 @@ static bool regionGetsEveryThread(int threads) {
            omp_get_active_level() < omp_get_max_active_levels();
 }
 
-/// Waits until `flag`, which another thread of the team sets by release stores, is above `value`
-/// (spinning first: the wait is short where the team has a core per thread).
-static void waitUntilAbove(int& flag, int value) {
-    const std::atomic_ref<int> published(flag);
-    for (int spins = 0; published.load(std::memory_order_acquire) <= value; ++spins)
-        if (spins > 1000) std::this_thread::yield();
-}
-
-/// Splits the block's pairs [c0, c1) into unbonded and bonded ones (pair order kept) and runs the
-/// kernels on them. Pairs whose partner's index is `crossingFrom` or above are left out: a team's
-/// scatter has their partners' threads evaluate them (crossing pairs; INT_MAX: no such pairs).
-static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& contact,
-                              const BondedKernelInput& bonded, int c0, int c1, int crossingFrom,
-                              Workspace::PairBlock& block) {
-    prefetchNextHistories(pl, c0, c1);
+/// Puts the pairs pairAt(0 … count − 1) into the block's batches of unbonded and bonded pairs,
+/// in order, leaving out those for which leftOut(c) holds, and runs the kernels on them.
+template <class PairAt, class LeftOut>
+static void batchAndEvaluate(const PairList& pl, const ContactKernelInput& contact,
+                             const BondedKernelInput& bonded, int count, PairAt pairAt,
+                             LeftOut leftOut, Workspace::PairBlock& block) {
     int nContact = 0, nBonded = 0;
-    const bool skips = crossingFrom != std::numeric_limits<int>::max();
-    for (int c = c0; c < c1; ++c) {
-        if (skips && pl.second[c] >= crossingFrom) continue;
+    for (int q = 0; q < count; ++q) {
+        const int c = pairAt(q);
+        if (leftOut(c)) continue;
         if (pl.bond[c] < 0)
             block.contactPairs[nContact++] = c;
         else
@@ -952,23 +951,32 @@ static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& cont
     block.contactCount = nContact;
     block.bondedCount = nBonded;
     runPairKernels(contact, bonded, block);
+}
+
+/// The kernels on the block's pairs [c0, c1), split into unbonded and bonded ones (pair order
+/// kept). Pairs whose partner's index is `crossingFrom` or above are left out: a team's scatter
+/// has their partners' threads evaluate them (crossing pairs; INT_MAX: no such pairs).
+static void evaluatePairBlock(const PairList& pl, const ContactKernelInput& contact,
+                              const BondedKernelInput& bonded, int c0, int c1, int crossingFrom,
+                              Workspace::PairBlock& block) {
+    prefetchNextHistories(pl, c0, c1);
+    const auto inRange = [c0](int q) { return c0 + q; };
+    if (crossingFrom == std::numeric_limits<int>::max())
+        batchAndEvaluate(
+            pl, contact, bonded, c1 - c0, inRange, [](int) { return false; }, block);
+    else
+        batchAndEvaluate(
+            pl, contact, bonded, c1 - c0, inRange,
+            [&](int c) { return pl.second[c] >= crossingFrom; }, block);
 }
 
 /// The same for the listed pairs [pairs, pairs + count), count ≤ kPairBlock.
 static void evaluatePairList(const PairList& pl, const ContactKernelInput& contact,
                              const BondedKernelInput& bonded, const int* pairs, int count,
                              Workspace::PairBlock& block) {
-    int nContact = 0, nBonded = 0;
-    for (int q = 0; q < count; ++q) {
-        const int c = pairs[q];
-        if (pl.bond[c] < 0)
-            block.contactPairs[nContact++] = c;
-        else
-            block.bondedPairs[nBonded++] = c;
-    }
-    block.contactCount = nContact;
-    block.bondedCount = nBonded;
-    runPairKernels(contact, bonded, block);
+    batchAndEvaluate(
+        pl, contact, bonded, count, [pairs](int q) { return pairs[q]; }, [](int) { return false; },
+        block);
 }
 
 /// The block's unbonded pairs' results stored as the pair loop stores them with the per-pair
