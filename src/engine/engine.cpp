@@ -1123,15 +1123,14 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     // lower than its segment's), so every particle's sums are one thread's, to the bit.
     const bool scatter = ws.storageInIdOrder;
     const bool teamScatter = team && scatter && regionGetsEveryThread(nThreads);
-    if (scatter) {
+    if (scatter) {  // (each thread zeroes its segment's sums)
         ws.pairForce = Matrix3X();
         ws.pairTorqueAxis = Matrix3X();
-        ws.coordination.resize(n);  // (each thread zeroes its segment's sums)
     } else {
         ws.pairForce.resize(3, nPairs);
         ws.pairTorqueAxis.resize(3, nPairs);
-        ws.coordination.resize(n);
     }
+    ws.coordination.resize(n);
     ws.pairTouching.resize(nPairs);
     const bool kernels = usesPairKernels(model, s);
     // With the buffers, the unbonded pairs' kernel results are stored in one pass of their own
