@@ -221,12 +221,12 @@ int runBed(const std::string& path, const std::string& lawName, long steps, doub
         "\"upper_force_end_N\": %.6g, \"upper_force_max_N\": %.6g, \"lower_force_end_N\": %.6g, "
         "\"contacts_per_particle\": %.3f, \"neighbor_builds\": %lld, \"peak_rss_kb\": %ld, "
         "\"resorts\": %lld, \"wall_list_builds\": %lld, \"wall_pairs_listed\": %d, "
-        "\"crossing_pairs_per_step\": %.1f, \"final_dt_s\": %.6g}\n",
+        "\"crossing_pairs_per_step\": %.1f, \"pairs_listed\": %d, \"final_dt_s\": %.6g}\n",
         lawName.c_str(), n, threads, steps, dt, wall, n * double(steps) / wall,
         s.walls[2].force.z(), maxForce, -s.walls[1].force.z(), 2.0 * touching / n,
         static_cast<long long>(s.neighborBuilds), peakRssKb(), static_cast<long long>(ws.resorts),
         static_cast<long long>(ws.wallListBuilds), s.wallContacts.size(),
-        static_cast<double>(ws.crossingPairsEvaluated) / steps, s.dt);
+        static_cast<double>(ws.crossingPairsEvaluated) / steps, s.pairs.size(), s.dt);
     return 0;
 }
 

@@ -17,8 +17,9 @@
 
 namespace tabletsim {
 
-/// Below this many particles + pairs a step runs on one thread: a parallel region costs more
-/// than it saves. Results are the same either way.
+/// Below this many particles the per-particle loops (the drift, the wall contact list) run on one
+/// thread: a parallel region costs more than it saves. Results are the same either way. (The
+/// force pass has its own threshold, Model::teamMinWork.)
 constexpr int kParallelThreshold = 2000;
 
 std::vector<int> indexById(const ParticleStore& particles) {
@@ -1110,7 +1111,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     const int n = p.size();
     const int nPairs = pl.size();
     const int nThreads = omp_get_max_threads();
-    const bool team = nThreads > 1 && n + nPairs > kParallelThreshold;
+    const bool team = nThreads > 1 && n + nPairs >= model.teamMinWork;
     // With storage in id order each pair adds its force to both particles as it is computed (the
     // scatter): pairs come in row order, so every particle receives its incoming pairs (by owner
     // id) and then its own row (by partner id), the order in which the per-particle loop sums them

@@ -43,6 +43,11 @@ struct Model {
     /// Results do not depend on storage order (tests/unit/test_determinism.cpp).
     int sortMinParticles = 4096;
     std::int64_t sortEveryBuilds = 16;
+    /// From teamMinWork particles + listed pairs on, the force pass runs on a team of threads
+    /// (where more than one is set), below it on one thread. Results are the same either way; the
+    /// default is where two threads start to win on this machine (docs/performance.md, "A team
+    /// only where it pays"): the paper's 616-pellet tablet steps on one thread.
+    int teamMinWork = 8000;
     BondParams bond;
 
     /// Pair law of two materials (mixed when they differ) and its friction coefficient.

@@ -29,6 +29,7 @@ Model buildModel(const RunConfig& c) {
     m.gravity = Vec3(0.0, 0.0, -c.gravity);
     m.skin = c.skin;
     m.vectorKernel = c.vectorKernel;
+    if (c.teamMinWork > 0) m.teamMinWork = c.teamMinWork;
     m.bond = BondParams{c.bonds.minForce, c.bonds.coefficient, c.bonds.relaxation,
                         c.bonds.reformLimit, c.bonds.dampingRatio};
     m.bondsEnabled = false;  // the die scenario switches them on with the compression stroke

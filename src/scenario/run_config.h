@@ -142,6 +142,7 @@ struct RunConfig {
     double gravity = 9.81;     ///< magnitude, along −z [m/s²]
     double skin = 0.0;         ///< Verlet skin [m]; 0 = 0.1 × largest diameter
     bool vectorKernel = true;  ///< not a config key: false runs the engine's scalar reference loop
+    int teamMinWork = 0;       ///< not a config key: Model::teamMinWork where > 0, else its default
     std::vector<MaterialConfig> materials{
         MaterialConfig{}, MaterialConfig{"wall", 20.7, 20000.0, 0.003105, 0.1, 0.3, 7800.0}};
     ParticlesConfig particles;

@@ -6,16 +6,23 @@
 #include <algorithm>
 #include <cstring>
 
+#include "core/rng.h"
 #include "scenario/die.h"
+#include "support/scenes.h"
 
 using namespace tabletsim;
 
 namespace {
 
+/// The force pass's team threshold (particles + listed pairs, Model::teamMinWork) for these tests'
+/// small beds: below the engine's default, so that they step on a team as a large bed does.
+constexpr int kTeamMinWork = 2000;
+
 RunConfig smallPour(std::uint64_t seed) {
     RunConfig c;
     c.seed = seed;
-    c.particles.count = 700;  // above the engine's parallel threshold
+    c.teamMinWork = kTeamMinWork;
+    c.particles.count = 700;  // with its pairs above kTeamMinWork
     c.die.diameter = 7e-3;
     c.gravity = 400.0;  // a fast pour: the bed lands and packs within the test's 30000 steps
     return c;
@@ -135,7 +142,7 @@ TEST(Determinism, OneAndTwoThreadsAndZOrderResortingGiveTheSameState) {
 // Stepped inside another parallel region (a caller running its own runs on a team) the engine's
 // region is nested and gets one thread whatever it asks for. A team's scatter, whose threads wait
 // for each other's crossing pairs, would never end there, so that one thread scatters every row;
-// below the parallel threshold the force pass must not take the caller's team for its own.
+// below its team threshold the force pass must not take the caller's team for its own.
 TEST(Determinism, ASimulationSteppedInsideAParallelRegionGivesTheSameState) {
     const std::vector<double> reference = pour(3, 1, kSteps, false);
     std::vector<double> nested;
@@ -232,7 +239,7 @@ TEST(Determinism, ReorderingAndTheVerletListChangeNothing) {
 namespace {
 
 /// Walls' force totals and the state after a pour that loses most of its particles midway, so the
-/// engine goes from stepping on a team to stepping on one thread (below its parallel threshold).
+/// engine goes from stepping on a team to stepping on one thread (below kTeamMinWork).
 std::vector<double> pourThenShrink(int threads) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
@@ -253,7 +260,7 @@ std::vector<double> pourThenShrink(int threads) {
         }
     }
     omp_set_num_threads(saved);
-    EXPECT_LT(sim.state().particles.size() + sim.state().pairs.size(), 2000)
+    EXPECT_LT(sim.state().particles.size() + sim.state().pairs.size(), kTeamMinWork)
         << "the shrunken bed should step on one thread";
     EXPECT_GT(sim.state().walls[kDieWall].contacts + sim.state().walls[kLowerPunch].contacts, 10);
     const std::vector<double> state = snapshot(sim.state());
@@ -304,7 +311,8 @@ std::vector<double> compressOnThreads(RunConfig c, const State& fill, int thread
         out.push_back(b.breakForce);
     }
     out.push_back(r.maxUpperForce);
-    EXPECT_GT(s.particles.size() + s.pairs.size(), 2000) << "the cycle should step on a team";
+    EXPECT_GT(s.particles.size() + s.pairs.size(), kTeamMinWork)
+        << "the cycle should step on a team";
     EXPECT_GT(r.bondsAtMax, 500) << "the test should form many bonds";
     EXPECT_GT(s.bonds.broken, 10) << "the test should break bonds on unloading";
     return out;
@@ -313,14 +321,15 @@ std::vector<double> compressOnThreads(RunConfig c, const State& fill, int thread
 }  // namespace
 
 // Bonds form, re-form and break in pair order whatever thread found them: a bonded compaction
-// cycle above the parallel threshold ends bitwise the same on one, two and three threads, and the
+// cycle above kTeamMinWork ends bitwise the same on one, two and three threads, and the
 // same as with the scalar reference loop for bonded pairs instead of the vector kernel. Storage
 // stays in id order, so every team scatters, with the crossing pairs of each segment taken by the
 // later segments' threads (three threads: also from the first segment into the third).
 TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     RunConfig c;
     c.seed = 11;
-    c.particles.count = 450;  // with its pairs above the engine's parallel threshold
+    c.teamMinWork = kTeamMinWork;
+    c.particles.count = 450;  // with its pairs above kTeamMinWork
     c.die.diameter = 7e-3;
     c.compression.minSeparation = 4.4e-3;  // 111 % of the solid height
     c.compression.halfPeriod = 0.02;       // a fast cycle keeps the test short
@@ -334,6 +343,57 @@ TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 1)));
     EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 2)));
     EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 3)));
+}
+
+namespace {
+
+/// A cube of 10 × 10 × 10 pellets on a lattice, each pressed into its six neighbours and given a
+/// random velocity, after 200 steps without gravity on `threads` threads with the force pass's
+/// team threshold at `teamMinWork`; `teamed`: whether the force pass stepped on a team.
+std::vector<double> latticeCube(int threads, int teamMinWork, bool& teamed) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    Model model = tabletsim::testing::modelWith(ContactLaw{900, 60000, 0.00032, 0.1},
+                                                Unloading::kPlastic, 0.3);
+    model.teamMinWork = teamMinWork;
+    State s;
+    Rng rng(21);
+    const double spacing = 1.98 * tabletsim::testing::kPelletRadius;  // [m]: 1 % overlap
+    for (int k = 0; k < 1000; ++k) {
+        const Vec3 x = spacing * Vec3(k % 10, k / 10 % 10, k / 100);
+        const int i = s.particles.add(k, x, tabletsim::testing::kPelletRadius,
+                                      tabletsim::testing::kPelletDensity, 0);
+        s.particles.velocity.col(i) =
+            Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+    }
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    for (int k = 0; k < 200; ++k) step(model, s, ws);
+    omp_set_num_threads(saved);
+    EXPECT_EQ(s.pairs.size(), 3 * 900) << "the cube lists its lattice neighbours";
+    teamed = !ws.pairSplit.bounds.empty();  // (rebalanced on a team only)
+    if (teamed) EXPECT_GT(ws.crossingPairsEvaluated, 0) << "a team in id order scatters";
+    return snapshot(s);
+}
+
+}  // namespace
+
+// The force pass steps on a team from Model::teamMinWork particles + listed pairs on. By default a
+// bed of 1000 pellets (3700 with its pairs) is below that and steps on one thread, as the paper's
+// 616-pellet tablet does; with the threshold lowered the same bed steps on a team, to the same
+// bits.
+TEST(Determinism, TheForcePassTakesATeamFromItsThresholdOn) {
+    bool teamed = true;
+    const std::vector<double> reference = latticeCube(1, Model{}.teamMinWork, teamed);
+    EXPECT_FALSE(teamed);
+    const std::vector<double> byDefault = latticeCube(2, Model{}.teamMinWork, teamed);
+    EXPECT_FALSE(teamed) << "below the default threshold the force pass takes one thread";
+    EXPECT_TRUE(bitwiseEqual(reference, byDefault));
+    const std::vector<double> lowered = latticeCube(2, 3000, teamed);
+    EXPECT_TRUE(teamed) << "above a lowered threshold the force pass takes a team";
+    EXPECT_TRUE(bitwiseEqual(reference, lowered));
+    EXPECT_GT(Model{}.teamMinWork, 3700) << "the default should keep such a bed on one thread";
 }
 
 namespace {
