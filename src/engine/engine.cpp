@@ -277,15 +277,15 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
     for (int t = 0; t < nThreads; ++t) {
         const std::int64_t share = static_cast<std::int64_t>(n) * (t + 1) / nThreads -
                                    static_cast<std::int64_t>(n) * t / nThreads;
-        ws.rowsPerThread[t].clear();
-        ws.rowsPerThread[t].reserve(oldPairs * share / std::max(n, 1) * 9 / 8 + 64);
+        ws.rowsPerThread[t].value.clear();
+        ws.rowsPerThread[t].value.reserve(oldPairs * share / std::max(n, 1) * 9 / 8 + 64);
     }
 #pragma omp parallel num_threads(nThreads)
     {
         const int t = omp_get_thread_num(), team = omp_get_num_threads();
         const int begin = static_cast<int>(static_cast<std::int64_t>(n) * t / team);
         const int end = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
-        std::vector<std::pair<ParticleId, int>>& rows = ws.rowsPerThread[t];  // reserved, empty
+        std::vector<std::pair<ParticleId, int>>& rows = ws.rowsPerThread[t].value;  // reserved
         std::vector<int> hits;
         for (int i = begin; i < end; ++i) {
             const size_t rowBegin = rows.size();
@@ -330,7 +330,7 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
             }
         }
     }
-    for (auto& rows : ws.rowsPerThread) std::vector<std::pair<ParticleId, int>>().swap(rows);
+    for (auto& rows : ws.rowsPerThread) std::vector<std::pair<ParticleId, int>>().swap(rows.value);
     // The grid's copies serve the search only (36 B per particle, not held between rebuilds).
     std::vector<double>().swap(ws.cellX);
     std::vector<double>().swap(ws.cellY);
@@ -561,13 +561,13 @@ void applyBondEvents(const Model& model, State& s, Workspace& ws) {
     BondStore& bonds = s.bonds;
     PairList& pl = s.pairs;
     const ParticleStore& p = s.particles;
-    for (std::int64_t n : ws.reformedPerThread) bonds.reformed += n;
+    for (const auto& [reformed] : ws.reformedPerThread) bonds.reformed += reformed;
     // The events go in pair order, whichever thread found them.
     auto inPairOrder =
-        [](const std::vector<std::vector<Workspace::BondEvent>>& perThread,
+        [](const std::vector<ThreadSlot<std::vector<Workspace::BondEvent>>>& perThread,
            std::vector<Workspace::BondEvent>& all) -> const std::vector<Workspace::BondEvent>& {
         all.clear();
-        for (const auto& events : perThread) all.insert(all.end(), events.begin(), events.end());
+        for (const auto& [events] : perThread) all.insert(all.end(), events.begin(), events.end());
         std::sort(all.begin(), all.end(),
                   [](const Workspace::BondEvent& a, const Workspace::BondEvent& b) {
                       return a.pair < b.pair;
@@ -1086,15 +1086,15 @@ template <bool kAdvanceHistory>
     }
     if (bond < 0) {
         if (model.bondsEnabled && bondForms(model.bond, r.loadingForce))
-            ws.formedPerThread[t].push_back(
+            ws.formedPerThread[t].value.push_back(
                 {c, shapeBond(model.bond, p.radius[i], p.radius[j], dist)});
     } else if (r.bondBroke) {
-        ws.brokenPerThread[t].push_back({c, {}});
+        ws.brokenPerThread[t].value.push_back({c, {}});
     } else if (reforms) {
         // Eq. 4: pressed further, the bond re-forms at the current distance.
         s.bonds.setShape(bond, shapeBond(model.bond, p.radius[i], p.radius[j], dist));
         ++s.bonds.reformCount[bond];
-        ++ws.reformedPerThread[t];
+        ++ws.reformedPerThread[t].value;
     }
     ws.pairTouching[c] = 1;
     return true;
@@ -1180,15 +1180,15 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     speedPerThread.assign(nThreads, 0.0);
     ws.formedPerThread.resize(nThreads);
     ws.brokenPerThread.resize(nThreads);
-    ws.reformedPerThread.assign(nThreads, 0);
+    ws.reformedPerThread.assign(nThreads, {0});
     ws.wallTouchesPerThread.resize(nThreads);
     ws.wallTouchScratchPerThread.resize(nThreads);
-    // Cleared here, not by each thread: below the parallel threshold only thread 0 runs, and a
+    // Cleared here, not by each thread: below the team threshold only thread 0 runs, and a
     // list left from the last team step would be applied again.
     for (int t = 0; t < nThreads; ++t) {
-        ws.formedPerThread[t].clear();
-        ws.brokenPerThread[t].clear();
-        ws.wallTouchesPerThread[t].clear();
+        ws.formedPerThread[t].value.clear();
+        ws.brokenPerThread[t].value.clear();
+        ws.wallTouchesPerThread[t].value.clear();
     }
 
     // The work of one thread (its share of each `omp for`). Without a team it runs directly: an
@@ -1200,8 +1200,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         const int threadsHere = team ? omp_get_num_threads() : 1;
         StepLimitMinimum limit;
         // 1. Pair forces, each computed once, on the lower-id particle.
-        std::vector<Workspace::BondEvent>& formed = ws.formedPerThread[t];
-        std::vector<Workspace::WallTouch>& wallTouches = ws.wallTouchesPerThread[t];
+        std::vector<Workspace::BondEvent>& formed = ws.formedPerThread[t].value;
+        std::vector<Workspace::WallTouch>& wallTouches = ws.wallTouchesPerThread[t].value;
 
         // This thread's pairs [cBegin, cEnd): with the scatter, the rows of its segment, whose
         // sums it zeroes first; with the buffers, its range of the pair split's blocks.
@@ -1432,7 +1432,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         if (team) ws.particleSplit.seconds[t] = omp_get_wtime() - particleRange.start;
         ws.massPerStiffnessPerThread[t] = limit.massPerStiffness;
         speedPerThread[t] = vmax2;
-        orderByWallThenId(wallTouches, ws.wallTouchScratchPerThread[t],
+        orderByWallThenId(wallTouches, ws.wallTouchScratchPerThread[t].value,
                           static_cast<int>(s.walls.size()));
     };
     if (team) {
@@ -1456,7 +1456,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
     // Only the particles touching a wall are listed, each thread's list sorted by the thread, so
     // this merge costs O(wall contacts).
     ws.wallTouches.clear();
-    for (const auto& touches : ws.wallTouchesPerThread) {
+    for (const auto& [touches] : ws.wallTouchesPerThread) {
         ws.wallTouchesMerged.resize(ws.wallTouches.size() + touches.size());
         std::merge(ws.wallTouches.begin(), ws.wallTouches.end(), touches.begin(), touches.end(),
                    ws.wallTouchesMerged.begin(), byWallThenId);

@@ -73,6 +73,15 @@ struct State {
     double maxSpeed = 0.0;  ///< max |v| after the last step [m/s]
 };
 
+/// One thread's entry of a per-thread array, alone on its cache line: in a plain array the
+/// entries of two threads share a line, and each write by one thread (a vector's end pointer as
+/// it appends) stalls the other (false sharing: the neighbour search's rows, the wall touches and
+/// the bond events are appended to in the loops of a team).
+template <class T>
+struct alignas(64) ThreadSlot {
+    T value;
+};
+
 /// A loop's blocks split among a team's threads as contiguous ranges, sized by each thread's
 /// speed at the last step, so a thread on a slower core gets fewer blocks (this machine's two
 /// cores differ by up to 30–50 %) while every thread keeps about the same part of the particles
@@ -146,10 +155,11 @@ struct Workspace {
         Vec3 force;     ///< on the wall [N]
         double normal;  ///< normal force magnitude [N]
     };
-    std::vector<std::vector<WallTouch>> wallTouchesPerThread;  ///< found by each thread
+    std::vector<ThreadSlot<std::vector<WallTouch>>> wallTouchesPerThread;  ///< found by each thread
     std::vector<WallTouch> wallTouches;        ///< all of them, sorted by (wall, id) for the totals
     std::vector<WallTouch> wallTouchesMerged;  ///< merge scratch
-    std::vector<std::vector<WallTouch>> wallTouchScratchPerThread;  ///< ordering scratch
+    std::vector<ThreadSlot<std::vector<WallTouch>>>
+        wallTouchScratchPerThread;  ///< ordering scratch
     std::vector<int> coordination;  ///< particle–particle contacts per particle
     std::vector<int> indexOfId;     ///< storage index of each id, −1 where absent
     /// The neighbour grid: each cell's particles (storage indices) from cellStart[cell], and
@@ -159,7 +169,7 @@ struct Workspace {
     std::vector<double> cellX, cellY, cellZ, cellRadius;
     std::vector<ParticleId> cellId;
     /// Neighbour rows (partner id, index) found by each thread during a rebuild.
-    std::vector<std::vector<std::pair<ParticleId, int>>> rowsPerThread;
+    std::vector<ThreadSlot<std::vector<std::pair<ParticleId, int>>>> rowsPerThread;
     std::vector<double> speedPerThread;             ///< max |v|² found by each thread [m²/s²]
     std::vector<double> massPerStiffnessPerThread;  ///< min m_eff/k_eff found by each thread [s²]
     /// Bond events found by each thread during the pair loop (applied in pair order).
@@ -167,9 +177,9 @@ struct Workspace {
         int pair;
         BondShape shape;  ///< formation only
     };
-    std::vector<std::vector<BondEvent>> formedPerThread, brokenPerThread;
+    std::vector<ThreadSlot<std::vector<BondEvent>>> formedPerThread, brokenPerThread;
     std::vector<BondEvent> bondEvents;  ///< one kind of them from every thread, in pair order
-    std::vector<std::int64_t> reformedPerThread;
+    std::vector<ThreadSlot<std::int64_t>> reformedPerThread;  ///< bonds re-formed by each thread
     /// The walls' geometry when the wall contact list was last built: the list is rebuilt when a
     /// wall moved more than half the skin since, or changed otherwise.
     struct WallPlacement {
