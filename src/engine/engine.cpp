@@ -1357,11 +1357,17 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             pairLoop(std::true_type{});
         else
             pairLoop(std::false_type{});
-        if (team) ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
-        // (The per-particle sums read every thread's pairs. Without a team there is no barrier to
-        // pass: one here would bind to a caller's enclosing parallel region and wait for its
-        // threads.)
-        if (team) {
+        // The per-particle sums read every thread's pairs, so a team waits for all of them;
+        // except in a team's scatter, where each thread goes on to its own segment's particles.
+        // Their sums are complete once its pair loop is: the other threads add nothing into
+        // them, and whatever of them another thread reads (the crossing pairs of its rows) it
+        // has read before publishing the result this thread waited for. The pair split then
+        // times both loops, so that it balances the two together. (Without a team there is no
+        // barrier to pass: one here would bind to a caller's enclosing parallel region and wait
+        // for its threads.)
+        const bool ownSegment = teamScatter;
+        if (team && !ownSegment) {
+            ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
 #pragma omp barrier
         }
         // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
@@ -1370,8 +1376,11 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         double vmax2 = 0.0;
         const BlockRange particleRange =
             rangeOfThisThread(ws.particleSplit, particleBlocks, t, threadsHere);
-        for (int blk = particleRange.begin; blk < particleRange.end; ++blk) {
-            const int i0 = blk * kParticleBlock, i1 = std::min(n, i0 + kParticleBlock);
+        const int iBegin = ownSegment ? segment[t] : particleRange.begin * kParticleBlock;
+        const int iEnd =
+            ownSegment ? segment[t + 1] : std::min(n, particleRange.end * kParticleBlock);
+        for (int i0 = iBegin; i0 < iEnd; i0 += kParticleBlock) {
+            const int i1 = std::min(iEnd, i0 + kParticleBlock);
             const int k0 = s.wallContacts.start[i0];
             WallKernelOutput* walls = nullptr;
             int nextWallTouch = 0;
@@ -1429,7 +1438,10 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
             }
         }
-        if (team) ws.particleSplit.seconds[t] = omp_get_wtime() - particleRange.start;
+        if (ownSegment)
+            ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
+        else if (team)
+            ws.particleSplit.seconds[t] = omp_get_wtime() - particleRange.start;
         ws.massPerStiffnessPerThread[t] = limit.massPerStiffness;
         speedPerThread[t] = vmax2;
         orderByWallThenId(wallTouches, ws.wallTouchScratchPerThread[t].value,
