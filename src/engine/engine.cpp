@@ -1529,12 +1529,24 @@ void step(const Model& model, State& s, Workspace& ws) {
     const int n = p.size();
     const double dt = s.dt;
     const double half = 0.5 * dt;
-    // Kick and drift particle i; returns its squared displacement since the last rebuild [m²].
-    auto kickAndDrift = [&](int i) {
-        p.velocity.col(i) += half * p.force.col(i) / p.mass[i];
-        p.angularVelocity.col(i) += half * p.torque.col(i) / p.inertia[i];
-        p.position.col(i) += dt * p.velocity.col(i);
-        return (p.position.col(i) - ws.referencePosition.col(i)).squaredNorm();
+    // Kicks and drifts particles [begin, end); returns their largest squared displacement since
+    // the last rebuild [m²]. Through the drift kernel (its divisions in vector lanes), or with
+    // vectorKernel off as these Eigen expressions, whose bits the kernel gives.
+    const DriftArrays arrays{p.velocity.data(), p.angularVelocity.data(),
+                             p.position.data(), p.force.data(),
+                             p.torque.data(),   p.mass.data(),
+                             p.inertia.data(),  ws.referencePosition.data()};
+    auto kickAndDriftRange = [&](int begin, int end) {
+        if (model.vectorKernel) return kickAndDrift(arrays, half, dt, begin, end);
+        double largest = 0.0;
+        for (int i = begin; i < end; ++i) {
+            p.velocity.col(i) += half * p.force.col(i) / p.mass[i];
+            p.angularVelocity.col(i) += half * p.torque.col(i) / p.inertia[i];
+            p.position.col(i) += dt * p.velocity.col(i);
+            largest =
+                std::max(largest, (p.position.col(i) - ws.referencePosition.col(i)).squaredNorm());
+        }
+        return largest;
     };
     double maxDisplacement2 = 0.0;
     const int nThreads = omp_get_max_threads();
@@ -1548,17 +1560,15 @@ void step(const Model& model, State& s, Workspace& ws) {
             const int t = omp_get_thread_num();
             const BlockRange range =
                 rangeOfThisThread(ws.driftSplit, blocks, t, omp_get_num_threads());
+            const int begin = std::min(n, range.begin * kParticleBlock);
             const int end = std::min(n, range.end * kParticleBlock);
-            double largest = 0.0;
-            for (int i = range.begin * kParticleBlock; i < end; ++i)
-                largest = std::max(largest, kickAndDrift(i));
-            ws.driftMaxPerThread[t] = largest;
+            ws.driftMaxPerThread[t] = kickAndDriftRange(begin, end);
             ws.driftSplit.seconds[t] = omp_get_wtime() - range.start;
         }
         maxDisplacement2 =
             *std::max_element(ws.driftMaxPerThread.begin(), ws.driftMaxPerThread.end());
     } else {  // (no team: `parallel for if (false)` would still build one)
-        for (int i = 0; i < n; ++i) maxDisplacement2 = std::max(maxDisplacement2, kickAndDrift(i));
+        maxDisplacement2 = kickAndDriftRange(0, n);
     }
     s.time += dt;
     moveWalls(s.walls, s.time, dt);

@@ -25,6 +25,10 @@ namespace tabletsim {
 #include "engine/wall_kernel_body.inc"
 #undef WALL_KERNEL_NAME
 
+#define DRIFT_KERNEL_NAME kickAndDriftGeneric
+#include "engine/drift_kernel_body.inc"
+#undef DRIFT_KERNEL_NAME
+
 #if defined(__x86_64__)
 // pair_kernels_avx2.cpp, pair_kernels_avx512.cpp
 void evaluateBondedPairsAvx2(const BondedKernelInput& in, BondedKernelOutput& out, int begin,
@@ -34,6 +38,8 @@ void evaluateBondedPairsAvx512(const BondedKernelInput& in, BondedKernelOutput& 
 int evaluateContactPairsAvx2(const ContactKernelInput& in, ContactKernelOutput& out, int count);
 int evaluateContactPairsAvx512(const ContactKernelInput& in, ContactKernelOutput& out, int count);
 int evaluateWallContactsAvx2(const WallKernelInput& in, WallKernelOutput& out, int begin, int end);
+double kickAndDriftAvx2(const DriftArrays& a, double half, double dt, int begin, int end);
+double kickAndDriftAvx512(const DriftArrays& a, double half, double dt, int begin, int end);
 int evaluateWallContactsAvx512(const WallKernelInput& in, WallKernelOutput& out, int begin,
                                int end);
 #endif
@@ -156,6 +162,24 @@ int evaluateWallContacts(KernelIsa isa, const WallKernelInput& in, WallKernelOut
 
 int evaluateWallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, int end) {
     return evaluateWallContacts(widestKernelIsa(), in, out, begin, end);
+}
+
+double kickAndDrift(KernelIsa isa, const DriftArrays& a, double half, double dt, int begin,
+                    int end) {
+    switch (isa) {
+#if defined(__x86_64__)
+        case KernelIsa::kAvx512:
+            return kickAndDriftAvx512(a, half, dt, begin, end);
+        case KernelIsa::kAvx2:
+            return kickAndDriftAvx2(a, half, dt, begin, end);
+#endif
+        default:
+            return kickAndDriftGeneric(a, half, dt, begin, end);
+    }
+}
+
+double kickAndDrift(const DriftArrays& a, double half, double dt, int begin, int end) {
+    return kickAndDrift(widestKernelIsa(), a, half, dt, begin, end);
 }
 
 }  // namespace tabletsim

@@ -119,6 +119,19 @@ struct WallKernelOutput {
     void resize(int n);
 };
 
+/// The particle arrays of velocity Verlet's first half-kick and drift (3 doubles per particle, as
+/// Matrix3X stores them; mass and inertia 1).
+struct DriftArrays {
+    double* velocity;         ///< [m/s]
+    double* spin;             ///< [1/s]
+    double* position;         ///< [m]
+    const double* force;      ///< [N]
+    const double* torque;     ///< [N·m]
+    const double* mass;       ///< [kg]
+    const double* inertia;    ///< [kg·m²]
+    const double* reference;  ///< positions at the last neighbour build [m]
+};
+
 /// The instruction sets the kernels are compiled for.
 enum class KernelIsa { kGeneric, kAvx2, kAvx512 };
 
@@ -154,5 +167,14 @@ int evaluateWallContacts(const WallKernelInput& in, WallKernelOutput& out, int b
 /// The same with a chosen variant, which must be available.
 int evaluateWallContacts(KernelIsa isa, const WallKernelInput& in, WallKernelOutput& out, int begin,
                          int end);
+
+/// Velocity Verlet's first half-kick and drift of particles [begin, end) with the widest variant:
+/// v += (h·F)/m and ω += (h·T)/I with h = Δt/2, then x += Δt·v, each as step()'s Eigen
+/// expressions round them (every variant gives their bits, tests/unit/test_motion.cpp). Returns the
+/// largest |x − x_ref|² [m²] (0 for an empty range).
+double kickAndDrift(const DriftArrays& a, double half, double dt, int begin, int end);
+/// The same with a chosen variant, which must be available.
+double kickAndDrift(KernelIsa isa, const DriftArrays& a, double half, double dt, int begin,
+                    int end);
 
 }  // namespace tabletsim

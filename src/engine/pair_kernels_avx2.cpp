@@ -26,4 +26,8 @@ namespace tabletsim {
 #undef WALL_KERNEL_NAME
 #undef WALL_KERNEL_GLIBC_EXP
 
+#define DRIFT_KERNEL_NAME kickAndDriftAvx2
+#include "engine/drift_kernel_body.inc"
+#undef DRIFT_KERNEL_NAME
+
 }  // namespace tabletsim

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
+#include "core/rng.h"
+#include "engine/pair_kernels.h"
 #include "model/friction.h"
 #include "support/scenes.h"
 
@@ -115,4 +118,55 @@ TEST(Motion, SphereSlidesDownASteepIncline) {
     EXPECT_NEAR(r.acceleration, g * (std::sin(th) - mu * std::cos(th)), 5e-3 * g);
     EXPECT_LE(r.maxCapRatio, 1.0 + 1e-9);
     EXPECT_GT(r.maxCapRatio, 1.0 - 1e-6);  // it does slide: the cap is reached
+}
+
+// The drift kernel, velocity Verlet's first half-kick and drift in vector lanes, gives the bits
+// of step()'s Eigen expressions in every variant this processor runs, over a range that starts
+// and ends off the lanes' boundaries, and leaves the particles outside it alone; its largest
+// squared displacement is std::max over Eigen's squaredNorm, to the bit.
+TEST(Motion, TheDriftKernelGivesTheEigenExpressionsBits) {
+    const int n = 1037, begin = 3, end = 1030;
+    Rng rng(5);
+    Matrix3X velocity(3, n), spin(3, n), position(3, n), force(3, n), torque(3, n), reference(3, n);
+    std::vector<double> mass(n), inertia(n);
+    for (int i = 0; i < n; ++i) {
+        mass[i] = rng.uniform(1e-7, 1e-6);       // [kg]
+        inertia[i] = rng.uniform(1e-15, 1e-13);  // [kg·m²]
+        for (int c = 0; c < 3; ++c) {
+            velocity(c, i) = rng.uniform(-0.1, 0.1);  // [m/s]
+            spin(c, i) = rng.uniform(-50.0, 50.0);    // [1/s]
+            position(c, i) = rng.uniform(0.0, 9e-3);  // [m]
+            force(c, i) = rng.uniform(-2.0, 2.0);     // [N]
+            torque(c, i) = rng.uniform(-1e-4, 1e-4);  // [N·m]
+            reference(c, i) = position(c, i) + rng.uniform(-1e-5, 1e-5);
+        }
+    }
+    const double dt = 3.7e-7, half = 0.5 * dt;  // [s]
+    Matrix3X v = velocity, w = spin, x = position;
+    double largest = 0.0;
+    for (int i = begin; i < end; ++i) {  // step()'s expressions
+        v.col(i) += half * force.col(i) / mass[i];
+        w.col(i) += half * torque.col(i) / inertia[i];
+        x.col(i) += dt * v.col(i);
+        largest = std::max(largest, (x.col(i) - reference.col(i)).squaredNorm());
+    }
+    auto sameBits = [](const Matrix3X& a, const Matrix3X& b) {
+        return std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+    };
+    int variants = 0;
+    for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+        if (!kernelIsaAvailable(isa)) continue;
+        ++variants;
+        Matrix3X vk = velocity, wk = spin, xk = position;
+        const DriftArrays arrays{vk.data(),     wk.data(),   xk.data(),      force.data(),
+                                 torque.data(), mass.data(), inertia.data(), reference.data()};
+        const double got = kickAndDrift(isa, arrays, half, dt, begin, end);
+        EXPECT_TRUE(sameBits(v, vk)) << "velocities, variant " << static_cast<int>(isa);
+        EXPECT_TRUE(sameBits(w, wk)) << "spins, variant " << static_cast<int>(isa);
+        EXPECT_TRUE(sameBits(x, xk)) << "positions, variant " << static_cast<int>(isa);
+        EXPECT_EQ(std::memcmp(&got, &largest, sizeof got), 0)
+            << "largest squared displacement, variant " << static_cast<int>(isa);
+    }
+    EXPECT_GE(variants, 1);
+    EXPECT_GT(largest, 0.0);
 }
