@@ -1370,10 +1370,14 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
 #pragma omp barrier
         }
-        // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then kick.
+        // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then each
+        // block's kick.
         // In blocks of particles; with the kernels each block's wall contacts are first evaluated
         // in vector lanes, and the loop takes each result where it would have called wallContact.
         double vmax2 = 0.0;
+        const MotionArrays motion{
+            p.velocity.data(), p.angularVelocity.data(), nullptr, p.force.data(), p.torque.data(),
+            p.mass.data(),     p.inertia.data(),         nullptr};
         const BlockRange particleRange =
             rangeOfThisThread(ws.particleSplit, particleBlocks, t, threadsHere);
         const int iBegin = ownSegment ? segment[t] : particleRange.begin * kParticleBlock;
@@ -1433,9 +1437,17 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 f += p.mass[i] * model.gravity;
                 p.force.col(i) = f;
                 p.torque.col(i) = torque;
-                p.velocity.col(i) += kick * f / p.mass[i];
-                p.angularVelocity.col(i) += kick * torque / p.inertia[i];
-                vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
+            }
+            // The block's kick, its divisions in vector lanes (kickVelocities), or as these
+            // Eigen expressions, whose bits the kernel gives.
+            if (model.vectorKernel) {
+                vmax2 = std::max(vmax2, kickVelocities(motion, kick, i0, i1));
+            } else {
+                for (int i = i0; i < i1; ++i) {
+                    p.velocity.col(i) += kick * p.force.col(i) / p.mass[i];
+                    p.angularVelocity.col(i) += kick * p.torque.col(i) / p.inertia[i];
+                    vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
+                }
             }
         }
         if (ownSegment)
@@ -1532,10 +1544,10 @@ void step(const Model& model, State& s, Workspace& ws) {
     // Kicks and drifts particles [begin, end); returns their largest squared displacement since
     // the last rebuild [m²]. Through the drift kernel (its divisions in vector lanes), or with
     // vectorKernel off as these Eigen expressions, whose bits the kernel gives.
-    const DriftArrays arrays{p.velocity.data(), p.angularVelocity.data(),
-                             p.position.data(), p.force.data(),
-                             p.torque.data(),   p.mass.data(),
-                             p.inertia.data(),  ws.referencePosition.data()};
+    const MotionArrays arrays{p.velocity.data(), p.angularVelocity.data(),
+                              p.position.data(), p.force.data(),
+                              p.torque.data(),   p.mass.data(),
+                              p.inertia.data(),  ws.referencePosition.data()};
     auto kickAndDriftRange = [&](int begin, int end) {
         if (model.vectorKernel) return kickAndDrift(arrays, half, dt, begin, end);
         double largest = 0.0;

@@ -26,7 +26,9 @@ namespace tabletsim {
 #undef WALL_KERNEL_NAME
 
 #define DRIFT_KERNEL_NAME kickAndDriftGeneric
-#include "engine/drift_kernel_body.inc"
+#define KICK_KERNEL_NAME kickVelocitiesGeneric
+#include "engine/motion_kernel_body.inc"
+#undef KICK_KERNEL_NAME
 #undef DRIFT_KERNEL_NAME
 
 #if defined(__x86_64__)
@@ -38,8 +40,10 @@ void evaluateBondedPairsAvx512(const BondedKernelInput& in, BondedKernelOutput& 
 int evaluateContactPairsAvx2(const ContactKernelInput& in, ContactKernelOutput& out, int count);
 int evaluateContactPairsAvx512(const ContactKernelInput& in, ContactKernelOutput& out, int count);
 int evaluateWallContactsAvx2(const WallKernelInput& in, WallKernelOutput& out, int begin, int end);
-double kickAndDriftAvx2(const DriftArrays& a, double half, double dt, int begin, int end);
-double kickAndDriftAvx512(const DriftArrays& a, double half, double dt, int begin, int end);
+double kickAndDriftAvx2(const MotionArrays& a, double half, double dt, int begin, int end);
+double kickAndDriftAvx512(const MotionArrays& a, double half, double dt, int begin, int end);
+double kickVelocitiesAvx2(const MotionArrays& a, double kick, int begin, int end);
+double kickVelocitiesAvx512(const MotionArrays& a, double kick, int begin, int end);
 int evaluateWallContactsAvx512(const WallKernelInput& in, WallKernelOutput& out, int begin,
                                int end);
 #endif
@@ -164,7 +168,7 @@ int evaluateWallContacts(const WallKernelInput& in, WallKernelOutput& out, int b
     return evaluateWallContacts(widestKernelIsa(), in, out, begin, end);
 }
 
-double kickAndDrift(KernelIsa isa, const DriftArrays& a, double half, double dt, int begin,
+double kickAndDrift(KernelIsa isa, const MotionArrays& a, double half, double dt, int begin,
                     int end) {
     switch (isa) {
 #if defined(__x86_64__)
@@ -178,8 +182,25 @@ double kickAndDrift(KernelIsa isa, const DriftArrays& a, double half, double dt,
     }
 }
 
-double kickAndDrift(const DriftArrays& a, double half, double dt, int begin, int end) {
+double kickAndDrift(const MotionArrays& a, double half, double dt, int begin, int end) {
     return kickAndDrift(widestKernelIsa(), a, half, dt, begin, end);
+}
+
+double kickVelocities(KernelIsa isa, const MotionArrays& a, double kick, int begin, int end) {
+    switch (isa) {
+#if defined(__x86_64__)
+        case KernelIsa::kAvx512:
+            return kickVelocitiesAvx512(a, kick, begin, end);
+        case KernelIsa::kAvx2:
+            return kickVelocitiesAvx2(a, kick, begin, end);
+#endif
+        default:
+            return kickVelocitiesGeneric(a, kick, begin, end);
+    }
+}
+
+double kickVelocities(const MotionArrays& a, double kick, int begin, int end) {
+    return kickVelocities(widestKernelIsa(), a, kick, begin, end);
 }
 
 }  // namespace tabletsim

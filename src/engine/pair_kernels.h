@@ -119,9 +119,9 @@ struct WallKernelOutput {
     void resize(int n);
 };
 
-/// The particle arrays of velocity Verlet's first half-kick and drift (3 doubles per particle, as
-/// Matrix3X stores them; mass and inertia 1).
-struct DriftArrays {
+/// The particle arrays of velocity Verlet's half-kicks and drift (3 doubles per particle, as
+/// Matrix3X stores them; mass and inertia 1). The kick reads neither positions nor references.
+struct MotionArrays {
     double* velocity;         ///< [m/s]
     double* spin;             ///< [1/s]
     double* position;         ///< [m]
@@ -172,9 +172,17 @@ int evaluateWallContacts(KernelIsa isa, const WallKernelInput& in, WallKernelOut
 /// v += (h·F)/m and ω += (h·T)/I with h = Δt/2, then x += Δt·v, each as step()'s Eigen
 /// expressions round them (every variant gives their bits, tests/unit/test_motion.cpp). Returns the
 /// largest |x − x_ref|² [m²] (0 for an empty range).
-double kickAndDrift(const DriftArrays& a, double half, double dt, int begin, int end);
+double kickAndDrift(const MotionArrays& a, double half, double dt, int begin, int end);
 /// The same with a chosen variant, which must be available.
-double kickAndDrift(KernelIsa isa, const DriftArrays& a, double half, double dt, int begin,
+double kickAndDrift(KernelIsa isa, const MotionArrays& a, double half, double dt, int begin,
                     int end);
+
+/// Velocity Verlet's second half-kick of particles [begin, end) with the widest variant: v +=
+/// (k·F)/m and ω += (k·T)/I, each as the force pass's Eigen expressions round them (every variant
+/// gives their bits, tests/unit/test_motion.cpp). Returns the largest |v|² [m²/s²] (0 for an
+/// empty range).
+double kickVelocities(const MotionArrays& a, double kick, int begin, int end);
+/// The same with a chosen variant, which must be available.
+double kickVelocities(KernelIsa isa, const MotionArrays& a, double kick, int begin, int end);
 
 }  // namespace tabletsim

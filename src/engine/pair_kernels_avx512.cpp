@@ -27,7 +27,9 @@ namespace tabletsim {
 #undef WALL_KERNEL_GLIBC_EXP
 
 #define DRIFT_KERNEL_NAME kickAndDriftAvx512
-#include "engine/drift_kernel_body.inc"
+#define KICK_KERNEL_NAME kickVelocitiesAvx512
+#include "engine/motion_kernel_body.inc"
+#undef KICK_KERNEL_NAME
 #undef DRIFT_KERNEL_NAME
 
 }  // namespace tabletsim

@@ -120,11 +120,11 @@ TEST(Motion, SphereSlidesDownASteepIncline) {
     EXPECT_GT(r.maxCapRatio, 1.0 - 1e-6);  // it does slide: the cap is reached
 }
 
-// The drift kernel, velocity Verlet's first half-kick and drift in vector lanes, gives the bits
-// of step()'s Eigen expressions in every variant this processor runs, over a range that starts
-// and ends off the lanes' boundaries, and leaves the particles outside it alone; its largest
-// squared displacement is std::max over Eigen's squaredNorm, to the bit.
-TEST(Motion, TheDriftKernelGivesTheEigenExpressionsBits) {
+// The motion kernels, velocity Verlet's half-kicks and drift in vector lanes, give the bits of
+// the engine's Eigen expressions in every variant this processor runs, over a range that starts
+// and ends off the lanes' boundaries, and leave the particles outside it alone; their largest
+// squared displacement and speed are std::max over Eigen's squaredNorm, to the bit.
+TEST(Motion, TheMotionKernelsGiveTheEigenExpressionsBits) {
     const int n = 1037, begin = 3, end = 1030;
     Rng rng(5);
     Matrix3X velocity(3, n), spin(3, n), position(3, n), force(3, n), torque(3, n), reference(3, n);
@@ -158,8 +158,8 @@ TEST(Motion, TheDriftKernelGivesTheEigenExpressionsBits) {
         if (!kernelIsaAvailable(isa)) continue;
         ++variants;
         Matrix3X vk = velocity, wk = spin, xk = position;
-        const DriftArrays arrays{vk.data(),     wk.data(),   xk.data(),      force.data(),
-                                 torque.data(), mass.data(), inertia.data(), reference.data()};
+        const MotionArrays arrays{vk.data(),     wk.data(),   xk.data(),      force.data(),
+                                  torque.data(), mass.data(), inertia.data(), reference.data()};
         const double got = kickAndDrift(isa, arrays, half, dt, begin, end);
         EXPECT_TRUE(sameBits(v, vk)) << "velocities, variant " << static_cast<int>(isa);
         EXPECT_TRUE(sameBits(w, wk)) << "spins, variant " << static_cast<int>(isa);
@@ -169,4 +169,27 @@ TEST(Motion, TheDriftKernelGivesTheEigenExpressionsBits) {
     }
     EXPECT_GE(variants, 1);
     EXPECT_GT(largest, 0.0);
+
+    // The force pass's half-kick (kickVelocities) against its Eigen expressions; it returns the
+    // largest |v|².
+    const double kick = 0.5 * 4.1e-7;  // [s]
+    v = velocity;
+    w = spin;
+    double fastest = 0.0;
+    for (int i = begin; i < end; ++i) {
+        v.col(i) += kick * force.col(i) / mass[i];
+        w.col(i) += kick * torque.col(i) / inertia[i];
+        fastest = std::max(fastest, v.col(i).squaredNorm());
+    }
+    for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+        if (!kernelIsaAvailable(isa)) continue;
+        Matrix3X vk = velocity, wk = spin;
+        const MotionArrays arrays{vk.data(),     wk.data(),   nullptr,        force.data(),
+                                  torque.data(), mass.data(), inertia.data(), nullptr};
+        const double got = kickVelocities(isa, arrays, kick, begin, end);
+        EXPECT_TRUE(sameBits(v, vk)) << "kicked velocities, variant " << static_cast<int>(isa);
+        EXPECT_TRUE(sameBits(w, wk)) << "kicked spins, variant " << static_cast<int>(isa);
+        EXPECT_EQ(std::memcmp(&got, &fastest, sizeof got), 0)
+            << "largest |v|², variant " << static_cast<int>(isa);
+    }
 }

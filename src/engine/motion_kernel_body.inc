@@ -1,0 +1,73 @@
+// engine/motion_kernel_body.inc — velocity Verlet's half-kicks and drift over a range of
+// particles, compiled once per instruction set (pair_kernels*.cpp define DRIFT_KERNEL_NAME and
+// KICK_KERNEL_NAME). The operations are the engine's Eigen expressions, coefficient by
+// coefficient and in their order, and a vector lane rounds each one as a scalar does, so every
+// variant gives the same bits.
+
+double DRIFT_KERNEL_NAME(const MotionArrays& a, double half, double dt, int begin, int end) {
+    double* __restrict velocity = a.velocity;
+    double* __restrict spin = a.spin;
+    double* __restrict position = a.position;
+    const double* __restrict force = a.force;
+    const double* __restrict torque = a.torque;
+    const double* __restrict mass = a.mass;
+    const double* __restrict inertia = a.inertia;
+    const double* __restrict reference = a.reference;
+    double largest = 0.0;
+#pragma omp simd reduction(max : largest)
+    for (int i = begin; i < end; ++i) {
+        const std::ptrdiff_t x = 3 * static_cast<std::ptrdiff_t>(i), y = x + 1, z = x + 2;
+        const double m = mass[i], inertiaI = inertia[i];
+        // v += (h·F)/m, ω += (h·T)/I [m/s], [1/s]
+        const double vx = velocity[x] + half * force[x] / m;
+        const double vy = velocity[y] + half * force[y] / m;
+        const double vz = velocity[z] + half * force[z] / m;
+        velocity[x] = vx;
+        velocity[y] = vy;
+        velocity[z] = vz;
+        spin[x] = spin[x] + half * torque[x] / inertiaI;
+        spin[y] = spin[y] + half * torque[y] / inertiaI;
+        spin[z] = spin[z] + half * torque[z] / inertiaI;
+        // x += Δt·v [m]
+        const double px = position[x] + dt * vx;
+        const double py = position[y] + dt * vy;
+        const double pz = position[z] + dt * vz;
+        position[x] = px;
+        position[y] = py;
+        position[z] = pz;
+        // |x − x_ref|², summed as Eigen's squaredNorm sums a 3-vector [m²]
+        const double dx = px - reference[x], dy = py - reference[y], dz = pz - reference[z];
+        const double moved2 = (dx * dx + dy * dy) + dz * dz;
+        largest = largest < moved2 ? moved2 : largest;
+    }
+    return largest;
+}
+
+double KICK_KERNEL_NAME(const MotionArrays& a, double kick, int begin, int end) {
+    double* __restrict velocity = a.velocity;
+    double* __restrict spin = a.spin;
+    const double* __restrict force = a.force;
+    const double* __restrict torque = a.torque;
+    const double* __restrict mass = a.mass;
+    const double* __restrict inertia = a.inertia;
+    double largest = 0.0;
+#pragma omp simd reduction(max : largest)
+    for (int i = begin; i < end; ++i) {
+        const std::ptrdiff_t x = 3 * static_cast<std::ptrdiff_t>(i), y = x + 1, z = x + 2;
+        const double m = mass[i], inertiaI = inertia[i];
+        // v += (k·F)/m, ω += (k·T)/I [m/s], [1/s]
+        const double vx = velocity[x] + kick * force[x] / m;
+        const double vy = velocity[y] + kick * force[y] / m;
+        const double vz = velocity[z] + kick * force[z] / m;
+        velocity[x] = vx;
+        velocity[y] = vy;
+        velocity[z] = vz;
+        spin[x] = spin[x] + kick * torque[x] / inertiaI;
+        spin[y] = spin[y] + kick * torque[y] / inertiaI;
+        spin[z] = spin[z] + kick * torque[z] / inertiaI;
+        // |v|², summed as Eigen's squaredNorm sums a 3-vector [m²/s²]
+        const double speed2 = (vx * vx + vy * vy) + vz * vz;
+        largest = largest < speed2 ? speed2 : largest;
+    }
+    return largest;
+}
