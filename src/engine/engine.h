@@ -34,8 +34,9 @@ struct Model {
     double skin = 0.0;                     ///< Verlet skin [m]; resolved from the sizes when ≤ 0
     bool bondsEnabled = false;             ///< bonds form (MODEL.md §4); off during the die fill
     /// Pair forces through the vector kernels (engine/pair_kernels.h) where they apply (plastic
-    /// unloading, one pellet material, AVX2 or AVX-512); false: the scalar loop, the reference
-    /// that the tests hold the kernels to, bit for bit.
+    /// unloading, one pellet material, AVX2 or AVX-512), and the half-kicks and the drift through
+    /// theirs; false: the scalar loops and Eigen expressions, the reference that the tests hold
+    /// the kernels to, bit for bit.
     bool vectorKernel = true;
     /// From sortMinParticles particles on, storage is re-sorted along a Z-order curve every
     /// sortEveryBuilds neighbor builds (0 = never) where that brings pair partners nearer in
