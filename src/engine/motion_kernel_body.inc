@@ -4,6 +4,31 @@
 // coefficient and in their order, and a vector lane rounds each one as a scalar does, so every
 // variant gives the same bits.
 
+namespace {
+
+/// One particle's half-kick, v += (k·F)/m and ω += (k·T)/I [m/s], [1/s], its coefficients from x
+/// on; returns the new velocity in (vx, vy, vz). (Internal to each file that includes this one,
+/// so every instruction set keeps its own copy.)
+[[gnu::always_inline]] inline void kickParticle(double* __restrict velocity,
+                                                double* __restrict spin,
+                                                const double* __restrict force,
+                                                const double* __restrict torque, double m,
+                                                double inertiaI, double kick, std::ptrdiff_t x,
+                                                double& vx, double& vy, double& vz) {
+    const std::ptrdiff_t y = x + 1, z = x + 2;
+    vx = velocity[x] + kick * force[x] / m;
+    vy = velocity[y] + kick * force[y] / m;
+    vz = velocity[z] + kick * force[z] / m;
+    velocity[x] = vx;
+    velocity[y] = vy;
+    velocity[z] = vz;
+    spin[x] = spin[x] + kick * torque[x] / inertiaI;
+    spin[y] = spin[y] + kick * torque[y] / inertiaI;
+    spin[z] = spin[z] + kick * torque[z] / inertiaI;
+}
+
+}  // namespace
+
 double DRIFT_KERNEL_NAME(const MotionArrays& a, double half, double dt, int begin, int end) {
     double* __restrict velocity = a.velocity;
     double* __restrict spin = a.spin;
@@ -17,17 +42,8 @@ double DRIFT_KERNEL_NAME(const MotionArrays& a, double half, double dt, int begi
 #pragma omp simd reduction(max : largest)
     for (int i = begin; i < end; ++i) {
         const std::ptrdiff_t x = 3 * static_cast<std::ptrdiff_t>(i), y = x + 1, z = x + 2;
-        const double m = mass[i], inertiaI = inertia[i];
-        // v += (h·F)/m, ω += (h·T)/I [m/s], [1/s]
-        const double vx = velocity[x] + half * force[x] / m;
-        const double vy = velocity[y] + half * force[y] / m;
-        const double vz = velocity[z] + half * force[z] / m;
-        velocity[x] = vx;
-        velocity[y] = vy;
-        velocity[z] = vz;
-        spin[x] = spin[x] + half * torque[x] / inertiaI;
-        spin[y] = spin[y] + half * torque[y] / inertiaI;
-        spin[z] = spin[z] + half * torque[z] / inertiaI;
+        double vx, vy, vz;
+        kickParticle(velocity, spin, force, torque, mass[i], inertia[i], half, x, vx, vy, vz);
         // x += Δt·v [m]
         const double px = position[x] + dt * vx;
         const double py = position[y] + dt * vy;
@@ -53,18 +69,9 @@ double KICK_KERNEL_NAME(const MotionArrays& a, double kick, int begin, int end) 
     double largest = 0.0;
 #pragma omp simd reduction(max : largest)
     for (int i = begin; i < end; ++i) {
-        const std::ptrdiff_t x = 3 * static_cast<std::ptrdiff_t>(i), y = x + 1, z = x + 2;
-        const double m = mass[i], inertiaI = inertia[i];
-        // v += (k·F)/m, ω += (k·T)/I [m/s], [1/s]
-        const double vx = velocity[x] + kick * force[x] / m;
-        const double vy = velocity[y] + kick * force[y] / m;
-        const double vz = velocity[z] + kick * force[z] / m;
-        velocity[x] = vx;
-        velocity[y] = vy;
-        velocity[z] = vz;
-        spin[x] = spin[x] + kick * torque[x] / inertiaI;
-        spin[y] = spin[y] + kick * torque[y] / inertiaI;
-        spin[z] = spin[z] + kick * torque[z] / inertiaI;
+        const std::ptrdiff_t x = 3 * static_cast<std::ptrdiff_t>(i);
+        double vx, vy, vz;
+        kickParticle(velocity, spin, force, torque, mass[i], inertia[i], kick, x, vx, vy, vz);
         // |v|², summed as Eigen's squaredNorm sums a 3-vector [m²/s²]
         const double speed2 = (vx * vx + vy * vy) + vz * vz;
         largest = largest < speed2 ? speed2 : largest;
