@@ -133,11 +133,12 @@ Grid binParticles(const ParticleStore& p, double range, Workspace& ws) {
     ws.cellParticles.resize(n);
     std::vector<int> fill(ws.cellStart.begin(), ws.cellStart.end() - 1);
     for (int i = 0; i < n; ++i) ws.cellParticles[fill[cellOf[i]]++] = i;
-    ws.cellX.resize(n);
-    ws.cellY.resize(n);
-    ws.cellZ.resize(n);
-    ws.cellRadius.resize(n);
-    ws.cellId.resize(n);
+    // (padded for the neighbour kernel, which reads whole vectors: zeros, never reported)
+    ws.cellX.assign(n + kNeighborLanes - 1, 0.0);
+    ws.cellY.assign(n + kNeighborLanes - 1, 0.0);
+    ws.cellZ.assign(n + kNeighborLanes - 1, 0.0);
+    ws.cellRadius.assign(n + kNeighborLanes - 1, 0.0);
+    ws.cellId.assign(n + kNeighborLanes - 1, 0);
     for (int k = 0; k < n; ++k) {
         const int i = ws.cellParticles[k];
         ws.cellX[k] = p.position(0, i);
@@ -152,39 +153,33 @@ Grid binParticles(const ParticleStore& p, double range, Workspace& ws) {
 /// Calls visit(j) for every particle j with id[j] > id[i] within R_i + R_j + skin of particle i
 /// (|x_j − x_i|² < (R_i + R_j + skin)², the squared norm summed as Eigen's squaredNorm sums it).
 /// The cells of one grid row are consecutive, so each of the 9 rows of the 3×3×3 block around i
-/// is one run of the cell-ordered copies, read in order. The test is branch-free: a run's hits
-/// are collected in `hits` (scratch, any size), then visited. (A branch per candidate, as before,
-/// mispredicted for about half of the near ones, whose ids are above or below at random.)
+/// is one run of the cell-ordered copies, read in order; the neighbour kernel tests the runs'
+/// candidates in vector lanes and compresses the hits into `hits` (scratch, any size) without a
+/// branch (a branch per candidate mispredicted for about half of the near ones, whose ids are
+/// above or below at random), and they are visited in run order.
 template <class Visit>
 void forEachNeighbor(const ParticleStore& p, const Grid& g, const Workspace& ws, int i, double skin,
                      std::vector<int>& hits, Visit&& visit) {
-    const double xi = p.position(0, i), yi = p.position(1, i), zi = p.position(2, i);
-    const double ri = p.radius[i];
-    const ParticleId idi = p.id[i];
+    const NeighborQuery query{
+        p.position(0, i), p.position(1, i), p.position(2, i), p.radius[i], skin, p.id[i]};
+    const NeighborCandidates candidates{ws.cellX.data(), ws.cellY.data(), ws.cellZ.data(),
+                                        ws.cellRadius.data(), ws.cellId.data()};
     int ix, iy, iz;
     g.locate(p.position.col(i), ix, iy, iz);
     const int x0 = std::max(0, ix - 1), x1 = std::min(g.nx - 1, ix + 1);
-    const double* __restrict cx = ws.cellX.data();
-    const double* __restrict cy = ws.cellY.data();
-    const double* __restrict cz = ws.cellZ.data();
-    const double* __restrict cr = ws.cellRadius.data();
-    const ParticleId* __restrict cid = ws.cellId.data();
+    int runBegin[9], runEnd[9], runs = 0;
+    size_t room = 0;  // the kernel's hits: each run rounded up to whole vectors
     for (int z = std::max(0, iz - 1); z <= std::min(g.nz - 1, iz + 1); ++z)
         for (int y = std::max(0, iy - 1); y <= std::min(g.ny - 1, iy + 1); ++y) {
-            const int k0 = ws.cellStart[g.index(x0, y, z)];
-            const int k1 = ws.cellStart[g.index(x1, y, z) + 1];
-            if (hits.size() < static_cast<size_t>(k1 - k0)) hits.resize(k1 - k0);
-            int* __restrict hit = hits.data();
-            int found = 0;
-            for (int k = k0; k < k1; ++k) {
-                const double dx = cx[k] - xi, dy = cy[k] - yi, dz = cz[k] - zi;
-                const double range = ri + cr[k] + skin;
-                const bool near = (dx * dx + dy * dy) + dz * dz < range * range;
-                hit[found] = k;
-                found += static_cast<int>(near) & static_cast<int>(cid[k] > idi);
-            }
-            for (int h = 0; h < found; ++h) visit(ws.cellParticles[hit[h]]);
+            runBegin[runs] = ws.cellStart[g.index(x0, y, z)];
+            runEnd[runs] = ws.cellStart[g.index(x1, y, z) + 1];
+            room += (runEnd[runs] - runBegin[runs] + kNeighborLanes - 1) / kNeighborLanes *
+                    kNeighborLanes;
+            ++runs;
         }
+    if (hits.size() < room) hits.resize(room);
+    const int found = findNearCandidates(candidates, query, runBegin, runEnd, runs, hits.data());
+    for (int h = 0; h < found; ++h) visit(ws.cellParticles[hits[h]]);
 }
 
 }  // namespace

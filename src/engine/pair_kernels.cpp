@@ -25,6 +25,10 @@ namespace tabletsim {
 #include "engine/wall_kernel_body.inc"
 #undef WALL_KERNEL_NAME
 
+#define NEIGHBOR_KERNEL_NAME findNearCandidatesGeneric
+#include "engine/neighbor_kernel_body.inc"
+#undef NEIGHBOR_KERNEL_NAME
+
 #define DRIFT_KERNEL_NAME kickAndDriftGeneric
 #define KICK_KERNEL_NAME kickVelocitiesGeneric
 #include "engine/motion_kernel_body.inc"
@@ -43,6 +47,10 @@ int evaluateWallContactsAvx2(const WallKernelInput& in, WallKernelOutput& out, i
 double kickAndDriftAvx2(const MotionArrays& a, double half, double dt, int begin, int end);
 double kickAndDriftAvx512(const MotionArrays& a, double half, double dt, int begin, int end);
 double kickVelocitiesAvx2(const MotionArrays& a, double kick, int begin, int end);
+int findNearCandidatesAvx2(const NeighborCandidates& c, const NeighborQuery& q, const int* runBegin,
+                           const int* runEnd, int runs, int* hit);
+int findNearCandidatesAvx512(const NeighborCandidates& c, const NeighborQuery& q,
+                             const int* runBegin, const int* runEnd, int runs, int* hit);
 double kickVelocitiesAvx512(const MotionArrays& a, double kick, int begin, int end);
 int evaluateWallContactsAvx512(const WallKernelInput& in, WallKernelOutput& out, int begin,
                                int end);
@@ -201,6 +209,25 @@ double kickVelocities(KernelIsa isa, const MotionArrays& a, double kick, int beg
 
 double kickVelocities(const MotionArrays& a, double kick, int begin, int end) {
     return kickVelocities(widestKernelIsa(), a, kick, begin, end);
+}
+
+int findNearCandidates(KernelIsa isa, const NeighborCandidates& c, const NeighborQuery& q,
+                       const int* runBegin, const int* runEnd, int runs, int* hit) {
+    switch (isa) {
+#if defined(__x86_64__)
+        case KernelIsa::kAvx512:
+            return findNearCandidatesAvx512(c, q, runBegin, runEnd, runs, hit);
+        case KernelIsa::kAvx2:
+            return findNearCandidatesAvx2(c, q, runBegin, runEnd, runs, hit);
+#endif
+        default:
+            return findNearCandidatesGeneric(c, q, runBegin, runEnd, runs, hit);
+    }
+}
+
+int findNearCandidates(const NeighborCandidates& c, const NeighborQuery& q, const int* runBegin,
+                       const int* runEnd, int runs, int* hit) {
+    return findNearCandidates(widestKernelIsa(), c, q, runBegin, runEnd, runs, hit);
 }
 
 }  // namespace tabletsim

@@ -1,8 +1,10 @@
 // engine/pair_kernels.h — the contact forces of one step as loops over arrays, so the compiler
 // evaluates several contacts at once in vector lanes: bonded pairs (MODEL.md §3–4), unbonded
-// pairs and particle–wall contacts (§2–3), all with plastic unloading.
+// pairs and particle–wall contacts (§2–3), all with plastic unloading; and the step's motion and
+// the neighbour search's distance test, in lanes the same way.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 namespace tabletsim {
@@ -19,6 +21,25 @@ struct PairArrays {
     const double* mass;      ///< [kg]
     const double* history;   ///< ξ [m] and δ_max [m], 4 per pair
 };
+
+/// The neighbour search's copies of the particles in cell order (engine.cpp's grid), followed by
+/// kNeighborLanes − 1 entries of padding, which a kernel reads but never reports.
+struct NeighborCandidates {
+    const double* x;         ///< [m]
+    const double* y;         ///< [m]
+    const double* z;         ///< [m]
+    const double* radius;    ///< [m]
+    const std::int32_t* id;  ///< ParticleId (core/vec.h)
+};
+
+/// The particle whose neighbours are sought: its centre [m], radius [m] and id, and the skin [m].
+struct NeighborQuery {
+    double x, y, z, radius, skin;
+    std::int32_t id;
+};
+
+/// Candidates a neighbour kernel tests at a time.
+inline constexpr int kNeighborLanes = 8;
 
 /// A memo of exp(a·δ_max) per wall entry, one (argument, value) each: a contact on its unloading
 /// line keeps δ_max, so Eq. 1's second exponential repeats step after step. Keyed by the exact
@@ -167,6 +188,17 @@ int evaluateWallContacts(const WallKernelInput& in, WallKernelOutput& out, int b
 /// The same with a chosen variant, which must be available.
 int evaluateWallContacts(KernelIsa isa, const WallKernelInput& in, WallKernelOutput& out, int begin,
                          int end);
+
+/// Writes to hit, in order, the candidates k of the runs [runBegin[r], runEnd[r]) of c within
+/// R_q + R_k + skin of q (|x_k − x_q|² < (R_q + R_k + skin)², the squared norm summed as Eigen's
+/// squaredNorm sums it) whose id is above q's, with the widest variant, and returns how many.
+/// hit holds, for each run, its length rounded up to whole kNeighborLanes. Every variant finds
+/// the same (tests/unit/test_neighbors.cpp).
+int findNearCandidates(const NeighborCandidates& c, const NeighborQuery& q, const int* runBegin,
+                       const int* runEnd, int runs, int* hit);
+/// The same with a chosen variant, which must be available.
+int findNearCandidates(KernelIsa isa, const NeighborCandidates& c, const NeighborQuery& q,
+                       const int* runBegin, const int* runEnd, int runs, int* hit);
 
 /// Velocity Verlet's first half-kick and drift of particles [begin, end) with the widest variant:
 /// v += (h·F)/m and ω += (h·T)/I with h = Δt/2, then x += Δt·v, each as step()'s Eigen

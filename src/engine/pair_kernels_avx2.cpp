@@ -26,6 +26,10 @@ namespace tabletsim {
 #undef WALL_KERNEL_NAME
 #undef WALL_KERNEL_GLIBC_EXP
 
+#define NEIGHBOR_KERNEL_NAME findNearCandidatesAvx2
+#include "engine/neighbor_kernel_body.inc"
+#undef NEIGHBOR_KERNEL_NAME
+
 #define DRIFT_KERNEL_NAME kickAndDriftAvx2
 #define KICK_KERNEL_NAME kickVelocitiesAvx2
 #include "engine/motion_kernel_body.inc"

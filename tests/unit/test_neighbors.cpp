@@ -1,10 +1,13 @@
 // tests/unit/test_neighbors.cpp — the neighbor list finds exactly the brute-force pair and contact
-// sets.
+// sets, and every variant of the neighbour kernel the scalar test's candidates.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
+#include <vector>
 
 #include "core/rng.h"
+#include "engine/pair_kernels.h"
 #include "support/scenes.h"
 
 using namespace tabletsim;
@@ -163,4 +166,74 @@ TEST(Neighbors, ADueResortIsSkippedWhereStorageIsAlreadyLocal) {
     EXPECT_EQ(ws.resorts, 1) << "only the first re-sort brings partners nearer";
     EXPECT_EQ(s.particles.id, idsAfterFirst) << "skipped re-sorts keep the storage order";
     EXPECT_GT(s.pairs.size(), 1000);
+}
+
+// The neighbour kernel (engine/neighbor_kernel_body.inc) against the scalar test it replaced,
+// in every variant this processor runs: runs of every length around the vector width (the last
+// one ending at the copies' end, where only the padding follows), ids above and below the
+// query's, and candidates on the edge of the range, an ulp inside and outside, where summing the
+// range in another order would flip the answer.
+TEST(Neighbors, EveryVariantOfTheNeighborKernelFindsTheScalarTestsCandidates) {
+    Rng rng(17);
+    const NeighborQuery q{0.0, 0.0, 0.0, 0.43e-3, 0.1e-3, 500};  // (at the origin: see below)
+    // Runs of 0 … 17 candidates, three times over, in order, with 3 candidates between runs
+    // that are never to be reported; the last run ends at the copies' end.
+    std::vector<int> runBegin, runEnd;
+    int n = 0;
+    for (int round = 0; round < 3; ++round)
+        for (int length = 0; length <= 17; ++length) {
+            n += 3;
+            runBegin.push_back(n);
+            runEnd.push_back(n + length);
+            n += length;
+        }
+    std::vector<double> x(n + kNeighborLanes - 1, 0.0), y = x, z = x, r = x;
+    std::vector<std::int32_t> id(n + kNeighborLanes - 1, 0);
+    for (int k = 0; k < n; ++k) {
+        r[k] = rng.uniform(0.355e-3, 0.5e-3);
+        id[k] = static_cast<std::int32_t>(rng.uniform(250.0, 1000.0));  // (a third below q's)
+        const double range = q.radius + r[k] + q.skin;
+        if (k % 2 == 0) {
+            // On an axis, within an ulp of the range either side: the squared distance is d·d
+            // rounded once, so the answer turns on the range's own last bits.
+            double d = range;
+            const int ulps = static_cast<int>(std::floor(rng.uniform(-1.0, 2.0)));  // −1, 0, 1
+            if (ulps != 0) d = std::nextafter(d, ulps > 0 ? 1.0 : 0.0);
+            const int axis = k / 2 % 3;
+            const double sign = k / 6 % 2 == 0 ? 1.0 : -1.0;
+            (axis == 0 ? x : axis == 1 ? y : z)[k] = sign * d;
+        } else {  // anywhere up to 1.5 times the range
+            const Vec3 u =
+                Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+            const double d = range * rng.uniform(0.0, 1.5);
+            x[k] = d * u.x();
+            y[k] = d * u.y();
+            z[k] = d * u.z();
+        }
+    }
+    auto scalarTest = [&](int k) {
+        const double dx = x[k] - q.x, dy = y[k] - q.y, dz = z[k] - q.z;
+        const double range = q.radius + r[k] + q.skin;
+        return (dx * dx + dy * dy) + dz * dz < range * range && id[k] > q.id;
+    };
+    std::vector<int> expected;
+    for (size_t k = 0; k < runBegin.size(); ++k)
+        for (int c = runBegin[k]; c < runEnd[k]; ++c)
+            if (scalarTest(c)) expected.push_back(c);
+    ASSERT_GT(expected.size(), 20u);
+    int onTheEdge = 0;  // expected candidates within an ulp of the range
+    for (int c : expected) onTheEdge += c % 2 == 0;
+    ASSERT_GT(onTheEdge, 3);
+    const NeighborCandidates candidates{x.data(), y.data(), z.data(), r.data(), id.data()};
+    int variants = 0;
+    for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+        if (!kernelIsaAvailable(isa)) continue;
+        ++variants;
+        std::vector<int> hits(n + kNeighborLanes * runBegin.size(), -1);
+        const int found = findNearCandidates(isa, candidates, q, runBegin.data(), runEnd.data(),
+                                             static_cast<int>(runBegin.size()), hits.data());
+        hits.resize(found);
+        EXPECT_EQ(hits, expected) << "variant " << static_cast<int>(isa);
+    }
+    EXPECT_GE(variants, 1);
 }
