@@ -935,10 +935,13 @@ template <class PairAt, class LeftOut>
 static void batchAndEvaluate(const PairList& pl, const ContactKernelInput& contact,
                              const BondedKernelInput& bonded, int count, PairAt pairAt,
                              LeftOut leftOut, Workspace::PairBlock& block) {
-    int nContact = 0, nBonded = 0;
+    int nContact = 0, nBonded = 0, nLeftOut = 0;
     for (int q = 0; q < count; ++q) {
         const int c = pairAt(q);
-        if (leftOut(c)) continue;
+        if (leftOut(c)) {
+            block.leftOutPairs[nLeftOut++] = c;
+            continue;
+        }
         if (pl.bond[c] < 0)
             block.contactPairs[nContact++] = c;
         else
@@ -946,6 +949,7 @@ static void batchAndEvaluate(const PairList& pl, const ContactKernelInput& conta
     }
     block.contactCount = nContact;
     block.bondedCount = nBonded;
+    block.leftOutCount = nLeftOut;
     runPairKernels(contact, bonded, block);
 }
 
@@ -975,38 +979,60 @@ static void evaluatePairList(const PairList& pl, const ContactKernelInput& conta
         block);
 }
 
+/// The histories of a block of unbonded pairs as the scatter leaves them: a fresh history and the
+/// touching flag for every pair, then ξ and δ_max from the kernel for the touching ones. Neither
+/// loop branches on whether a pair touches (close to a coin toss in a dense bed: a select
+/// between the two results compiled to a branch, which mispredicted).
+static void storeUnbondedHistories(const Workspace::PairBlock& block, PairList& pl, Workspace& ws) {
+    const ContactKernelOutput& o = block.contact;
+    double* __restrict history = reinterpret_cast<double*>(pl.history.data());
+    std::uint8_t* __restrict touchingOut = ws.pairTouching.data();
+    const int* __restrict pairs = block.contactPairs.data();
+    const double* __restrict touching = o.touching.data();
+    for (int e = 0; e < block.contactCount; ++e) {
+        const int c = pairs[e];
+        history[4 * c] = history[4 * c + 1] = history[4 * c + 2] = history[4 * c + 3] = 0.0;
+        touchingOut[c] = static_cast<std::uint8_t>(touching[e] != 0.0);
+    }
+    const int* __restrict touchingPair = o.touchingPair.data();
+    const double* __restrict xi0 = o.xi0.data();
+    const double* __restrict xi1 = o.xi1.data();
+    const double* __restrict xi2 = o.xi2.data();
+    const double* __restrict maxOverlap = o.maxOverlap.data();
+    for (int k = 0; k < block.touchingCount; ++k) {
+        const int c = touchingPair[k];
+        history[4 * c] = xi0[k];
+        history[4 * c + 1] = xi1[k];
+        history[4 * c + 2] = xi2[k];
+        history[4 * c + 3] = maxOverlap[k];
+    }
+}
+
 /// The block's unbonded pairs' results stored as the pair loop stores them with the per-pair
 /// buffers: ξ and δ_max into the history, the force and n × F_t into the buffers, the touching
-/// flag; an apart pair gets a fresh history and zero force. Branch-free: an apart pair copies the
-/// zero entry put after the kernel's touching pairs (whether a listed pair touches is close to a
-/// coin toss in a dense bed, which a branch would mispredict).
-static void storeUnbondedResults(Workspace::PairBlock& block, PairList& pl, Workspace& ws) {
-    ContactKernelOutput& o = block.contact;
-    const int zero = block.touchingCount;
-    for (std::vector<double>* v :
-         {&o.xi0, &o.xi1, &o.xi2, &o.maxOverlap, &o.fx, &o.fy, &o.fz, &o.ax, &o.ay, &o.az})
-        (*v)[zero] = 0.0;
-    double* __restrict history = reinterpret_cast<double*>(pl.history.data());
+/// flag; an apart pair gets a fresh history and zero force. Every pair's history and force are
+/// first zeroed, then the touching pairs' results written (storeUnbondedHistories does the same
+/// without the buffers): no loop branches on whether a pair touches.
+static void storeUnbondedResults(const Workspace::PairBlock& block, PairList& pl, Workspace& ws) {
+    storeUnbondedHistories(block, pl, ws);
+    const ContactKernelOutput& o = block.contact;
     double* __restrict force = ws.pairForce.data();
     double* __restrict axis = ws.pairTorqueAxis.data();
-    std::uint8_t* __restrict touchingOut = ws.pairTouching.data();
-    int next = 0;  // the next touching pair's result
+    const int* __restrict pairs = block.contactPairs.data();
     for (int e = 0; e < block.contactCount; ++e) {
-        const int c = block.contactPairs[e];
-        const int touching = o.touching[e] != 0.0;
-        const int k = touching ? next : zero;
-        next += touching;
-        history[4 * c] = o.xi0[k];
-        history[4 * c + 1] = o.xi1[k];
-        history[4 * c + 2] = o.xi2[k];
-        history[4 * c + 3] = o.maxOverlap[k];
+        const int c = pairs[e];
+        force[3 * c] = force[3 * c + 1] = force[3 * c + 2] = 0.0;
+        axis[3 * c] = axis[3 * c + 1] = axis[3 * c + 2] = 0.0;
+    }
+    const int* __restrict touchingPair = o.touchingPair.data();
+    for (int k = 0; k < block.touchingCount; ++k) {
+        const int c = touchingPair[k];
         force[3 * c] = o.fx[k];
         force[3 * c + 1] = o.fy[k];
         force[3 * c + 2] = o.fz[k];
         axis[3 * c] = o.ax[k];
         axis[3 * c + 1] = o.ay[k];
         axis[3 * c + 2] = o.az[k];
-        touchingOut[c] = static_cast<std::uint8_t>(touching);
     }
 }
 
@@ -1143,7 +1169,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         for (Workspace::PairBlock& block : ws.pairBlocksPerThread) {
             block.contactPairs.resize(kPairBlock);
             block.bondedPairs.resize(kPairBlock);
-            block.contact.resize(kPairBlock + 1);  // (+1: storeUnbondedResults' zero entry)
+            block.leftOutPairs.resize(kPairBlock);
+            block.contact.resize(kPairBlock);
             block.bonded.resize(kPairBlock);
         }
     }
@@ -1283,6 +1310,16 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         auto pairLoop = [&](auto crossingTag) {
             constexpr bool kCrossing = decltype(crossingTag)::value;
             RowSums row;  // the scatter's sums for the row's particle
+            // A crossing pair c: evaluated by its partner's thread, which added it to the
+            // partner's sums; its result goes into the row's.
+            const auto addCrossingPair = [&](int c) {
+                const Workspace::CrossingResult& x = takeCrossingResult(pl.second[c]);
+                if (!x.touching) return;
+                if (row.owner != pl.first[c]) row.moveTo(pl.first[c], p, ws.coordination);
+                row.force += x.force;
+                row.torqueAxis += x.torqueAxis;
+                ++row.contacts;
+            };
             // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
             // lanes, and the loop takes each result in pair order where it would have called
             // contactForce or bondedPairForce (with the per-pair buffers, the bonded ones only: the
@@ -1298,6 +1335,39 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     limit.addMinimum(block->contact.minMassPerStiffness);
                     limit.addMinimum(block->bonded.minMassPerStiffness);
                 }
+                // A block without bonded pairs, with the scatter: its histories stored without a
+                // branch (storeUnbondedHistories), then the touching pairs' results alone, in pair
+                // order, with the block's crossing pairs merged in where they fall. (Whether a
+                // listed pair touches is close to a coin toss in a dense bed; the loop below, over
+                // every pair, mispredicts it.)
+                if (block && scatter && kAdvanceHistory && block->bondedCount == 0) {
+                    storeUnbondedHistories(*block, pl, ws);
+                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
+                    const ContactKernelOutput& o = block->contact;
+                    int nextCrossing = 0;  // the block's next crossing pair (leftOutPairs)
+                    const auto addCrossingPairsBefore = [&](int cLimit) {
+                        while (nextCrossing < block->leftOutCount &&
+                               block->leftOutPairs[nextCrossing] < cLimit)
+                            addCrossingPair(block->leftOutPairs[nextCrossing++]);
+                    };
+                    for (int k = 0; k < block->touchingCount; ++k) {
+                        const int c = o.touchingPair[k];
+                        if constexpr (kCrossing) addCrossingPairsBefore(c);
+                        const int i = pl.first[c], j = pl.second[c];
+                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
+                        const Vec3 force(o.fx[k], o.fy[k], o.fz[k]);
+                        const Vec3 torqueAxis(o.ax[k], o.ay[k], o.az[k]);
+                        row.force += force;
+                        p.force.col(j) -= force;
+                        row.torqueAxis += torqueAxis;
+                        p.torque.col(j) += torqueAxis;
+                        ++row.contacts;
+                        ++ws.coordination[j];
+                    }
+                    if constexpr (kCrossing) addCrossingPairsBefore(c1);
+                    row.moveTo(-1, p, ws.coordination);
+                    continue;
+                }
                 const bool bondedOnly = block && storesUnbondedApart;
                 if (bondedOnly) {
                     storeUnbondedResults(*block, pl, ws);
@@ -1312,12 +1382,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     const int i = pl.first[c], j = pl.second[c];
                     // A crossing pair: evaluated by j's thread, which added it to j's sums.
                     if (kCrossing && j >= crossingFrom) {
-                        const Workspace::CrossingResult& x = takeCrossingResult(j);
-                        if (!x.touching) continue;
-                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
-                        row.force += x.force;
-                        row.torqueAxis += x.torqueAxis;
-                        ++row.contacts;
+                        addCrossingPair(c);
                         continue;
                     }
                     const int bond = pl.bond[c];

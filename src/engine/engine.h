@@ -113,7 +113,10 @@ struct Workspace {
     struct PairBlock {
         std::vector<int> contactPairs, bondedPairs;
         int contactCount = 0, bondedCount = 0;  ///< entries of each kind
-        int touchingCount = 0;                  ///< of the unbonded entries, those touching
+        /// The block's pairs left out of both batches (a team's crossing pairs), in pair order.
+        std::vector<int> leftOutPairs;
+        int leftOutCount = 0;
+        int touchingCount = 0;  ///< of the unbonded entries, those touching
         ContactKernelOutput contact;
         BondedKernelOutput bonded;
     };
