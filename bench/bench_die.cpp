@@ -163,8 +163,14 @@ int makeBed(int n, const std::string& out, std::uint64_t seed) {
     return 0;
 }
 
+/// This process's peak resident set [KB].
 long peakRssKb() {
-    rusage u{};
+    // VmHWM starts afresh at exec; getrusage's ru_maxrss keeps the forking parent's peak where
+    // that was larger (bench/compare_peers.py's Python, ~15 MB, above a 616-pellet run's 5 MB).
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);)
+        if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+    rusage u{};  // (no procfs)
     getrusage(RUSAGE_SELF, &u);
     return u.ru_maxrss;
 }
