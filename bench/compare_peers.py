@@ -12,9 +12,11 @@ through sudo).
   bench/compare_peers.py [--build build] [--out build/bench_compare] [--sizes 616,20000,200000]
                          [--threads 1,2] [--repeat 3]
 
-Each timing is the best of --repeat rounds, each round running every code once (this machine's
-speed drifts by tens of per cent within minutes, so a slow stretch falls on all codes alike);
-N ≥ 100000 runs one round. compare.json keeps every run's rate besides the best.
+Each timing is the best of --repeat rounds, each round running every code on every thread count
+once (this machine's speed drifts by tens of per cent within minutes, so a slow stretch falls on
+all codes and thread counts alike); N ≥ 100000 runs one round. After an N's rows, one line per
+further thread count gives each code's speed-up over the first count, from the same rounds.
+compare.json keeps every run's rate besides the best.
 """
 import argparse
 import json
@@ -144,65 +146,84 @@ def main():
         common = {"bed": bed, "dieR": head["die_radius"], "top": head["top"], "travel": travel,
                   "steps": steps, "dt": DT, "skin": SKIN, "damp": damp,
                   "thermo": max(1, steps // 20)}
-        for threads in [int(x) for x in args.threads.split(",")]:
-            r = {"N": n, "threads": threads, "steps": steps, "travel_m": travel,
-                 "peak_punch_speed_m_s": peak_speed}
-            repeat = args.repeat if n < 100000 else 1
+        thread_counts = [int(x) for x in args.threads.split(",")]
+        repeat = args.repeat if n < 100000 else 1
 
-            def ours(law):
-                res = subprocess.run([bench_die, "run", bed, "--law", law, "--steps", str(steps),
-                                      "--dt", str(DT), "--travel", str(travel), "--threads",
-                                      str(threads)], check=True, capture_output=True, text=True)
-                return json.loads(res.stdout)
+        def ours(law, threads):
+            res = subprocess.run([bench_die, "run", bed, "--law", law, "--steps", str(steps),
+                                  "--dt", str(DT), "--travel", str(travel), "--threads",
+                                  str(threads)], check=True, capture_output=True, text=True)
+            return json.loads(res.stdout)
 
-            def best(runs, faster):
-                return max(runs, key=faster)
+        def best(runs, faster):
+            return max(runs, key=faster)
 
-            # Round by round, every code once per round: a slow stretch of the machine (its speed
-            # drifts by tens of per cent within minutes) then falls on all of them alike.
-            runs = {"tabletsim_linear": [], "tabletsim_eq1": [], "liggghts": [], "lammps": []}
-            for _ in range(repeat):
+        # Round by round, every code on every thread count once per round: a slow stretch of the
+        # machine (its speed drifts by tens of per cent within minutes) then falls on all of them
+        # alike, and on one thread as on two, so the two-over-one ratios compare like with like.
+        codes = ("tabletsim_linear", "tabletsim_eq1", "liggghts", "lammps")
+        runs = {threads: {code: [] for code in codes} for threads in thread_counts}
+        for _ in range(repeat):
+            for threads in thread_counts:
                 for law in ("linear", "eq1"):
-                    runs["tabletsim_" + law].append(ours(law))
-                runs["liggghts"].append(run_peer(
+                    runs[threads]["tabletsim_" + law].append(ours(law, threads))
+                runs[threads]["liggghts"].append(run_peer(
                     "liggghts", os.path.join(ROOT, "bench/peers/die_liggghts.in"),
                     dict(common, punch=stl), threads,
                     os.path.join(out, "liggghts_%d_%d.log" % (n, threads))))
-                runs["lammps"].append(run_peer(
+                runs[threads]["lammps"].append(run_peer(
                     "lmp", os.path.join(ROOT, "bench/peers/die_lammps.in"), common, threads,
                     os.path.join(out, "lammps_%d_%d.log" % (n, threads))))
-            ps = n * steps
+        ps = n * steps
+        rates = {}  # (threads, code) -> best particle-steps/s
+        row_of = {}  # threads -> this N's row
+        for threads in thread_counts:
+            r = {"N": n, "threads": threads, "steps": steps, "travel_m": travel,
+                 "peak_punch_speed_m_s": peak_speed}
             for law in ("linear", "eq1"):
-                r["tabletsim_" + law] = best(runs["tabletsim_" + law],
+                r["tabletsim_" + law] = best(runs[threads]["tabletsim_" + law],
                                              lambda x: x["particle_steps_per_s"])
             for peer in ("liggghts", "lammps"):
-                r[peer] = best(runs[peer], lambda x: -x["loop_s"])
+                r[peer] = best(runs[threads][peer], lambda x: -x["loop_s"])
             # Every run's rate, in run order, to show the spread behind the best.
             r["runs_particle_steps_per_s"] = {
                 code: [x["particle_steps_per_s"] if "particle_steps_per_s" in x
                        else ps / x["loop_s"] for x in results]
-                for code, results in runs.items()}
+                for code, results in runs[threads].items()}
             r["repeat"] = repeat
-            ours = r["tabletsim_linear"]["particle_steps_per_s"]
+            ours_rate = r["tabletsim_linear"]["particle_steps_per_s"]
             eq1 = r["tabletsim_eq1"]["particle_steps_per_s"]
             lig = ps / r["liggghts"]["loop_s"]
             lmp = ps / r["lammps"]["loop_s"]
-            best = max(lig, lmp)
+            rates.update({(threads, "tabletsim_linear"): ours_rate,
+                          (threads, "tabletsim_eq1"): eq1,
+                          (threads, "liggghts"): lig, (threads, "lammps"): lmp})
+            top = max(lig, lmp)
             # The presses must load the bed (10 × its weight) and agree with each other.
             f_ours = r["tabletsim_linear"]["upper_force_max_N"]
             weight = n * MEAN_MASS * 9.81
             agree = f_ours > 10 * weight and all(
                 abs(r[p]["upper_force_max_N"] - f_ours) <= FORCE_TOLERANCE * f_ours
                 for p in ("liggghts", "lammps"))
-            r.update(ratio_linear=ours / best, ratio_eq1=eq1 / best, forces_agree=agree)
+            r.update(ratio_linear=ours_rate / top, ratio_eq1=eq1 / top, forces_agree=agree)
             rows.append(r)
+            row_of[threads] = r
             print("N=%-7d threads=%d steps=%-6d tabletsim %.3g (Eq.1 %.3g)  LIGGGHTS %.3g  "
                   "LAMMPS %.3g particle-steps/s  ratio %.2f (Eq.1 %.2f)  max punch force "
                   "%.4g / %.4g / %.4g N %s  peak RSS %.0f B/particle"
-                  % (n, threads, steps, ours, eq1, lig, lmp, ours / best, eq1 / best, f_ours,
-                     r["liggghts"]["upper_force_max_N"], r["lammps"]["upper_force_max_N"],
-                     "agree" if agree else "DISAGREE",
+                  % (n, threads, steps, ours_rate, eq1, lig, lmp, ours_rate / top, eq1 / top,
+                     f_ours, r["liggghts"]["upper_force_max_N"],
+                     r["lammps"]["upper_force_max_N"], "agree" if agree else "DISAGREE",
                      1024.0 * r["tabletsim_linear"]["peak_rss_kb"] / n), flush=True)
+        # Each code's speed-up over its own rate on the first thread count, from the same rounds.
+        for threads in thread_counts[1:]:
+            base = thread_counts[0]
+            speedup = {code: rates[(threads, code)] / rates[(base, code)] for code in codes}
+            row_of[threads]["speedup_over_%d_threads" % base] = speedup
+            print("N=%-7d %d threads over %d: tabletsim %.2fx (Eq.1 %.2fx)  LIGGGHTS %.2fx  "
+                  "LAMMPS %.2fx" % (n, threads, base, speedup["tabletsim_linear"],
+                                    speedup["tabletsim_eq1"], speedup["liggghts"],
+                                    speedup["lammps"]), flush=True)
     with open(os.path.join(out, "compare.json"), "w") as f:
         json.dump(rows, f, indent=1)
     print("results: %s/compare.json" % out)
