@@ -16,7 +16,11 @@ Each timing is the best of --repeat rounds, each round running every code on eve
 once (this machine's speed drifts by tens of per cent within minutes, so a slow stretch falls on
 all codes and thread counts alike); N ≥ 100000 runs one round. After an N's rows, one line per
 further thread count gives each code's speed-up over the first count, from the same rounds.
-compare.json keeps every run's rate besides the best.
+Each round also runs one one-thread tabletsim pinned to each core of the largest team at once:
+the sum of their rates is what the cores can give together, and the line after the rows says
+what share of it tabletsim's team reaches (one thread's rate, and so the speed-up, depends on
+which core it lands on where the cores' speeds differ). compare.json keeps every run's rate
+besides the best.
 """
 import argparse
 import json
@@ -158,12 +162,37 @@ def main():
         def best(runs, faster):
             return max(runs, key=faster)
 
+        def ours_on_each_core(cores):
+            """One one-thread run pinned to each of `cores`, all at once: each core's own rate
+            while the others are busy too, which is what a team of len(cores) threads can use."""
+            procs = [subprocess.Popen(
+                [bench_die, "run", bed, "--law", "linear", "--steps", str(steps), "--dt",
+                 str(DT), "--travel", str(travel), "--threads", "1"],
+                stdout=subprocess.PIPE, text=True,
+                preexec_fn=lambda c=c: os.sched_setaffinity(0, {c})) for c in cores]
+            rates = []
+            for proc in procs:
+                stdout, _ = proc.communicate()
+                if proc.returncode != 0:
+                    raise RuntimeError("bench_die pinned to one core failed (exit %d)"
+                                       % proc.returncode)
+                rates.append(json.loads(stdout)["particle_steps_per_s"])
+            return rates
+
         # Round by round, every code on every thread count once per round: a slow stretch of the
         # machine (its speed drifts by tens of per cent within minutes) then falls on all of them
         # alike, and on one thread as on two, so the two-over-one ratios compare like with like.
         codes = ("tabletsim_linear", "tabletsim_eq1", "liggghts", "lammps")
         runs = {threads: {code: [] for code in codes} for threads in thread_counts}
+        # The cores of a team of the largest thread count, where the machine has them: their
+        # rates side by side bound what that team can reach (this machine's two cores have run
+        # up to 50 % apart, so one thread's rate depends on the core it lands on).
+        team_cores = sorted(os.sched_getaffinity(0))[:max(thread_counts)]
+        measure_cores = max(thread_counts) > 1 and len(team_cores) == max(thread_counts)
+        core_rounds = []  # each round's per-core rates
         for _ in range(repeat):
+            if measure_cores:
+                core_rounds.append(ours_on_each_core(team_cores))
             for threads in thread_counts:
                 for law in ("linear", "eq1"):
                     runs[threads]["tabletsim_" + law].append(ours(law, threads))
@@ -215,6 +244,19 @@ def main():
                      f_ours, r["liggghts"]["upper_force_max_N"],
                      r["lammps"]["upper_force_max_N"], "agree" if agree else "DISAGREE",
                      1024.0 * r["tabletsim_linear"]["peak_rss_kb"] / n), flush=True)
+        if measure_cores:
+            # The round whose cores together ran fastest, against the team on all of them.
+            cores = max(core_rounds, key=sum)
+            team = max(thread_counts)
+            share = rates[(team, "tabletsim_linear")] / sum(cores)
+            row_of[team]["one_thread_per_core_particle_steps_per_s"] = cores
+            row_of[team]["per_core_runs_particle_steps_per_s"] = core_rounds
+            row_of[team]["team_share_of_cores"] = share
+            print("N=%-7d one thread pinned to each of cores %s at once: %s particle-steps/s, "
+                  "sum %.3g (fastest over slowest core %.2f); tabletsim on %d threads reaches "
+                  "%.2f of the sum" % (n, ",".join(map(str, team_cores)),
+                                       " + ".join("%.3g" % c for c in cores), sum(cores),
+                                       max(cores) / min(cores), team, share), flush=True)
         # Each code's speed-up over its own rate on the first thread count, from the same rounds.
         for threads in thread_counts[1:]:
             base = thread_counts[0]
