@@ -22,6 +22,10 @@ namespace tabletsim {
 /// force pass has its own threshold, Model::teamMinWork.)
 constexpr int kParallelThreshold = 2000;
 
+/// Particles per block of the neighbour search's split between threads (BlockSplit): fine enough
+/// that a share of the 20 000 bed's 157 blocks is within 1 % of the balance.
+constexpr int kSearchBlock = 128;
+
 std::vector<int> indexById(const ParticleStore& particles) {
     ParticleId maxId = -1;
     for (ParticleId id : particles.id) maxId = std::max(maxId, id);
@@ -88,6 +92,24 @@ void moveWalls(std::vector<Wall>& walls, double t, double dt) {
 }
 
 namespace {
+
+/// A thread's range of a loop's blocks, and when it started on them [s] (omp_get_wtime).
+struct BlockRange {
+    int begin, end;
+    double start;
+};
+
+/// Thread t's blocks of a loop of `blocks` in a team of `team` threads: all of them for one
+/// thread, its range of `split` in a team of the split's size, an equal share in a team of another
+/// size.
+BlockRange rangeOfThisThread(const BlockSplit& split, int blocks, int t, int team) {
+    const double start = omp_get_wtime();
+    if (team == 1) return {0, blocks, start};
+    if (static_cast<int>(split.bounds.size()) == team + 1 && split.bounds.back() == blocks)
+        return {split.bounds[t], split.bounds[t + 1], start};
+    return {static_cast<int>(static_cast<std::int64_t>(blocks) * t / team),
+            static_cast<int>(static_cast<std::int64_t>(blocks) * (t + 1) / team), start};
+}
 
 /// Bins particles into cells of edge >= the interaction range; fills ws.cellStart, cellParticles
 /// and the cell-ordered copies cellX/Y/Z, cellRadius and cellId.
@@ -261,25 +283,30 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
     PairList next;
     next.rowStart.assign(n + 1, 0);
     next.rowOwnerId = p.id;
-    // One neighbour search: each thread keeps the sorted rows of its block of particles, then
+    // One neighbour search: each thread keeps the sorted rows of its range of particles, then
     // copies them into place once the row offsets are known. Rows depend on i only, so the list
-    // is the same for any thread count.
+    // is the same for any thread count. The ranges are blocks split by the threads' speeds at the
+    // last rebuild (BlockSplit), as the force pass's loops.
     const int nThreads = omp_get_max_threads();
+    const int blocks = (n + kSearchBlock - 1) / kSearchBlock;
+    ws.searchSplit.rebalance(blocks, nThreads);
     ws.rowsPerThread.resize(nThreads);
     // About as many pairs as last time, plus room to grow without a doubling copy; reserved by the
     // calling thread, so that the rows live in its malloc arena and their memory is reused after
     // the rebuild (another thread's arena keeps it).
     for (int t = 0; t < nThreads; ++t) {
-        const std::int64_t share = static_cast<std::int64_t>(n) * (t + 1) / nThreads -
-                                   static_cast<std::int64_t>(n) * t / nThreads;
+        const BlockRange range = rangeOfThisThread(ws.searchSplit, blocks, t, nThreads);
+        const std::int64_t share =
+            std::min(n, range.end * kSearchBlock) - std::min(n, range.begin * kSearchBlock);
         ws.rowsPerThread[t].value.clear();
         ws.rowsPerThread[t].value.reserve(oldPairs * share / std::max(n, 1) * 9 / 8 + 64);
     }
 #pragma omp parallel num_threads(nThreads)
     {
         const int t = omp_get_thread_num(), team = omp_get_num_threads();
-        const int begin = static_cast<int>(static_cast<std::int64_t>(n) * t / team);
-        const int end = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
+        const BlockRange range = rangeOfThisThread(ws.searchSplit, blocks, t, team);
+        const int begin = std::min(n, range.begin * kSearchBlock);
+        const int end = std::min(n, range.end * kSearchBlock);
         std::vector<std::pair<ParticleId, int>>& rows = ws.rowsPerThread[t].value;  // reserved
         std::vector<int> hits;
         for (int i = begin; i < end; ++i) {
@@ -290,6 +317,7 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
             std::sort(rows.begin() + rowBegin, rows.end());
             next.rowStart[i + 1] = static_cast<int>(rows.size() - rowBegin);
         }
+        const double searchSeconds = omp_get_wtime() - range.start;
 #pragma omp barrier
         // The calling thread allocates, so the list lives in its malloc arena whatever the team.
 #pragma omp masked
@@ -303,6 +331,7 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
             next.bond.assign(nPairs, -1);
         }
 #pragma omp barrier
+        const double copyStart = omp_get_wtime();
         size_t k = 0;
         for (int i = begin; i < end; ++i) {
             const int rowBegin = next.rowStart[i], rowEnd = next.rowStart[i + 1];
@@ -324,6 +353,9 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
                 }
             }
         }
+        // (its own work, not the waits at the barriers)
+        if (team == nThreads)
+            ws.searchSplit.seconds[t] = searchSeconds + omp_get_wtime() - copyStart;
     }
     for (auto& rows : ws.rowsPerThread) std::vector<std::pair<ParticleId, int>>().swap(rows.value);
     // The grid's copies serve the search only (36 B per particle, not held between rebuilds).
@@ -859,24 +891,6 @@ constexpr int kParticleBlock = 512;
 /// Pairs per block of the pair loop: each block's unbonded and bonded pairs go through the vector
 /// kernels together, their results stay in the cache until the loop takes them.
 constexpr int kPairBlock = 512;
-
-/// A thread's range of a loop's blocks, and when it started on them [s] (omp_get_wtime).
-struct BlockRange {
-    int begin, end;
-    double start;
-};
-
-/// Thread t's blocks of a loop of `blocks` in a team of `team` threads: all of them for one
-/// thread, its range of `split` in a team of the split's size, an equal share in a team of another
-/// size.
-BlockRange rangeOfThisThread(const BlockSplit& split, int blocks, int t, int team) {
-    const double start = omp_get_wtime();
-    if (team == 1) return {0, blocks, start};
-    if (static_cast<int>(split.bounds.size()) == team + 1 && split.bounds.back() == blocks)
-        return {split.bounds[t], split.bounds[t + 1], start};
-    return {static_cast<int>(static_cast<std::int64_t>(blocks) * t / team),
-            static_cast<int>(static_cast<std::int64_t>(blocks) * (t + 1) / team), start};
-}
 
 /// Asks for the histories of the next block's pairs [c1, c1 + (c1 − c0)) to be brought into the
 /// cache while this block runs. The kernels gather the touching pairs' histories, about every

@@ -142,8 +142,9 @@ struct Workspace {
     };
     std::vector<CrossingPairs> crossingPerThread;
     std::int64_t crossingPairsEvaluated = 0;  ///< by teams' scatters so far (pair-steps)
-    /// How a team splits the pair blocks, the particle blocks and the drift's (BlockSplit).
-    BlockSplit pairSplit, particleSplit, driftSplit;
+    /// How a team splits the pair blocks, the particle blocks, the drift's and the neighbour
+    /// search's (BlockSplit).
+    BlockSplit pairSplit, particleSplit, driftSplit, searchSplit;
     std::vector<double> driftMaxPerThread;  ///< each thread's largest squared drift [m²]
     /// The wall kernel's input: each wall with its law, the particle of each wall-list entry, and
     /// each thread's results for its block of particles.
