@@ -19,8 +19,8 @@ further thread count gives each code's speed-up over the first count, from the s
 Each round also runs one one-thread tabletsim pinned to each core of the largest team at once:
 the sum of their rates is what the cores can give together, and the line after the rows says
 what share of it tabletsim's team reaches (one thread's rate, and so the speed-up, depends on
-which core it lands on where the cores' speeds differ). compare.json keeps every run's rate
-besides the best.
+which core it lands on where the cores' speeds differ). Every code's one-thread runs of a round
+are kept on that round's fastest core. compare.json keeps every run's rate besides the best.
 """
 import argparse
 import json
@@ -91,12 +91,19 @@ def mpi(threads):
             "-np", str(threads)]
 
 
-def run_peer(exe, script, variables, threads, log):
+def on_cores(cores):
+    """A preexec_fn that keeps the child on `cores` (None: wherever the scheduler puts it)."""
+    if cores is None:
+        return None
+    return lambda: os.sched_setaffinity(0, cores)
+
+
+def run_peer(exe, script, variables, threads, log, cores=None):
     cmd = mpi(threads) + [exe, "-in", script, "-log", "none"]
     for k, v in variables.items():
         cmd += ["-var", k, str(v)]
     start = time.time()
-    out = subprocess.run(cmd, capture_output=True, text=True)
+    out = subprocess.run(cmd, capture_output=True, text=True, preexec_fn=on_cores(cores))
     wall = time.time() - start
     with open(log, "w") as f:
         f.write(" ".join(cmd) + "\n" + out.stdout + out.stderr)
@@ -153,10 +160,11 @@ def main():
         thread_counts = [int(x) for x in args.threads.split(",")]
         repeat = args.repeat if n < 100000 else 1
 
-        def ours(law, threads):
+        def ours(law, threads, cores=None):
             res = subprocess.run([bench_die, "run", bed, "--law", law, "--steps", str(steps),
                                   "--dt", str(DT), "--travel", str(travel), "--threads",
-                                  str(threads)], check=True, capture_output=True, text=True)
+                                  str(threads)], check=True, capture_output=True, text=True,
+                                 preexec_fn=on_cores(cores))
             return json.loads(res.stdout)
 
         def best(runs, faster):
@@ -168,8 +176,7 @@ def main():
             procs = [subprocess.Popen(
                 [bench_die, "run", bed, "--law", "linear", "--steps", str(steps), "--dt",
                  str(DT), "--travel", str(travel), "--threads", "1"],
-                stdout=subprocess.PIPE, text=True,
-                preexec_fn=lambda c=c: os.sched_setaffinity(0, {c})) for c in cores]
+                stdout=subprocess.PIPE, text=True, preexec_fn=on_cores({c})) for c in cores]
             rates = []
             for proc in procs:
                 stdout, _ = proc.communicate()
@@ -190,19 +197,27 @@ def main():
         team_cores = sorted(os.sched_getaffinity(0))[:max(thread_counts)]
         measure_cores = max(thread_counts) > 1 and len(team_cores) == max(thread_counts)
         core_rounds = []  # each round's per-core rates
+        one_thread_cores = []  # the core each round's one-thread runs were kept on
         for _ in range(repeat):
+            # Every code's one-thread runs of the round on the same core, the fastest of the
+            # round's per-core runs: so that they compare like with like, and the speed-ups over
+            # one thread are over the machine's best single core.
+            one_core = None
             if measure_cores:
                 core_rounds.append(ours_on_each_core(team_cores))
+                one_core = {team_cores[core_rounds[-1].index(max(core_rounds[-1]))]}
+                one_thread_cores.append(min(one_core))
             for threads in thread_counts:
+                cores = one_core if threads == 1 else None
                 for law in ("linear", "eq1"):
-                    runs[threads]["tabletsim_" + law].append(ours(law, threads))
+                    runs[threads]["tabletsim_" + law].append(ours(law, threads, cores))
                 runs[threads]["liggghts"].append(run_peer(
                     "liggghts", os.path.join(ROOT, "bench/peers/die_liggghts.in"),
                     dict(common, punch=stl), threads,
-                    os.path.join(out, "liggghts_%d_%d.log" % (n, threads))))
+                    os.path.join(out, "liggghts_%d_%d.log" % (n, threads)), cores))
                 runs[threads]["lammps"].append(run_peer(
                     "lmp", os.path.join(ROOT, "bench/peers/die_lammps.in"), common, threads,
-                    os.path.join(out, "lammps_%d_%d.log" % (n, threads))))
+                    os.path.join(out, "lammps_%d_%d.log" % (n, threads)), cores))
         ps = n * steps
         rates = {}  # (threads, code) -> best particle-steps/s
         row_of = {}  # threads -> this N's row
@@ -252,11 +267,13 @@ def main():
             row_of[team]["one_thread_per_core_particle_steps_per_s"] = cores
             row_of[team]["per_core_runs_particle_steps_per_s"] = core_rounds
             row_of[team]["team_share_of_cores"] = share
+            row_of[thread_counts[0]]["one_thread_core_per_round"] = one_thread_cores
             print("N=%-7d one thread pinned to each of cores %s at once: %s particle-steps/s, "
                   "sum %.3g (fastest over slowest core %.2f); tabletsim on %d threads reaches "
-                  "%.2f of the sum" % (n, ",".join(map(str, team_cores)),
-                                       " + ".join("%.3g" % c for c in cores), sum(cores),
-                                       max(cores) / min(cores), team, share), flush=True)
+                  "%.2f of the sum; one-thread runs on core %s by round"
+                  % (n, ",".join(map(str, team_cores)), " + ".join("%.3g" % c for c in cores),
+                     sum(cores), max(cores) / min(cores), team, share,
+                     ",".join(map(str, one_thread_cores))), flush=True)
         # Each code's speed-up over its own rate on the first thread count, from the same rounds.
         for threads in thread_counts[1:]:
             base = thread_counts[0]
