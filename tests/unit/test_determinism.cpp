@@ -89,6 +89,7 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
         model.sortEveryBuilds = 3;
     }
     const std::int64_t buildsBefore = sim.state().neighborBuilds;
+    BlockSplit searchAtLastBuild;  // the neighbour search's split and times, at the last rebuild
     for (int k = 0; k < steps; ++k) {
         if (reorderMidway && k == steps / 2) {
             // Reverse storage order, then a random-looking interleave: ids stay, storage changes.
@@ -102,13 +103,19 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
                 plantedSeconds(split == Split::kFirstThreadSlow ? 0 : 1);
             sim.workspace().pairSplit.seconds = seconds;
             sim.workspace().particleSplit.seconds = seconds;
+            sim.workspace().searchSplit.seconds = seconds;  // (read at the next rebuild)
         }
+        const std::int64_t buildsNow = sim.state().neighborBuilds;
         step(model, sim.state(), sim.workspace());
+        if (sim.state().neighborBuilds != buildsNow)
+            searchAtLastBuild = sim.workspace().searchSplit;
     }
     omp_set_num_threads(saved);
-    if (split != Split::kMeasured)
-        expectSlowThreadIdle(sim.workspace().pairSplit, split == Split::kFirstThreadSlow ? 0 : 1,
-                             "pair");
+    if (split != Split::kMeasured) {
+        const int slow = split == Split::kFirstThreadSlow ? 0 : 1;
+        expectSlowThreadIdle(sim.workspace().pairSplit, slow, "pair");
+        expectSlowThreadIdle(searchAtLastBuild, slow, "neighbour search");
+    }
     const std::int64_t builds = sim.state().neighborBuilds - buildsBefore;
     if (neighbors == Neighbors::kVerletSorted)
         EXPECT_GE(sim.workspace().resorts, 2) << "the pour's storage should be re-sorted";
@@ -154,7 +161,8 @@ TEST(Determinism, ASimulationSteppedInsideAParallelRegionGivesTheSameState) {
     EXPECT_TRUE(bitwiseEqual(reference, nested));
 }
 
-// A team gives the same state whichever way it splits the pair and particle blocks.
+// A team gives the same state whichever way it splits the pair and particle blocks and the
+// neighbour search's particles.
 TEST(Determinism, TheTeamsSplitOfTheBlocksChangesNothing) {
     const std::vector<double> reference = pour(3, 1, kSteps, false);
     EXPECT_TRUE(bitwiseEqual(
