@@ -8,19 +8,46 @@
 
 using namespace tabletsim;
 
+/// Steps the lattice takes to relax into contact before the timed ones begin.
+constexpr int kRelaxSteps = 300;
+/// The timed steps are steps kRelaxSteps … kRelaxSteps + kWindow − 1 of the bed, whatever N: the
+/// pressed lattice keeps expanding and settling for thousands of steps (at 1000 pellets, 2.4
+/// pairs per pellet after 33 000 steps against 3.0 after 12 000), so a case that runs more
+/// steps because it is faster must not run them on a looser bed. After kWindow steps the bed is
+/// built and relaxed again, off the clock.
+constexpr int kWindow = 200;
+
+/// The bed of n pellets, relaxed by kRelaxSteps steps.
+static void relaxedBed(int n, Model& model, State& s, Workspace& ws) {
+    s = State{};  // (the old state freed first: peak RSS counts one bed)
+    ws = Workspace{};
+    model = Model{};
+    bench::makeDenseBed(n, model, s);
+    initialize(model, s, ws);
+    for (int k = 0; k < kRelaxSteps; ++k) step(model, s, ws);
+}
+
 static void BM_DenseBedStep(benchmark::State& bm) {
     const int n = static_cast<int>(bm.range(0));
     const int threads = static_cast<int>(bm.range(1));
     omp_set_num_threads(threads);
     Model model;
     State s;
-    bench::makeDenseBed(n, model, s);
     Workspace ws;
-    initialize(model, s, ws);
-    for (int k = 0; k < 300; ++k) step(model, s, ws);  // let the lattice relax into contact
+    relaxedBed(n, model, s, ws);
     long touching = 0;
     for (std::uint8_t t : ws.pairTouching) touching += t;
-    for (auto _ : bm) step(model, s, ws);
+    int stepsInWindow = 0;
+    for (auto _ : bm) {
+        if (stepsInWindow == kWindow) {
+            bm.PauseTiming();
+            relaxedBed(n, model, s, ws);
+            stepsInWindow = 0;
+            bm.ResumeTiming();
+        }
+        step(model, s, ws);
+        ++stepsInWindow;
+    }
     bm.counters["particle_steps_per_s"] =
         benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
     bm.counters["contacts_per_particle"] = 2.0 * static_cast<double>(touching) / n;
