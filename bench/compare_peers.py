@@ -267,7 +267,8 @@ def main():
             row_of[team]["one_thread_per_core_particle_steps_per_s"] = cores
             row_of[team]["per_core_runs_particle_steps_per_s"] = core_rounds
             row_of[team]["team_share_of_cores"] = share
-            row_of[thread_counts[0]]["one_thread_core_per_round"] = one_thread_cores
+            if 1 in row_of:
+                row_of[1]["one_thread_core_per_round"] = one_thread_cores
             print("N=%-7d one thread pinned to each of cores %s at once: %s particle-steps/s, "
                   "sum %.3g (fastest over slowest core %.2f); tabletsim on %d threads reaches "
                   "%.2f of the sum; one-thread runs on core %s by round"
