@@ -269,12 +269,13 @@ def main():
             row_of[team]["team_share_of_cores"] = share
             if 1 in row_of:
                 row_of[1]["one_thread_core_per_round"] = one_thread_cores
+            where = ("; one-thread runs on core %s by round" % ",".join(map(str, one_thread_cores))
+                     if 1 in thread_counts else "")
             print("N=%-7d one thread pinned to each of cores %s at once: %s particle-steps/s, "
                   "sum %.3g (fastest over slowest core %.2f); tabletsim on %d threads reaches "
-                  "%.2f of the sum; one-thread runs on core %s by round"
+                  "%.2f of the sum%s"
                   % (n, ",".join(map(str, team_cores)), " + ".join("%.3g" % c for c in cores),
-                     sum(cores), max(cores) / min(cores), team, share,
-                     ",".join(map(str, one_thread_cores))), flush=True)
+                     sum(cores), max(cores) / min(cores), team, share, where), flush=True)
         # Each code's speed-up over its own rate on the first thread count, from the same rounds.
         for threads in thread_counts[1:]:
             base = thread_counts[0]
