@@ -160,11 +160,13 @@ def main():
         thread_counts = [int(x) for x in args.threads.split(",")]
         repeat = args.repeat if n < 100000 else 1
 
+        def die_command(law, threads):
+            return [bench_die, "run", bed, "--law", law, "--steps", str(steps), "--dt", str(DT),
+                    "--travel", str(travel), "--threads", str(threads)]
+
         def ours(law, threads, cores=None):
-            res = subprocess.run([bench_die, "run", bed, "--law", law, "--steps", str(steps),
-                                  "--dt", str(DT), "--travel", str(travel), "--threads",
-                                  str(threads)], check=True, capture_output=True, text=True,
-                                 preexec_fn=on_cores(cores))
+            res = subprocess.run(die_command(law, threads), check=True, capture_output=True,
+                                 text=True, preexec_fn=on_cores(cores))
             return json.loads(res.stdout)
 
         def best(runs, faster):
@@ -173,10 +175,8 @@ def main():
         def ours_on_each_core(cores):
             """One one-thread run pinned to each of `cores`, all at once: each core's own rate
             while the others are busy too, which is what a team of len(cores) threads can use."""
-            procs = [subprocess.Popen(
-                [bench_die, "run", bed, "--law", "linear", "--steps", str(steps), "--dt",
-                 str(DT), "--travel", str(travel), "--threads", "1"],
-                stdout=subprocess.PIPE, text=True, preexec_fn=on_cores({c})) for c in cores]
+            procs = [subprocess.Popen(die_command("linear", 1), stdout=subprocess.PIPE, text=True,
+                                      preexec_fn=on_cores({c})) for c in cores]
             rates = []
             for proc in procs:
                 stdout, _ = proc.communicate()
