@@ -3,11 +3,12 @@
 // IEEE operations, in the same order, as the scalar path does for one unbonded pair (the pair loop
 // in engine.cpp with contactForce, plasticNormalForce of contact_law.h and tangentialForce of
 // friction.h; the law's part in contact_lane.h), so every variant gives the same bits. Passes: the
-// distance (vector lanes), the touching pairs picked out, Eq. 1's exponentials with std::exp's
-// bits (the AVX2 and AVX-512 variants in lanes through glibcExp where it matches libm, otherwise a
-// plain loop calling std::exp as the scalar path does; none for a linear law, A = 0), everything
-// else for the touching pairs (vector lanes, branch-free: each condition is a select). Needs
-// -fno-trapping-math (selects may evaluate both sides) and -ffp-contract=off.
+// pairs' particles copied, the distance (vector lanes), the touching pairs picked out with their
+// histories, Eq. 1's exponentials with std::exp's bits (the AVX2 and AVX-512 variants in lanes
+// through glibcExp where it matches libm, otherwise a plain loop calling std::exp as the scalar
+// path does; none for a linear law, A = 0), everything else for the touching pairs (vector lanes,
+// branch-free: each condition is a select). Needs -fno-trapping-math (selects may evaluate both
+// sides) and -ffp-contract=off.
 int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
     const int* __restrict pairOf = in.pair;
     const int* __restrict first = in.arrays.first;
@@ -39,14 +40,44 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
     double* __restrict maxOverlapOut = out.maxOverlap.data();
     double* __restrict expAt = out.expAt.data();
     double* __restrict expMax = out.expMax.data();
+    int* __restrict iOf = out.firstOf.data();
+    int* __restrict jOf = out.secondOf.data();
+    double* __restrict h0 = out.oldXi0.data();
+    double* __restrict h1 = out.oldXi1.data();
+    double* __restrict h2 = out.oldXi2.data();
+    double* __restrict h3 = out.oldMaxOverlap.data();
     const double a = in.a, A = in.A, dt = in.dt;
     const LaneLaw law{in.k, in.a, in.A, in.B, in.friction};
+    // 0. Each entry's particles i and j, copied by plain loads: the pair arrays are read in
+    // ascending order, which the processor's prefetcher follows (it does not follow gathers).
+    for (int e = 0; e < count; ++e) {
+        const int c = pairOf[e];
+        iOf[e] = first[c];
+        jOf[e] = second[c];
+    }
+    // With in.prefetchAhead: the cache lines that the pair that many places on will gather (its
+    // partner's position, velocity, spin, radius and mass) and, from half as far on, its history,
+    // asked for now. The partners' lines are the gathers that stall in a bed beyond the L3.
+    if (in.prefetchAhead > 0) {
+        const char* historyBytes = reinterpret_cast<const char*>(history);
+        for (int e = 0; e < count; ++e) {
+            const int c = pairOf[e] + in.prefetchAhead;
+            if (c >= in.arrays.pairs) continue;
+            const int j = second[c];
+            __builtin_prefetch(x + 3 * j);
+            __builtin_prefetch(v + 3 * j);
+            __builtin_prefetch(w + 3 * j);
+            __builtin_prefetch(radius + j);
+            __builtin_prefetch(mass + j);
+            __builtin_prefetch(historyBytes +
+                               32 * static_cast<std::size_t>(c - in.prefetchAhead / 2));
+        }
+    }
     // 1. Centre distance; a pair touches while 0 < |d| < S (coincident centres have no normal).
     for (const EntryRange range : wholeVectors(0, count)) {
 #pragma omp simd
         for (int e = range.from; e < range.to; ++e) {
-            const int c = pairOf[e];
-            const int i = first[c], j = second[c];
+            const int i = iOf[e], j = jOf[e];
             const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1],
                          dz = x[3 * j + 2] - x[3 * i + 2];
             const double sumR = radius[i] + radius[j];
@@ -58,10 +89,18 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
             distOut[e] = std::sqrt(dist2);
         }
     }
-    // The touching pairs moved to the front, in order: the next passes work on them alone.
+    // The touching pairs moved to the front, in order, with their histories (read in ascending
+    // order as above): the next passes work on them alone, without gathers of the pair arrays.
     int touching = 0;
     for (int e = 0; e < count; ++e) {
-        touchingPair[touching] = pairOf[e];
+        const int c = pairOf[e];
+        touchingPair[touching] = c;
+        iOf[touching] = iOf[e];
+        jOf[touching] = jOf[e];
+        h0[touching] = history[4 * c];
+        h1[touching] = history[4 * c + 1];
+        h2[touching] = history[4 * c + 2];
+        h3[touching] = history[4 * c + 3];
         sepX[touching] = sepX[e];
         sepY[touching] = sepY[e];
         sepZ[touching] = sepZ[e];
@@ -79,9 +118,8 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
             for (const EntryRange range : wholeVectors(0, touching)) {
 #pragma omp simd reduction(max : beyond)
                 for (int e = range.from; e < range.to; ++e) {
-                    const int c = touchingPair[e];
-                    const double overlap = (radius[first[c]] + radius[second[c]]) - distOut[e];
-                    const double maxOverlap = history[4 * c + 3];
+                    const double overlap = (radius[iOf[e]] + radius[jOf[e]]) - distOut[e];
+                    const double maxOverlap = h3[e];
                     const double ex = glibcExp(a * overlap);
                     expAt[e] = ex;
                     expMax[e] = overlap >= maxOverlap ? ex : glibcExp(a * maxOverlap);
@@ -95,9 +133,8 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
 #endif
         if (!inLanes) {
             for (int e = 0; e < touching; ++e) {
-                const int c = touchingPair[e];
-                const double overlap = (radius[first[c]] + radius[second[c]]) - distOut[e];
-                const double maxOverlap = history[4 * c + 3];
+                const double overlap = (radius[iOf[e]] + radius[jOf[e]]) - distOut[e];
+                const double maxOverlap = h3[e];
                 expAt[e] = std::exp(a * overlap);
                 expMax[e] = overlap >= maxOverlap ? expAt[e] : std::exp(a * maxOverlap);
             }
@@ -111,8 +148,7 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
     for (const EntryRange range : wholeVectors(0, touching)) {
 #pragma omp simd reduction(min : minMassPerStiffness)
         for (int e = range.from; e < range.to; ++e) {
-            const int c = touchingPair[e];
-            const int i = first[c], j = second[c];
+            const int i = iOf[e], j = jOf[e];
             const double dx = sepX[e], dy = sepY[e], dz = sepZ[e];
             const double ri = radius[i], rj = radius[j];
             const double r = distOut[e];
@@ -125,9 +161,9 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
             const double vz = (v[3 * i + 2] - v[3 * j + 2]) + (sx * ny - sy * nx);
             const double mi = mass[i], mj = mass[j];
             const double mEff = mi * mj / (mi + mj);
-            const ContactLane lane = plasticContactLane(
-                law, (ri + rj) - r, nx, ny, nz, vx, vy, vz, history[4 * c], history[4 * c + 1],
-                history[4 * c + 2], history[4 * c + 3], expAt[e], expMax[e], dt);
+            const ContactLane lane =
+                plasticContactLane(law, (ri + rj) - r, nx, ny, nz, vx, vy, vz, h0[e], h1[e], h2[e],
+                                   h3[e], expAt[e], expMax[e], dt);
             xi0Out[e] = lane.xi0;
             xi1Out[e] = lane.xi1;
             xi2Out[e] = lane.xi2;

@@ -719,6 +719,25 @@ static bool usesPairKernels(const Model& model, const State& s) {
                        [&](std::uint8_t m) { return m == p.material.front(); });
 }
 
+namespace {
+
+/// Particles per block of the per-particle loop (their wall contacts go through the wall kernel
+/// together).
+constexpr int kParticleBlock = 512;
+
+/// Pairs per block of the pair loop: each block's unbonded and bonded pairs go through the vector
+/// kernels together, their results stay in the cache until the loop takes them.
+constexpr int kPairBlock = 512;
+
+/// From this many pairs on (a bed of ~25 000 pellets and more, whose pairs and particles, ~30 MB,
+/// outgrow the L3), the contact kernel asks for the lines of the pairs a block ahead
+/// (ContactKernelInput::prefetchAhead): the particles of pair c + kPairBlock and the history of
+/// c + kPairBlock / 2 while it evaluates pair c. Below it the data stay in the L3, and the requests
+/// cost more than they save (docs/performance.md).
+constexpr int kPrefetchMinPairs = 1 << 17;
+
+}  // namespace
+
 // The kernels read ξ as doubles 0–2 and δ_max as double 3 of each 4-double history.
 static_assert(sizeof(ContactHistory) == 4 * sizeof(double) &&
               offsetof(ContactHistory, tangential) == 0 &&
@@ -735,14 +754,18 @@ static PairArrays pairArrays(const State& s) {
             p.angularVelocity.data(),
             p.radius.data(),
             p.mass.data(),
-            reinterpret_cast<const double*>(pl.history.data())};
+            reinterpret_cast<const double*>(pl.history.data()),
+            pl.size()};
 }
 
 /// The contact kernel's input for this step (its pair list is each block's, set per block).
 static ContactKernelInput contactBatch(const Model& model, const State& s, double dt) {
     const int m = s.particles.material.front();
     const ContactLaw& law = model.pairLaw(m, m);
-    return {nullptr, pairArrays(s), law.k, law.a, law.A, law.B, model.pairFriction(m, m), dt};
+    ContactKernelInput in{
+        nullptr, pairArrays(s), law.k, law.a, law.A, law.B, model.pairFriction(m, m), dt};
+    if (s.pairs.size() >= kPrefetchMinPairs) in.prefetchAhead = kPairBlock;
+    return in;
 }
 
 /// The bonded kernel's input for this step (its pair list is each block's, set per block).
@@ -883,14 +906,6 @@ void BlockSplit::rebalance(int blocks, int threads) {
 }
 
 namespace {
-
-/// Particles per block of the per-particle loop (their wall contacts go through the wall kernel
-/// together).
-constexpr int kParticleBlock = 512;
-
-/// Pairs per block of the pair loop: each block's unbonded and bonded pairs go through the vector
-/// kernels together, their results stay in the cache until the loop takes them.
-constexpr int kPairBlock = 512;
 
 /// Asks for the histories of the next block's pairs [c1, c1 + (c1 − c0)) to be brought into the
 /// cache while this block runs. The kernels gather the touching pairs' histories, about every

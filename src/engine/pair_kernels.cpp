@@ -63,10 +63,11 @@ void BondedKernelOutput::resize(int n) {
 }
 
 void ContactKernelOutput::resize(int n) {
-    touchingPair.resize(n);
+    for (std::vector<int>* v : {&touchingPair, &firstOf, &secondOf}) v->resize(n);
     for (std::vector<double>* v :
-         {&touching, &fx,  &fy,  &fz,  &ax,         &ay,   &az,   &stiffness, &mEff,  &loadingForce,
-          &dist,     &xi0, &xi1, &xi2, &maxOverlap, &sepX, &sepY, &sepZ,      &expAt, &expMax})
+         {&touching, &fx,           &fy,    &fz,     &ax,     &ay,     &az,         &stiffness,
+          &mEff,     &loadingForce, &dist,  &xi0,    &xi1,    &xi2,    &maxOverlap, &sepX,
+          &sepY,     &sepZ,         &expAt, &expMax, &oldXi0, &oldXi1, &oldXi2,     &oldMaxOverlap})
         v->resize(n);
 }
 

@@ -20,6 +20,7 @@ struct PairArrays {
     const double* radius;    ///< [m]
     const double* mass;      ///< [kg]
     const double* history;   ///< ξ [m] and δ_max [m], 4 per pair
+    int pairs = 0;           ///< pairs in the list (the contact kernel prefetches within it)
 };
 
 /// The neighbour search's copies of the particles in cell order (engine.cpp's grid), followed by
@@ -80,11 +81,12 @@ struct BondedKernelOutput {
 
 /// What the contact kernel reads for unbonded pairs (one pellet material).
 struct ContactKernelInput {
-    const int* pair;    ///< pair index of each entry
-    PairArrays arrays;  ///< pairs and particles
-    double k, a, A, B;  ///< Eq. 1 constants [N/m], [1/m], [N] and the elasticity B [-]
-    double friction;    ///< μ [-]
-    double dt;          ///< [s]
+    const int* pair;        ///< pair index of each entry
+    PairArrays arrays;      ///< pairs and particles
+    double k, a, A, B;      ///< Eq. 1 constants [N/m], [1/m], [N] and the elasticity B [-]
+    double friction;        ///< μ [-]
+    double dt;              ///< [s]
+    int prefetchAhead = 0;  ///< pairs ahead whose lines the kernel asks for (0: none)
 };
 
 /// Per entry, whether the pair touches (1) or not (0); per touching pair, in entry order: its
@@ -92,12 +94,13 @@ struct ContactKernelInput {
 /// only the tests read: the engine takes the step limit from the minimum below), f(δ) for bond
 /// formation, the centre distance, the new ξ and δ_max; over the touching
 /// pairs, the least m_eff/k_eff of the time-step rule (massPerStiffness, time_step.h; ∞ if none).
-/// sepX–sepZ (x_j − x_i), expAt and expMax are the kernel's scratch.
+/// firstOf, secondOf (the pairs' particles), oldXi0–oldMaxOverlap (their histories), sepX–sepZ
+/// (x_j − x_i), expAt and expMax are the kernel's scratch.
 struct ContactKernelOutput {
     std::vector<double> touching;
-    std::vector<int> touchingPair;
+    std::vector<int> touchingPair, firstOf, secondOf;
     std::vector<double> fx, fy, fz, ax, ay, az, stiffness, mEff, loadingForce, dist, xi0, xi1, xi2,
-        maxOverlap, sepX, sepY, sepZ, expAt, expMax;
+        maxOverlap, sepX, sepY, sepZ, expAt, expMax, oldXi0, oldXi1, oldXi2, oldMaxOverlap;
     double minMassPerStiffness = 0.0;  ///< [s²]
     void resize(int n);
 };

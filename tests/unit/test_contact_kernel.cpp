@@ -262,6 +262,30 @@ TEST(ContactKernel, EveryInstructionSetGivesTheSameBits) {
     if (variants == 0) GTEST_SKIP() << "this processor runs the generic loop only";
 }
 
+// Asking for the cache lines of the pairs ahead (what the engine does in a bed beyond the L3)
+// changes no bit, on every variant, for distances within the list, past half of it and past its
+// end; the entries here run from the list's last pair down, so both ends are reached.
+TEST(ContactKernel, AskingForTheLinesAheadChangesNoBit) {
+    const int n = kCases * 40 + 5;
+    for (const ContactLaw& law : {kEq1, kLinear}) {
+        const Batch b = makeBatch(n, law);
+        for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+            if (!kernelIsaAvailable(isa)) continue;
+            const std::vector<double> reference = flatten(run(isa, b, law, n), n);
+            for (int ahead : {1, 16, n / 2 + 3, n + 5}) {
+                ContactKernelInput in = b.input(law);
+                in.arrays.pairs = n;
+                in.prefetchAhead = ahead;
+                ::Run r;
+                r.out.resize(n);
+                r.touching = evaluateContactPairs(isa, in, r.out, n);
+                EXPECT_TRUE(bitwiseEqual(flatten(r, n), reference))
+                    << static_cast<int>(isa) << " ahead " << ahead;
+            }
+        }
+    }
+}
+
 namespace {
 
 /// Walls of a die: lower punch (Eq. 1), upper punch (linear law, moving), the die cylinder, and a
