@@ -4,6 +4,10 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
 #include "dense_bed.h"
 
 using namespace tabletsim;
@@ -17,12 +21,25 @@ constexpr int kRelaxSteps = 300;
 /// built and relaxed again, off the clock.
 constexpr int kWindow = 200;
 
+/// How the beds' pellets are numbered: TABLETSIM_BENCH_IDS=rows (the default) or z-curve.
+static bench::BedIds bedIds() {
+    const char* value = std::getenv("TABLETSIM_BENCH_IDS");
+    if (value == nullptr || std::string(value) == "rows") return bench::BedIds::kLatticeRows;
+    if (std::string(value) == "z-curve") return bench::BedIds::kZCurve;
+    std::fprintf(stderr,
+                 "bench_engine: TABLETSIM_BENCH_IDS=%s is not a numbering; expected rows (the "
+                 "lattice's rows, the default) or z-curve (the engine's Z-order curve); unset it "
+                 "or pick one of them\n",
+                 value);
+    std::exit(2);
+}
+
 /// The bed of n pellets, relaxed by kRelaxSteps steps.
 static void relaxedBed(int n, Model& model, State& s, Workspace& ws) {
     s = State{};  // (the old state freed first: peak RSS counts one bed)
     ws = Workspace{};
     model = Model{};
-    bench::makeDenseBed(n, model, s);
+    bench::makeDenseBed(n, model, s, /*seed=*/1, bedIds());
     initialize(model, s, ws);
     for (int k = 0; k < kRelaxSteps; ++k) step(model, s, ws);
 }

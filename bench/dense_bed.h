@@ -1,6 +1,7 @@
 // bench/dense_bed.h — a dense, resting bed of N pellets in a die, built on a jittered lattice.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -22,10 +23,17 @@ inline std::vector<Wall> dieAndLowerPunch(double dieRadius) {
     return {die, floor};
 }
 
+/// How a bed's pellets are numbered: along the lattice's rows (as they are placed: storage in id
+/// order keeps plane neighbours a plane of the bed apart) or along the engine's Z-order curve
+/// through neighbour-grid cells (partners nearer in storage on average, in fewer regular strides).
+enum class BedIds { kLatticeRows, kZCurve };
+
 /// N pellets (0.71–1.00 mm, ρ = 1530) on a jittered simple-hexagonal lattice at ~0.6 packing in a
 /// die sized for a bed about as high as wide, slightly pressed together, under gravity. The paper's
-/// contact law and the default plastic unloading. Returns model + state ready to step.
-inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1) {
+/// contact law and the default plastic unloading. Returns model + state ready to step, stored in
+/// id order with ids numbered as `ids` says.
+inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1,
+                         BedIds ids = BedIds::kLatticeRows) {
     RunConfig defaults;
     Material pellet;
     pellet.law = ContactLaw{900.0, 60000.0, 0.00032, 0.1};
@@ -53,6 +61,12 @@ inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1) 
             }
     s.walls = dieAndLowerPunch(dieR);
     resolveModel(model, s.particles, s.walls);
+    if (ids == BedIds::kZCurve) {
+        const double maxRadius =
+            *std::max_element(s.particles.radius.begin(), s.particles.radius.end());
+        s.particles.select(zOrder(s.particles, 2.0 * maxRadius + model.skin));
+        for (int k = 0; k < s.particles.size(); ++k) s.particles.id[k] = k;
+    }
 }
 
 }  // namespace tabletsim::bench

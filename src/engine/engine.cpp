@@ -206,9 +206,7 @@ void forEachNeighbor(const ParticleStore& p, const Grid& g, const Workspace& ws,
 
 }  // namespace
 
-/// Storage order along a Z-order (Morton) curve through cells of edge `cell`: new index k holds
-/// old index order[k]. Ties (same cell) keep id order, so the order depends on positions only.
-static std::vector<int> zOrder(const ParticleStore& p, double cell) {
+std::vector<int> zOrder(const ParticleStore& p, double cell) {
     const int n = p.size();
     const Vec3 lo = p.position.rowwise().minCoeff();
     // Spread the low 21 bits of v so that two zero bits separate each (bit interleaving).

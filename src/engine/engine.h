@@ -236,6 +236,11 @@ bool resortBringsPartnersNearer(const PairList& pairs, const std::vector<int>& o
 /// it keeps storage in id order where it was (the one-thread scatter; engine.cpp).
 inline constexpr double kResortGain = 0.8;
 
+/// Storage order along a Z-order (Morton) curve through cells of edge `cell` [m]: new index k holds
+/// old index order[k]. Ties (same cell) keep id order, so the order depends on positions only.
+/// step() re-sorts along it (Model::sortEveryBuilds) with cells of the neighbour grid.
+std::vector<int> zOrder(const ParticleStore& particles, double cell);
+
 /// Reorders particle storage (new index k holds old index order[k]; a subset removes particles)
 /// together with their wall history; the pair list is rebuilt at the next step, history kept by id.
 void reorderParticles(State& state, Workspace& ws, const std::vector<int>& order);
