@@ -25,7 +25,7 @@ inline std::vector<Wall> dieAndLowerPunch(double dieRadius) {
 
 /// How a bed's pellets are numbered: along the lattice's rows (as they are placed: storage in id
 /// order keeps plane neighbours a plane of the bed apart) or along the engine's Z-order curve
-/// through neighbour-grid cells (partners nearer in storage on average, in fewer regular strides).
+/// through neighbour-grid cells (partners nearer in storage on average, at irregular strides).
 enum class BedIds { kLatticeRows, kZCurve };
 
 /// N pellets (0.71–1.00 mm, ρ = 1530) on a jittered simple-hexagonal lattice at ~0.6 packing in a
@@ -64,7 +64,7 @@ inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1,
     if (ids == BedIds::kZCurve) {
         const double maxRadius =
             *std::max_element(s.particles.radius.begin(), s.particles.radius.end());
-        s.particles.select(zOrder(s.particles, 2.0 * maxRadius + model.skin));
+        s.particles.select(zOrder(s.particles, neighborCellEdge(model, maxRadius)));
         for (int k = 0; k < s.particles.size(); ++k) s.particles.id[k] = k;
     }
 }

@@ -251,7 +251,7 @@ static void releaseStalePairBuffers(PairList& pl, Workspace& ws) {
 static void buildPairs(const Model& model, State& s, Workspace& ws) {
     const ParticleStore& p = s.particles;
     const int n = p.size();
-    const Grid grid = binParticles(p, 2.0 * ws.maxRadius + model.skin, ws);
+    const Grid grid = binParticles(p, neighborCellEdge(model, ws.maxRadius), ws);
     ws.indexOfId = indexById(p);
 
     PairList& old = s.pairs;
@@ -1675,7 +1675,7 @@ void step(const Model& model, State& s, Workspace& ws) {
     if (ws.needsRebuild || maxDisplacement2 > halfSkin * halfSkin) {
         if (model.sortEveryBuilds > 0 && n >= model.sortMinParticles &&
             s.neighborBuilds % model.sortEveryBuilds == 0) {
-            const std::vector<int> order = zOrder(p, 2.0 * ws.maxRadius + model.skin);
+            const std::vector<int> order = zOrder(p, neighborCellEdge(model, ws.maxRadius));
             if (resortBringsPartnersNearer(s.pairs, order)) {
                 reorderParticles(s, ws, order);
                 ++ws.resorts;

@@ -236,6 +236,12 @@ bool resortBringsPartnersNearer(const PairList& pairs, const std::vector<int>& o
 /// it keeps storage in id order where it was (the one-thread scatter; engine.cpp).
 inline constexpr double kResortGain = 0.8;
 
+/// Edge of the neighbour grid's cells [m]: a particle's partners within the skin lie in the 3×3×3
+/// cells around its own.
+inline double neighborCellEdge(const Model& model, double maxRadius /*[m]*/) {
+    return 2.0 * maxRadius + model.skin;
+}
+
 /// Storage order along a Z-order (Morton) curve through cells of edge `cell` [m]: new index k holds
 /// old index order[k]. Ties (same cell) keep id order, so the order depends on positions only.
 /// step() re-sorts along it (Model::sortEveryBuilds) with cells of the neighbour grid.
