@@ -12,15 +12,6 @@
 
 using namespace tabletsim;
 
-/// Steps the lattice takes to relax into contact before the timed ones begin.
-constexpr int kRelaxSteps = 300;
-/// The timed steps are steps kRelaxSteps … kRelaxSteps + kWindow − 1 of the bed, whatever N: the
-/// pressed lattice keeps expanding and settling for thousands of steps (at 1000 pellets, 2.4
-/// pairs per pellet after 33 000 steps against 3.0 after 12 000), so a case that runs more
-/// steps because it is faster must not run them on a looser bed. After kWindow steps the bed is
-/// built and relaxed again, off the clock.
-constexpr int kWindow = 200;
-
 /// How the beds' pellets are numbered: TABLETSIM_BENCH_IDS=rows (the default) or z-curve.
 static bench::BedIds bedIds() {
     const char* value = std::getenv("TABLETSIM_BENCH_IDS");
@@ -34,16 +25,8 @@ static bench::BedIds bedIds() {
     std::exit(2);
 }
 
-/// The bed of n pellets, relaxed by kRelaxSteps steps.
-static void relaxedBed(int n, Model& model, State& s, Workspace& ws) {
-    s = State{};  // (the old state freed first: peak RSS counts one bed)
-    ws = Workspace{};
-    model = Model{};
-    bench::makeDenseBed(n, model, s, /*seed=*/1, bedIds());
-    initialize(model, s, ws);
-    for (int k = 0; k < kRelaxSteps; ++k) step(model, s, ws);
-}
-
+/// Steps of the relaxed bed of N pellets on the given threads, timed in its window (dense_bed.h):
+/// after kWindow timed steps the bed is built and relaxed again, off the clock.
 static void BM_DenseBedStep(benchmark::State& bm) {
     const int n = static_cast<int>(bm.range(0));
     const int threads = static_cast<int>(bm.range(1));
@@ -51,14 +34,14 @@ static void BM_DenseBedStep(benchmark::State& bm) {
     Model model;
     State s;
     Workspace ws;
-    relaxedBed(n, model, s, ws);
+    bench::relaxedBed(n, bedIds(), model, s, ws);
     long touching = 0;
     for (std::uint8_t t : ws.pairTouching) touching += t;
     int stepsInWindow = 0;
     for (auto _ : bm) {
-        if (stepsInWindow == kWindow) {
+        if (stepsInWindow == bench::kWindow) {
             bm.PauseTiming();
-            relaxedBed(n, model, s, ws);
+            bench::relaxedBed(n, bedIds(), model, s, ws);
             stepsInWindow = 0;
             bm.ResumeTiming();
         }

@@ -69,4 +69,22 @@ inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1,
     }
 }
 
+/// Steps the lattice takes to relax into contact before timed steps begin.
+constexpr int kRelaxSteps = 300;
+/// Timed steps are steps kRelaxSteps … kRelaxSteps + kWindow − 1 of a bed, whatever N: the
+/// pressed lattice keeps expanding and settling for thousands of steps (at 1000 pellets, 2.4
+/// pairs per pellet after 33 000 steps against 3.0 after 12 000), so a case that runs more
+/// steps because it is faster must not run them on a looser bed.
+constexpr int kWindow = 200;
+
+/// The bed of n pellets (makeDenseBed, seed 1), initialized and relaxed by kRelaxSteps steps.
+inline void relaxedBed(int n, BedIds ids, Model& model, State& s, Workspace& ws) {
+    s = State{};  // (the old state freed first: peak RSS counts one bed)
+    ws = Workspace{};
+    model = Model{};
+    makeDenseBed(n, model, s, /*seed=*/1, ids);
+    initialize(model, s, ws);
+    for (int k = 0; k < kRelaxSteps; ++k) step(model, s, ws);
+}
+
 }  // namespace tabletsim::bench
