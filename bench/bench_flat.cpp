@@ -9,9 +9,12 @@
 // fraction of a second per size, while this machine's speed drifts by tens of per cent over
 // seconds to minutes, so the sizes' timings in one round see the same machine. All timed and
 // untimed steps of a bed stay within its window (steps kRelaxSteps … kRelaxSteps + kWindow − 1),
-// as bench_engine's do. Prints one line per round and a summary: per size the mean cost per
-// particle-step and per pair-step over all rounds, and each size's cost over the first size's,
-// from the means and round by round (median, least, largest).
+// as bench_engine's do. Prints one line per round and a summary: per size the cost per
+// particle-step (the median of the rounds, and the mean), per pair-step, and over the first
+// size's: round by round (median, least, largest) and from the means. A round whose timed steps
+// include a rebuild of the pair list runs slower (at 10³ pellets one rebuild costs about ten
+// steps), and the small beds' rounds hold more steps, so the medians compare the sizes' steps
+// between rebuilds; the means include the rebuilds that fell in the timed steps.
 #include <omp.h>
 
 #include <algorithm>
@@ -178,9 +181,9 @@ int main(int argc, char** argv) {
     std::printf("\nsummary (%d rounds, %d thread%s)\n", o.rounds, o.threads,
                 o.threads > 1 ? "s" : "");
     std::printf(
-        "N, ns per particle-step (mean), ns per pair-step (mean), pairs per pellet, "
-        "rebuilds in timed steps, over N=%d: from the means, median of rounds, least, "
-        "largest\n",
+        "N, ns per particle-step (median of rounds, mean), ns per pair-step (mean), pairs "
+        "per pellet, rebuilds in the timed steps, cost over N=%d's (median of the rounds' "
+        "ratios, least, largest, ratio of the means)\n",
         first.n);
     for (const auto& bed : beds) {
         const double mean = 1e9 * bed->seconds / (double(bed->n) * bed->stepsTimed);
@@ -188,11 +191,11 @@ int main(int argc, char** argv) {
         std::vector<double> ratio(o.rounds);
         for (int r = 0; r < o.rounds; ++r)
             ratio[r] = bed->nsPerParticleStep[r] / first.nsPerParticleStep[r];
-        std::printf("%d, %.1f, %.2f, %.2f, %ld of %ld, %.3f, %.3f, %.3f, %.3f\n", bed->n, mean,
-                    perPair, bed->pairStepsTimed / (double(bed->n) * bed->stepsTimed),
-                    bed->rebuildsTimed, bed->stepsTimed, mean / firstMean, median(ratio),
-                    *std::min_element(ratio.begin(), ratio.end()),
-                    *std::max_element(ratio.begin(), ratio.end()));
+        std::printf("%d, %.1f, %.1f, %.2f, %.2f, %ld of %ld, %.3f, %.3f, %.3f, %.3f\n", bed->n,
+                    median(bed->nsPerParticleStep), mean, perPair,
+                    bed->pairStepsTimed / (double(bed->n) * bed->stepsTimed), bed->rebuildsTimed,
+                    bed->stepsTimed, median(ratio), *std::min_element(ratio.begin(), ratio.end()),
+                    *std::max_element(ratio.begin(), ratio.end()), mean / firstMean);
     }
     return 0;
 }

@@ -1331,147 +1331,16 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             waitUntilAbove(theirs.done, k);
             return theirs.results[k];
         };
-        if (teamScatter) evaluateCrossingPairs();
-        // The loop over this thread's pairs, compiled apart for a team's scatter (the only one
-        // with crossing pairs to take) to keep the others' loop as lean as it was.
-        auto pairLoop = [&](auto crossingTag) {
-            constexpr bool kCrossing = decltype(crossingTag)::value;
-            RowSums row;  // the scatter's sums for the row's particle
-            // A crossing pair c: evaluated by its partner's thread, which added it to the
-            // partner's sums; its result goes into the row's.
-            const auto addCrossingPair = [&](int c) {
-                const Workspace::CrossingResult& x = takeCrossingResult(pl.second[c]);
-                if (!x.touching) return;
-                if (row.owner != pl.first[c]) row.moveTo(pl.first[c], p, ws.coordination);
-                row.force += x.force;
-                row.torqueAxis += x.torqueAxis;
-                ++row.contacts;
-            };
-            // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
-            // lanes, and the loop takes each result in pair order where it would have called
-            // contactForce or bondedPairForce (with the per-pair buffers, the bonded ones only: the
-            // unbonded ones go through storeUnbondedResults).
-            for (int c0 = cBegin; c0 < cEnd; c0 += kPairBlock) {
-                const int c1 = std::min(cEnd, c0 + kPairBlock);
-                Workspace::PairBlock* block = nullptr;
-                if (kernels) {
-                    block = &ws.pairBlocksPerThread[t];
-                    evaluatePairBlock(pl, contactIn, bondedIn, c0, c1,
-                                      kCrossing ? crossingFrom : std::numeric_limits<int>::max(),
-                                      *block);
-                    limit.addMinimum(block->contact.minMassPerStiffness);
-                    limit.addMinimum(block->bonded.minMassPerStiffness);
-                }
-                // A block without bonded pairs, with the scatter: its histories stored without a
-                // branch (storeUnbondedHistories), then the touching pairs' results alone, in pair
-                // order, with the block's crossing pairs merged in where they fall. (Whether a
-                // listed pair touches is close to a coin toss in a dense bed; the loop below, over
-                // every pair, mispredicts it.)
-                if (block && scatter && kAdvanceHistory && block->bondedCount == 0) {
-                    storeUnbondedHistories(*block, pl, ws);
-                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
-                    const ContactKernelOutput& o = block->contact;
-                    int nextCrossing = 0;  // the block's next crossing pair (leftOutPairs)
-                    const auto addCrossingPairsBefore = [&](int cLimit) {
-                        while (nextCrossing < block->leftOutCount &&
-                               block->leftOutPairs[nextCrossing] < cLimit)
-                            addCrossingPair(block->leftOutPairs[nextCrossing++]);
-                    };
-                    for (int k = 0; k < block->touchingCount; ++k) {
-                        const int c = o.touchingPair[k];
-                        if constexpr (kCrossing) addCrossingPairsBefore(c);
-                        const int i = pl.first[c], j = pl.second[c];
-                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
-                        const Vec3 force(o.fx[k], o.fy[k], o.fz[k]);
-                        const Vec3 torqueAxis(o.ax[k], o.ay[k], o.az[k]);
-                        row.force += force;
-                        p.force.col(j) -= force;
-                        row.torqueAxis += torqueAxis;
-                        p.torque.col(j) += torqueAxis;
-                        ++row.contacts;
-                        ++ws.coordination[j];
-                    }
-                    if constexpr (kCrossing) addCrossingPairsBefore(c1);
-                    row.moveTo(-1, p, ws.coordination);
-                    continue;
-                }
-                const bool bondedOnly = block && storesUnbondedApart;
-                if (bondedOnly) {
-                    storeUnbondedResults(*block, pl, ws);
-                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
-                }
-                // The pair's entry in the block's batch, and the next touching unbonded pair's
-                // result.
-                int nextContact = 0, nextBonded = 0, nextTouching = 0;
-                const int count = bondedOnly ? block->bondedCount : c1 - c0;
-                for (int q = 0; q < count; ++q) {
-                    const int c = bondedOnly ? block->bondedPairs[q] : c0 + q;
-                    const int i = pl.first[c], j = pl.second[c];
-                    // A crossing pair: evaluated by j's thread, which added it to j's sums.
-                    if (kCrossing && j >= crossingFrom) {
-                        addCrossingPair(c);
-                        continue;
-                    }
-                    const int bond = pl.bond[c];
-                    const int e = bondedOnly ? q : bond < 0 ? nextContact++ : nextBonded++;
-                    ContactResult r;
-                    if (!evaluatePair<kAdvanceHistory>(model, s, ws, t, dt, c, i, j, bond, block, e,
-                                                       nextTouching, r)) {
-                        if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
-                            ws.pairForce.col(c).setZero();
-                            ws.pairTorqueAxis.col(c).setZero();
-                        }
-                        continue;
-                    }
-                    if (scatter) {
-                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
-                        row.force += r.force;
-                        p.force.col(j) -= r.force;
-                        row.torqueAxis += r.torqueAxis;
-                        p.torque.col(j) += r.torqueAxis;
-                        ++row.contacts;
-                        ++ws.coordination[j];
-                    } else {
-                        ws.pairForce.col(c) = r.force;
-                        ws.pairTorqueAxis.col(c) = r.torqueAxis;
-                    }
-                    limit.add(r.effectiveMass, r.stiffness);
-                }
-                if (scatter) row.moveTo(-1, p, ws.coordination);
-            }
-        };
-        if (teamScatter)
-            pairLoop(std::true_type{});
-        else
-            pairLoop(std::false_type{});
-        // The per-particle sums read every thread's pairs, so a team waits for all of them;
-        // except in a team's scatter, where each thread goes on to its own segment's particles.
-        // Their sums are complete once its pair loop is: the other threads add nothing into
-        // them, and whatever of them another thread reads (the crossing pairs of its rows) it
-        // has read before publishing the result this thread waited for. The pair split then
-        // times both loops, so that it balances the two together. (Without a team there is no
-        // barrier to pass: one here would bind to a caller's enclosing parallel region and wait
-        // for its threads.)
-        const bool ownSegment = teamScatter;
-        if (team && !ownSegment) {
-            ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
-#pragma omp barrier
-        }
-        // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then each
-        // block's kick.
-        // In blocks of particles; with the kernels each block's wall contacts are first evaluated
-        // in vector lanes, and the loop takes each result where it would have called wallContact.
+        // 2. Per particle, in a fixed order: incoming pairs, own row, walls, gravity; then the
+        // kick. In blocks of particles; with the kernels each block's wall contacts are first
+        // evaluated in vector lanes, and the loop takes each result where it would have called
+        // wallContact.
         double vmax2 = 0.0;
         const MotionArrays motion{
             p.velocity.data(), p.angularVelocity.data(), nullptr, p.force.data(), p.torque.data(),
             p.mass.data(),     p.inertia.data(),         nullptr};
-        const BlockRange particleRange =
-            rangeOfThisThread(ws.particleSplit, particleBlocks, t, threadsHere);
-        const int iBegin = ownSegment ? segment[t] : particleRange.begin * kParticleBlock;
-        const int iEnd =
-            ownSegment ? segment[t + 1] : std::min(n, particleRange.end * kParticleBlock);
-        for (int i0 = iBegin; i0 < iEnd; i0 += kParticleBlock) {
-            const int i1 = std::min(iEnd, i0 + kParticleBlock);
+        // Particles [i0, i1), at most kParticleBlock of them, whose pair sums are complete.
+        auto finishParticles = [&](int i0, int i1) {
             const int k0 = s.wallContacts.start[i0];
             WallKernelOutput* walls = nullptr;
             int nextWallTouch = 0;
@@ -1536,11 +1405,160 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     vmax2 = std::max(vmax2, p.velocity.col(i).squaredNorm());
                 }
             }
+        };
+        // With the scatter, where this thread's pair loop takes the rows of exactly the particles
+        // it then finishes (all of them without a team, its segment in a team's scatter), a
+        // particle's sums are complete once the loop has passed its row: its incoming pairs lie
+        // in lower rows, and its crossing pairs' results are taken in its row (their partners'
+        // threads have read the particle by then). Nothing later reads the velocities the kick
+        // changes: later rows' owners and partners have higher indices. So the loop finishes the
+        // particles behind it, a block at a time, while the rows' evaluation has their lines in
+        // the cache, instead of a pass of their own that reads them again.
+        const bool finishBehindRows = scatter && (!team || teamScatter);
+        const int ownEnd = segment[t + 1];
+        int finishedUpTo = segment[t];
+        // Finishes whole blocks of the particles below `ready`, and the rest too if `all`.
+        auto finishBelow = [&](int ready, bool all) {
+            while (ready - finishedUpTo >= kParticleBlock || (all && finishedUpTo < ready)) {
+                const int i1 = std::min(ready, finishedUpTo + kParticleBlock);
+                finishParticles(finishedUpTo, i1);
+                finishedUpTo = i1;
+            }
+        };
+        if (teamScatter) evaluateCrossingPairs();
+        // The loop over this thread's pairs, compiled apart for a team's scatter (the only one
+        // with crossing pairs to take) to keep the others' loop as lean as it was.
+        auto pairLoop = [&](auto crossingTag) {
+            constexpr bool kCrossing = decltype(crossingTag)::value;
+            RowSums row;  // the scatter's sums for the row's particle
+            // A crossing pair c: evaluated by its partner's thread, which added it to the
+            // partner's sums; its result goes into the row's.
+            const auto addCrossingPair = [&](int c) {
+                const Workspace::CrossingResult& x = takeCrossingResult(pl.second[c]);
+                if (!x.touching) return;
+                if (row.owner != pl.first[c]) row.moveTo(pl.first[c], p, ws.coordination);
+                row.force += x.force;
+                row.torqueAxis += x.torqueAxis;
+                ++row.contacts;
+            };
+            // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
+            // lanes, and the loop takes each result in pair order where it would have called
+            // contactForce or bondedPairForce (with the per-pair buffers, the bonded ones only: the
+            // unbonded ones go through storeUnbondedResults).
+            for (int c0 = cBegin; c0 < cEnd; c0 += kPairBlock) {
+                const int c1 = std::min(cEnd, c0 + kPairBlock);
+                Workspace::PairBlock* block = nullptr;
+                if (kernels) {
+                    block = &ws.pairBlocksPerThread[t];
+                    evaluatePairBlock(pl, contactIn, bondedIn, c0, c1,
+                                      kCrossing ? crossingFrom : std::numeric_limits<int>::max(),
+                                      *block);
+                    limit.addMinimum(block->contact.minMassPerStiffness);
+                    limit.addMinimum(block->bonded.minMassPerStiffness);
+                }
+                // A block without bonded pairs, with the scatter: its histories stored without a
+                // branch (storeUnbondedHistories), then the touching pairs' results alone, in pair
+                // order, with the block's crossing pairs merged in where they fall. (Whether a
+                // listed pair touches is close to a coin toss in a dense bed; the loop below, over
+                // every pair, mispredicts it.)
+                if (block && scatter && kAdvanceHistory && block->bondedCount == 0) {
+                    storeUnbondedHistories(*block, pl, ws);
+                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
+                    const ContactKernelOutput& o = block->contact;
+                    int nextCrossing = 0;  // the block's next crossing pair (leftOutPairs)
+                    const auto addCrossingPairsBefore = [&](int cLimit) {
+                        while (nextCrossing < block->leftOutCount &&
+                               block->leftOutPairs[nextCrossing] < cLimit)
+                            addCrossingPair(block->leftOutPairs[nextCrossing++]);
+                    };
+                    for (int k = 0; k < block->touchingCount; ++k) {
+                        const int c = o.touchingPair[k];
+                        if constexpr (kCrossing) addCrossingPairsBefore(c);
+                        const int i = pl.first[c], j = pl.second[c];
+                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
+                        const Vec3 force(o.fx[k], o.fy[k], o.fz[k]);
+                        const Vec3 torqueAxis(o.ax[k], o.ay[k], o.az[k]);
+                        row.force += force;
+                        p.force.col(j) -= force;
+                        row.torqueAxis += torqueAxis;
+                        p.torque.col(j) += torqueAxis;
+                        ++row.contacts;
+                        ++ws.coordination[j];
+                    }
+                    if constexpr (kCrossing) addCrossingPairsBefore(c1);
+                    row.moveTo(-1, p, ws.coordination);
+                    if (finishBehindRows) finishBelow(c1 < cEnd ? pl.first[c1] : ownEnd, false);
+                    continue;
+                }
+                const bool bondedOnly = block && storesUnbondedApart;
+                if (bondedOnly) {
+                    storeUnbondedResults(*block, pl, ws);
+                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
+                }
+                // The pair's entry in the block's batch, and the next touching unbonded pair's
+                // result.
+                int nextContact = 0, nextBonded = 0, nextTouching = 0;
+                const int count = bondedOnly ? block->bondedCount : c1 - c0;
+                for (int q = 0; q < count; ++q) {
+                    const int c = bondedOnly ? block->bondedPairs[q] : c0 + q;
+                    const int i = pl.first[c], j = pl.second[c];
+                    // A crossing pair: evaluated by j's thread, which added it to j's sums.
+                    if (kCrossing && j >= crossingFrom) {
+                        addCrossingPair(c);
+                        continue;
+                    }
+                    const int bond = pl.bond[c];
+                    const int e = bondedOnly ? q : bond < 0 ? nextContact++ : nextBonded++;
+                    ContactResult r;
+                    if (!evaluatePair<kAdvanceHistory>(model, s, ws, t, dt, c, i, j, bond, block, e,
+                                                       nextTouching, r)) {
+                        if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
+                            ws.pairForce.col(c).setZero();
+                            ws.pairTorqueAxis.col(c).setZero();
+                        }
+                        continue;
+                    }
+                    if (scatter) {
+                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
+                        row.force += r.force;
+                        p.force.col(j) -= r.force;
+                        row.torqueAxis += r.torqueAxis;
+                        p.torque.col(j) += r.torqueAxis;
+                        ++row.contacts;
+                        ++ws.coordination[j];
+                    } else {
+                        ws.pairForce.col(c) = r.force;
+                        ws.pairTorqueAxis.col(c) = r.torqueAxis;
+                    }
+                    limit.add(r.effectiveMass, r.stiffness);
+                }
+                if (scatter) row.moveTo(-1, p, ws.coordination);
+                if (finishBehindRows) finishBelow(c1 < cEnd ? pl.first[c1] : ownEnd, false);
+            }
+        };
+        if (teamScatter)
+            pairLoop(std::true_type{});
+        else
+            pairLoop(std::false_type{});
+        if (finishBehindRows) {
+            finishBelow(ownEnd, true);
+            // (In a team's scatter the pair split times both loops, so it balances the two.)
+            if (team) ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
+        } else {
+            // The per-particle sums read every thread's pairs, so a team waits for all of them.
+            // (Without a team there is no barrier to pass: one here would bind to a caller's
+            // enclosing parallel region and wait for its threads.)
+            if (team) {
+                ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
+#pragma omp barrier
+            }
+            const BlockRange particleRange =
+                rangeOfThisThread(ws.particleSplit, particleBlocks, t, threadsHere);
+            const int iEnd = std::min(n, particleRange.end * kParticleBlock);
+            for (int i0 = particleRange.begin * kParticleBlock; i0 < iEnd; i0 += kParticleBlock)
+                finishParticles(i0, std::min(iEnd, i0 + kParticleBlock));
+            if (team) ws.particleSplit.seconds[t] = omp_get_wtime() - particleRange.start;
         }
-        if (ownSegment)
-            ws.pairSplit.seconds[t] = omp_get_wtime() - pairStart;
-        else if (team)
-            ws.particleSplit.seconds[t] = omp_get_wtime() - particleRange.start;
         ws.massPerStiffnessPerThread[t] = limit.massPerStiffness;
         speedPerThread[t] = vmax2;
         orderByWallThenId(wallTouches, ws.wallTouchScratchPerThread[t].value,
