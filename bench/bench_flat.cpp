@@ -12,7 +12,7 @@
 // as bench_engine's do. Prints one line per round and a summary: per size the cost per
 // particle-step (the median of the rounds, and the mean), per pair-step, and over the first
 // size's: round by round (median, least, largest) and from the means. A round whose timed steps
-// include a rebuild of the pair list runs slower (at 10³ pellets one rebuild costs about ten
+// include a rebuild of the pair list runs slower (at 10³ pellets one rebuild costs over ten
 // steps), and the small beds' rounds hold more steps, so the medians compare the sizes' steps
 // between rebuilds; the means include the rebuilds that fell in the timed steps.
 #include <omp.h>
