@@ -12,9 +12,9 @@
 // as bench_engine's do. Prints one line per round and a summary: per size the cost per
 // particle-step (the median of the rounds, and the mean), per pair-step, and over the first
 // size's: round by round (median, least, largest) and from the means. A round whose timed steps
-// include a rebuild of the pair list runs slower (at 10³ pellets one rebuild costs over ten
-// steps), and the small beds' rounds hold more steps, so the medians compare the sizes' steps
-// between rebuilds; the means include the rebuilds that fell in the timed steps.
+// include a rebuild of the pair list runs slower, and the small beds' rounds hold more steps,
+// so the medians compare the sizes' steps between rebuilds; the means include the rebuilds that
+// fell in the timed steps. The heap keeps freed blocks, as in tabletsim (core/heap.h).
 #include <omp.h>
 
 #include <algorithm>
@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "core/heap.h"
 #include "dense_bed.h"
 
 using namespace tabletsim;
@@ -129,6 +130,7 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
     const Options o = parse(argc, argv);
+    keepFreedBlocksInTheHeap();  // (as tabletsim's main does)
     omp_set_num_threads(o.threads);
     std::vector<std::unique_ptr<Bed>> beds;
     for (int n : o.sizes) {
