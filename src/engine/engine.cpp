@@ -1425,6 +1425,11 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 finishedUpTo = i1;
             }
         };
+        // After the pair loop's block ending before pair c1: whole blocks of the particles whose
+        // rows lie before c1 (below pair c1's owner; to the segment's end after its last block).
+        auto finishBeforePair = [&](int c1) {
+            if (finishBehindRows) finishBelow(c1 < cEnd ? pl.first[c1] : ownEnd, false);
+        };
         if (teamScatter) evaluateCrossingPairs();
         // The loop over this thread's pairs, compiled apart for a team's scatter (the only one
         // with crossing pairs to take) to keep the others' loop as lean as it was.
@@ -1487,7 +1492,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     }
                     if constexpr (kCrossing) addCrossingPairsBefore(c1);
                     row.moveTo(-1, p, ws.coordination);
-                    if (finishBehindRows) finishBelow(c1 < cEnd ? pl.first[c1] : ownEnd, false);
+                    finishBeforePair(c1);
                     continue;
                 }
                 const bool bondedOnly = block && storesUnbondedApart;
@@ -1533,7 +1538,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     limit.add(r.effectiveMass, r.stiffness);
                 }
                 if (scatter) row.moveTo(-1, p, ws.coordination);
-                if (finishBehindRows) finishBelow(c1 < cEnd ? pl.first[c1] : ownEnd, false);
+                finishBeforePair(c1);
             }
         };
         if (teamScatter)
