@@ -143,31 +143,37 @@ Grid binParticles(const ParticleStore& p, double range, Workspace& ws) {
         g.cell *= 1.5;
     }
     const int nCells = g.nx * g.ny * g.nz;
-    ws.cellStart.assign(nCells + 1, 0);
+    // Locating and copying run on the team; counting and filling the cells in storage order, on
+    // the calling thread, keep each cell's particles in storage order whatever the team.
     std::vector<int> cellOf(n);
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
     for (int i = 0; i < n; ++i) {
         int ix, iy, iz;
         g.locate(p.position.col(i), ix, iy, iz);
         cellOf[i] = g.index(ix, iy, iz);
-        ++ws.cellStart[cellOf[i] + 1];
     }
+    ws.cellStart.assign(nCells + 1, 0);
+    for (int i = 0; i < n; ++i) ++ws.cellStart[cellOf[i] + 1];
     std::partial_sum(ws.cellStart.begin(), ws.cellStart.end(), ws.cellStart.begin());
     ws.cellParticles.resize(n);
     std::vector<int> fill(ws.cellStart.begin(), ws.cellStart.end() - 1);
     for (int i = 0; i < n; ++i) ws.cellParticles[fill[cellOf[i]]++] = i;
     // (padded for the neighbour kernel, which reads whole vectors: zeros, never reported)
-    ws.cellX.assign(n + kNeighborLanes - 1, 0.0);
-    ws.cellY.assign(n + kNeighborLanes - 1, 0.0);
-    ws.cellZ.assign(n + kNeighborLanes - 1, 0.0);
-    ws.cellRadius.assign(n + kNeighborLanes - 1, 0.0);
-    ws.cellId.assign(n + kNeighborLanes - 1, 0);
-    for (int k = 0; k < n; ++k) {
-        const int i = ws.cellParticles[k];
-        ws.cellX[k] = p.position(0, i);
-        ws.cellY[k] = p.position(1, i);
-        ws.cellZ[k] = p.position(2, i);
-        ws.cellRadius[k] = p.radius[i];
-        ws.cellId[k] = p.id[i];
+    const int padded = n + kNeighborLanes - 1;
+    ws.cellX.resize(padded);
+    ws.cellY.resize(padded);
+    ws.cellZ.resize(padded);
+    ws.cellRadius.resize(padded);
+    ws.cellId.resize(padded);
+#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
+    for (int k = 0; k < padded; ++k) {
+        const bool particle = k < n;
+        const int i = particle ? ws.cellParticles[k] : 0;
+        ws.cellX[k] = particle ? p.position(0, i) : 0.0;
+        ws.cellY[k] = particle ? p.position(1, i) : 0.0;
+        ws.cellZ[k] = particle ? p.position(2, i) : 0.0;
+        ws.cellRadius[k] = particle ? p.radius[i] : 0.0;
+        ws.cellId[k] = particle ? p.id[i] : 0;
     }
     return g;
 }
@@ -246,6 +252,18 @@ static void releaseStalePairBuffers(PairList& pl, Workspace& ws) {
     std::vector<int>().swap(pl.incoming);
 }
 
+/// Sizes v to n entries that the caller overwrites: in its own storage where that holds them
+/// (entries stale), else in storage for n/16 more, so that a list growing by a little at each
+/// rebuild does not reallocate each time (vector's own growth would double it).
+template <class T>
+static void resizeToOverwrite(std::vector<T>& v, size_t n) {
+    if (v.capacity() < n) {
+        std::vector<T>().swap(v);
+        v.reserve(n + n / 16);
+    }
+    v.resize(n);
+}
+
 /// Rebuilds the pair list from the grid, carrying each pair's history and bond across by id.
 /// Bonded partners stay listed at any distance (a stretched bond acts until it breaks).
 static void buildPairs(const Model& model, State& s, Workspace& ws) {
@@ -256,7 +274,20 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
 
     PairList& old = s.pairs;
     const size_t oldPairs = old.secondId.size();
+    // The new list's arrays reuse storage rather than allocate and zero it on the calling thread
+    // while the team waits (~4 ms of 44 MB per rebuild at 200 000 pellets): the old list's storage
+    // indices, stale now, and the secondId, history and bond arrays of the list before it (kept
+    // between rebuilds where the pair loop scatters). The team writes every entry.
+    PairList next;
+    next.first = std::move(old.first);
+    next.second = std::move(old.second);
+    next.secondId = std::move(ws.spareSecondId);
+    next.history = std::move(ws.spareHistory);
+    next.bond = std::move(ws.spareBond);
     releaseStalePairBuffers(old, ws);
+    // Broken bonds leave the store; the team points the new pairs at the compacted indices.
+    const std::vector<int> bondMap = s.bonds.compact();
+    ws.referencePosition.resize(3, n);
     std::vector<int> oldRowOfId(ws.indexOfId.size(), -1);
     for (size_t r = 0; r < old.rowOwnerId.size(); ++r) {
         const ParticleId owner = old.rowOwnerId[r];
@@ -278,7 +309,6 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         }
     };
 
-    PairList next;
     next.rowStart.assign(n + 1, 0);
     next.rowOwnerId = p.id;
     // One neighbour search: each thread keeps the sorted rows of its range of particles, then
@@ -322,11 +352,11 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         {
             std::partial_sum(next.rowStart.begin(), next.rowStart.end(), next.rowStart.begin());
             const int nPairs = next.rowStart[n];
-            next.first.resize(nPairs);
-            next.second.resize(nPairs);
-            next.secondId.resize(nPairs);
-            next.history.assign(nPairs, ContactHistory{});
-            next.bond.assign(nPairs, -1);
+            resizeToOverwrite(next.first, nPairs);
+            resizeToOverwrite(next.second, nPairs);
+            resizeToOverwrite(next.secondId, nPairs);
+            resizeToOverwrite(next.history, nPairs);
+            resizeToOverwrite(next.bond, nPairs);
         }
 #pragma omp barrier
         const double copyStart = omp_get_wtime();
@@ -337,7 +367,10 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
                 next.first[c] = i;
                 next.second[c] = rows[k].second;
                 next.secondId[c] = rows[k].first;
+                next.history[c] = ContactHistory{};
+                next.bond[c] = -1;
             }
+            ws.referencePosition.col(i) = p.position.col(i);
             // Merge walk with the old row of the same owner id: both are sorted by partner id.
             const int r = oldRowOfId[p.id[i]];
             if (r < 0) continue;
@@ -347,7 +380,7 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
                 while (o < oEnd && old.secondId[o] < next.secondId[c]) ++o;
                 if (o < oEnd && old.secondId[o] == next.secondId[c]) {
                     next.history[c] = old.history[o];
-                    next.bond[c] = old.bond[o];
+                    next.bond[c] = old.bond[o] >= 0 ? bondMap[old.bond[o]] : -1;
                 }
             }
         }
@@ -356,12 +389,6 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
             ws.searchSplit.seconds[t] = searchSeconds + omp_get_wtime() - copyStart;
     }
     for (auto& rows : ws.rowsPerThread) std::vector<std::pair<ParticleId, int>>().swap(rows.value);
-    // The grid's copies serve the search only (36 B per particle, not held between rebuilds).
-    std::vector<double>().swap(ws.cellX);
-    std::vector<double>().swap(ws.cellY);
-    std::vector<double>().swap(ws.cellZ);
-    std::vector<double>().swap(ws.cellRadius);
-    std::vector<ParticleId>().swap(ws.cellId);
     const int nPairs = next.rowStart[n];
 
     // Incoming lists: for each particle, the pairs where it is `second`, in owner-id order. Only
@@ -381,12 +408,22 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
                 next.incoming[fill[next.second[c]]++] = c;
         }
     }
-    // Drop broken bonds from the store and point the pairs at the compacted indices.
-    const std::vector<int> bondMap = s.bonds.compact();
-    for (int& b : next.bond)
-        if (b >= 0) b = bondMap[b];
+    // Where the pair loop scatters, a step holds no per-pair buffers, and keeping this list's
+    // arrays for the next rebuild leaves the peak where it was, at the rebuild (old list + new
+    // list + rows); with the buffers it would raise it, and they are freed.
+    // The grid's copies (36 B per particle) serve the search only, and are kept on the same terms.
+    if (ws.storageInIdOrder) {
+        ws.spareSecondId = std::move(old.secondId);
+        ws.spareHistory = std::move(old.history);
+        ws.spareBond = std::move(old.bond);
+    } else {
+        std::vector<double>().swap(ws.cellX);
+        std::vector<double>().swap(ws.cellY);
+        std::vector<double>().swap(ws.cellZ);
+        std::vector<double>().swap(ws.cellRadius);
+        std::vector<ParticleId>().swap(ws.cellId);
+    }
     s.pairs = std::move(next);
-    ws.referencePosition = p.position;
     ws.needsRebuild = false;
     ++s.neighborBuilds;
 }

@@ -169,10 +169,17 @@ struct Workspace {
     std::vector<int> indexOfId;     ///< storage index of each id, −1 where absent
     /// The neighbour grid: each cell's particles (storage indices) from cellStart[cell], and
     /// their positions [m], radii [m] and ids copied in the same order, so that a search reads
-    /// a run of cells as one run of arrays (the copies are freed after the search).
+    /// a run of cells as one run of arrays (the copies are kept between rebuilds as the spare
+    /// pair arrays below are).
     std::vector<int> cellStart, cellParticles;
     std::vector<double> cellX, cellY, cellZ, cellRadius;
     std::vector<ParticleId> cellId;
+    /// The secondId, history and bond arrays of the pair list before the current one: their
+    /// storage becomes the next rebuild's list (contents stale; empty where storage is out of id
+    /// order).
+    std::vector<ParticleId> spareSecondId;
+    std::vector<ContactHistory> spareHistory;
+    std::vector<int> spareBond;
     /// Neighbour rows (partner id, index) found by each thread during a rebuild.
     std::vector<ThreadSlot<std::vector<std::pair<ParticleId, int>>>> rowsPerThread;
     std::vector<double> speedPerThread;             ///< max |v|² found by each thread [m²/s²]

@@ -2,7 +2,10 @@
 // sets, and every variant of the neighbour kernel the scalar test's candidates.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <set>
 #include <vector>
 
@@ -102,6 +105,67 @@ TEST(Neighbors, ContactsStayExactWhileParticlesMove) {
         EXPECT_GT(touching.size(), 200u);
     }
     EXPECT_GT(s.neighborBuilds, 1);
+}
+
+// A rebuild writes the new list into storage that earlier lists used (the old list's storage
+// indices, the partner ids, histories and bonds of the list before it, the grid's copies): the
+// same steps follow whatever that storage holds.
+TEST(Neighbors, ARebuildOverwritesEveryEntryOfTheStorageItReuses) {
+    Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
+    State s = randomBox(500, 7, 7e-3);
+    for (int k = 0; k < s.particles.size(); ++k) s.particles.id[k] = k;  // storage in id order
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    while (s.neighborBuilds < 3 && s.steps < 20000) step(model, s, ws);
+    ASSERT_FALSE(ws.spareHistory.empty()) << "a step should keep the list before for reuse";
+    ASSERT_FALSE(ws.cellX.empty()) << "a step should keep the grid's copies for reuse";
+
+    State poisonedState = s;
+    Workspace poisoned = ws;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::fill(poisoned.spareHistory.begin(), poisoned.spareHistory.end(),
+              ContactHistory{Vec3::Constant(nan), nan});
+    std::fill(poisoned.spareBond.begin(), poisoned.spareBond.end(), 12345);
+    std::fill(poisoned.spareSecondId.begin(), poisoned.spareSecondId.end(), -7);
+    for (std::vector<double>* copy :
+         {&poisoned.cellX, &poisoned.cellY, &poisoned.cellZ, &poisoned.cellRadius})
+        std::fill(copy->begin(), copy->end(), nan);
+    std::fill(poisoned.cellId.begin(), poisoned.cellId.end(), -7);
+    ws.needsRebuild = poisoned.needsRebuild = true;  // stale from here: the step rebuilds first
+    // A pair that the rebuild lists already touching, as after particles are placed: its history
+    // starts at zero, not at what the reused storage holds (a Verlet list's new pairs are apart).
+    int far = 1;
+    for (int i = 1; i < s.particles.size(); ++i)
+        if ((s.particles.position.col(i) - s.particles.position.col(0)).squaredNorm() >
+            (s.particles.position.col(far) - s.particles.position.col(0)).squaredNorm())
+            far = i;
+    const Vec3 placed = s.particles.position.col(far) +
+                        Vec3(0.9 * (s.particles.radius[0] + s.particles.radius[far]), 0.0, 0.0);
+    s.particles.position.col(0) = poisonedState.particles.position.col(0) = placed;
+    std::fill(poisonedState.pairs.first.begin(), poisonedState.pairs.first.end(), -1);
+    std::fill(poisonedState.pairs.second.begin(), poisonedState.pairs.second.end(), -1);
+
+    const std::int64_t builds = s.neighborBuilds;
+    while (s.neighborBuilds < builds + 3 && s.steps < 40000) {
+        step(model, s, ws);
+        step(model, poisonedState, poisoned);
+    }
+    EXPECT_EQ(s.neighborBuilds, builds + 3) << "the steps should rebuild from the spares again";
+    EXPECT_EQ(poisonedState.neighborBuilds, s.neighborBuilds);
+    for (const auto member : {&ParticleStore::position, &ParticleStore::velocity,
+                              &ParticleStore::angularVelocity, &ParticleStore::force}) {
+        const Matrix3X& a = s.particles.*member;
+        const Matrix3X& b = poisonedState.particles.*member;
+        ASSERT_EQ(a.size(), b.size());
+        EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+    }
+    ASSERT_EQ(s.pairs.size(), poisonedState.pairs.size());
+    EXPECT_EQ(std::memcmp(s.pairs.history.data(), poisonedState.pairs.history.data(),
+                          s.pairs.history.size() * sizeof(ContactHistory)),
+              0);
+    EXPECT_EQ(s.pairs.bond, poisonedState.pairs.bond);
+    EXPECT_EQ(s.pairs.secondId, poisonedState.pairs.secondId);
 }
 
 namespace {
