@@ -166,15 +166,18 @@ Grid binParticles(const ParticleStore& p, double range, Workspace& ws) {
     ws.cellRadius.resize(padded);
     ws.cellId.resize(padded);
 #pragma omp parallel for schedule(static) if (n > kParallelThreshold)
-    for (int k = 0; k < padded; ++k) {
-        const bool particle = k < n;
-        const int i = particle ? ws.cellParticles[k] : 0;
-        ws.cellX[k] = particle ? p.position(0, i) : 0.0;
-        ws.cellY[k] = particle ? p.position(1, i) : 0.0;
-        ws.cellZ[k] = particle ? p.position(2, i) : 0.0;
-        ws.cellRadius[k] = particle ? p.radius[i] : 0.0;
-        ws.cellId[k] = particle ? p.id[i] : 0;
+    for (int k = 0; k < n; ++k) {
+        const int i = ws.cellParticles[k];
+        ws.cellX[k] = p.position(0, i);
+        ws.cellY[k] = p.position(1, i);
+        ws.cellZ[k] = p.position(2, i);
+        ws.cellRadius[k] = p.radius[i];
+        ws.cellId[k] = p.id[i];
     }
+    // (the kept arrays may hold a larger bed's particles there)
+    for (std::vector<double>* copy : {&ws.cellX, &ws.cellY, &ws.cellZ, &ws.cellRadius})
+        std::fill(copy->begin() + n, copy->end(), 0.0);
+    std::fill(ws.cellId.begin() + n, ws.cellId.end(), 0);
     return g;
 }
 
