@@ -427,13 +427,14 @@ static void buildPairs(const Model& model, State& s, Workspace& ws) {
         std::vector<ParticleId>().swap(ws.cellId);
     }
     s.pairs = std::move(next);
+    ws.displacementCentre.setZero();  // every d = x − x_ref is 0 now
     ws.needsRebuild = false;
     ++s.neighborBuilds;
 }
 
-/// Reach of the wall contact list beyond contact [m]: between rebuilds of the pair list a particle
-/// moves at most half the skin, so by one built in between at most a skin; a wall moves at most
-/// half the skin before the wall list is rebuilt.
+/// Reach of the wall contact list beyond contact [m]: a particle moves at most a skin between its
+/// rebuilds (a bound on the fastest one's path, summed over the drifts since, triggers one), and a
+/// wall at most half the skin.
 static double wallReach(const Model& model) {
     return 1.5 * model.skin;
 }
@@ -508,6 +509,7 @@ static void buildWallContacts(const Model& model, State& s, Workspace& ws) {
     s.wallContacts = std::move(next);
     ws.wallsAtBuild.clear();
     for (const Wall& w : s.walls) ws.wallsAtBuild.push_back(placementOf(w));
+    ws.pathSinceWallBuild = 0.0;
     ++ws.wallListBuilds;
 }
 
@@ -1691,32 +1693,39 @@ void step(const Model& model, State& s, Workspace& ws) {
     const int n = p.size();
     const double dt = s.dt;
     const double half = 0.5 * dt;
-    // Kicks and drifts particles [begin, end); returns their largest squared displacement since
-    // the last rebuild [m²]. Through the drift kernel (its divisions in vector lanes), or with
-    // vectorKernel off as these Eigen expressions, whose bits the kernel gives.
+    // Kicks and drifts particles [begin, end); returns the measure of their displacements since
+    // the last rebuild about ws.displacementCentre. Through the drift kernel (its divisions in
+    // vector lanes), or with vectorKernel off as these Eigen expressions, whose bits the kernel
+    // gives.
     const MotionArrays arrays{p.velocity.data(), p.angularVelocity.data(),
                               p.position.data(), p.force.data(),
                               p.torque.data(),   p.mass.data(),
                               p.inertia.data(),  ws.referencePosition.data()};
+    const Vec3 centre = ws.displacementCentre;
     auto kickAndDriftRange = [&](int begin, int end) {
-        if (model.vectorKernel) return kickAndDrift(arrays, half, dt, begin, end);
-        double largest = 0.0;
+        if (model.vectorKernel) return kickAndDrift(arrays, centre.data(), half, dt, begin, end);
+        DriftMeasure m;
         for (int i = begin; i < end; ++i) {
             p.velocity.col(i) += half * p.force.col(i) / p.mass[i];
             p.angularVelocity.col(i) += half * p.torque.col(i) / p.inertia[i];
             p.position.col(i) += dt * p.velocity.col(i);
-            largest =
-                std::max(largest, (p.position.col(i) - ws.referencePosition.col(i)).squaredNorm());
+            const Vec3 moved = p.position.col(i) - ws.referencePosition.col(i);
+            for (int c = 0; c < 3; ++c) {
+                m.low[c] = std::min(m.low[c], moved[c]);
+                m.high[c] = std::max(m.high[c], moved[c]);
+            }
+            m.offCentre2 = std::max(m.offCentre2, (moved - centre).squaredNorm());
+            m.fastest2 = std::max(m.fastest2, p.velocity.col(i).squaredNorm());
         }
-        return largest;
+        return m;
     };
-    double maxDisplacement2 = 0.0;
+    DriftMeasure drift;
     const int nThreads = omp_get_max_threads();
     if (nThreads > 1 && n > kParallelThreshold) {
         // In blocks split by the threads' speeds, as the force pass's loops (BlockSplit).
         const int blocks = (n + kParticleBlock - 1) / kParticleBlock;
         ws.driftSplit.rebalance(blocks, nThreads);
-        ws.driftMaxPerThread.assign(nThreads, 0.0);
+        ws.driftPerThread.assign(nThreads, DriftMeasure{});
 #pragma omp parallel
         {
             const int t = omp_get_thread_num();
@@ -1724,18 +1733,24 @@ void step(const Model& model, State& s, Workspace& ws) {
                 rangeOfThisThread(ws.driftSplit, blocks, t, omp_get_num_threads());
             const int begin = std::min(n, range.begin * kParticleBlock);
             const int end = std::min(n, range.end * kParticleBlock);
-            ws.driftMaxPerThread[t] = kickAndDriftRange(begin, end);
+            ws.driftPerThread[t] = kickAndDriftRange(begin, end);
             ws.driftSplit.seconds[t] = omp_get_wtime() - range.start;
         }
-        maxDisplacement2 =
-            *std::max_element(ws.driftMaxPerThread.begin(), ws.driftMaxPerThread.end());
+        for (const DriftMeasure& m : ws.driftPerThread) drift.merge(m);
     } else {  // (no team: `parallel for if (false)` would still build one)
-        maxDisplacement2 = kickAndDriftRange(0, n);
+        drift = kickAndDriftRange(0, n);
     }
     s.time += dt;
     moveWalls(s.walls, s.time, dt);
+    // The pair list holds every pair within R_i + R_j + skin at its build. Two particles that
+    // were not listed have since come nearer by at most |d_i − d_j| ≤ |d_i − c| + |d_j − c| for
+    // any vector c, so none can touch while every |d − c| is at most half the skin. c is the
+    // centre of the displacements' bounding box at the last step: where the bed moves as a whole,
+    // or is pressed from one side (each layer moving less than the one above it), this rebuilds
+    // the list about half as often as |d| alone would.
     const double halfSkin = 0.5 * model.skin;
-    if (ws.needsRebuild || maxDisplacement2 > halfSkin * halfSkin) {
+    ws.pathSinceWallBuild += dt * std::sqrt(drift.fastest2);
+    if (ws.needsRebuild || drift.offCentre2 > halfSkin * halfSkin) {
         if (model.sortEveryBuilds > 0 && n >= model.sortMinParticles &&
             s.neighborBuilds % model.sortEveryBuilds == 0) {
             const std::vector<int> order = zOrder(p, neighborCellEdge(model, ws.maxRadius));
@@ -1746,8 +1761,12 @@ void step(const Model& model, State& s, Workspace& ws) {
         }
         buildPairs(model, s, ws);
         buildWallContacts(model, s, ws);
-    } else if (wallsLeftTheirReach(model, s, ws)) {
-        buildWallContacts(model, s, ws);
+    } else {
+        if (n > 0)
+            for (int c = 0; c < 3; ++c)
+                ws.displacementCentre[c] = 0.5 * (drift.low[c] + drift.high[c]);
+        if (wallsLeftTheirReach(model, s, ws) || ws.pathSinceWallBuild > model.skin)
+            buildWallContacts(model, s, ws);
     }
     computeForcesAndKick</*kAdvanceHistory=*/true>(model, s, ws, dt, half);
     ++s.steps;

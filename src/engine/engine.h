@@ -145,7 +145,13 @@ struct Workspace {
     /// How a team splits the pair blocks, the particle blocks, the drift's and the neighbour
     /// search's (BlockSplit).
     BlockSplit pairSplit, particleSplit, driftSplit, searchSplit;
-    std::vector<double> driftMaxPerThread;  ///< each thread's largest squared drift [m²]
+    std::vector<DriftMeasure> driftPerThread;  ///< each thread's measure of its drift
+    /// The centre c the next drift measures the displacements since the last neighbour build
+    /// about: the centre of their bounding box at the last step; zero after a build [m].
+    Vec3 displacementCentre = Vec3::Zero();
+    /// Bound on any particle's path since the wall list was built: Δt·max |v| summed over the
+    /// drifts since [m].
+    double pathSinceWallBuild = 0.0;
     /// The wall kernel's input: each wall with its law, the particle of each wall-list entry, and
     /// each thread's results for its block of particles.
     std::vector<WallLaneParams> wallLanes;

@@ -29,7 +29,8 @@ namespace {
 
 }  // namespace
 
-double DRIFT_KERNEL_NAME(const MotionArrays& a, double half, double dt, int begin, int end) {
+DriftMeasure DRIFT_KERNEL_NAME(const MotionArrays& a, const double* centre, double half,
+                               double dt, int begin, int end) {
     double* __restrict velocity = a.velocity;
     double* __restrict spin = a.spin;
     double* __restrict position = a.position;
@@ -38,8 +39,12 @@ double DRIFT_KERNEL_NAME(const MotionArrays& a, double half, double dt, int begi
     const double* __restrict mass = a.mass;
     const double* __restrict inertia = a.inertia;
     const double* __restrict reference = a.reference;
-    double largest = 0.0;
-#pragma omp simd reduction(max : largest)
+    const double cx = centre[0], cy = centre[1], cz = centre[2];
+    double offCentre = 0.0, fastest = 0.0;
+    double lowX = DriftMeasure::kInfinity, lowY = lowX, lowZ = lowX;
+    double highX = -DriftMeasure::kInfinity, highY = highX, highZ = highX;
+#pragma omp simd reduction(max : offCentre, fastest, highX, highY, highZ) \
+    reduction(min : lowX, lowY, lowZ)
     for (int i = begin; i < end; ++i) {
         const std::ptrdiff_t x = 3 * static_cast<std::ptrdiff_t>(i), y = x + 1, z = x + 2;
         double vx, vy, vz;
@@ -51,12 +56,31 @@ double DRIFT_KERNEL_NAME(const MotionArrays& a, double half, double dt, int begi
         position[x] = px;
         position[y] = py;
         position[z] = pz;
-        // |x − x_ref|², summed as Eigen's squaredNorm sums a 3-vector [m²]
+        // d = x − x_ref [m], its range, and |d − c|², |v|², summed as Eigen's squaredNorm sums a
+        // 3-vector [m²], [m²/s²]
         const double dx = px - reference[x], dy = py - reference[y], dz = pz - reference[z];
-        const double moved2 = (dx * dx + dy * dy) + dz * dz;
-        largest = largest < moved2 ? moved2 : largest;
+        lowX = dx < lowX ? dx : lowX;
+        lowY = dy < lowY ? dy : lowY;
+        lowZ = dz < lowZ ? dz : lowZ;
+        highX = highX < dx ? dx : highX;
+        highY = highY < dy ? dy : highY;
+        highZ = highZ < dz ? dz : highZ;
+        const double ex = dx - cx, ey = dy - cy, ez = dz - cz;
+        const double off2 = (ex * ex + ey * ey) + ez * ez;
+        offCentre = offCentre < off2 ? off2 : offCentre;
+        const double speed2 = (vx * vx + vy * vy) + vz * vz;
+        fastest = fastest < speed2 ? speed2 : fastest;
     }
-    return largest;
+    DriftMeasure m;
+    m.offCentre2 = offCentre;
+    m.fastest2 = fastest;
+    m.low[0] = lowX;
+    m.low[1] = lowY;
+    m.low[2] = lowZ;
+    m.high[0] = highX;
+    m.high[1] = highY;
+    m.high[2] = highZ;
+    return m;
 }
 
 double KICK_KERNEL_NAME(const MotionArrays& a, double kick, int begin, int end) {

@@ -2,6 +2,7 @@
 // run-time choice of the AVX2 or AVX-512 variant.
 #include "engine/pair_kernels.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -44,8 +45,10 @@ void evaluateBondedPairsAvx512(const BondedKernelInput& in, BondedKernelOutput& 
 int evaluateContactPairsAvx2(const ContactKernelInput& in, ContactKernelOutput& out, int count);
 int evaluateContactPairsAvx512(const ContactKernelInput& in, ContactKernelOutput& out, int count);
 int evaluateWallContactsAvx2(const WallKernelInput& in, WallKernelOutput& out, int begin, int end);
-double kickAndDriftAvx2(const MotionArrays& a, double half, double dt, int begin, int end);
-double kickAndDriftAvx512(const MotionArrays& a, double half, double dt, int begin, int end);
+DriftMeasure kickAndDriftAvx2(const MotionArrays& a, const double* centre, double half, double dt,
+                              int begin, int end);
+DriftMeasure kickAndDriftAvx512(const MotionArrays& a, const double* centre, double half,
+                                double dt, int begin, int end);
 double kickVelocitiesAvx2(const MotionArrays& a, double kick, int begin, int end);
 int findNearCandidatesAvx2(const NeighborCandidates& c, const NeighborQuery& q, const int* runBegin,
                            const int* runEnd, int runs, int* hit);
@@ -177,22 +180,32 @@ int evaluateWallContacts(const WallKernelInput& in, WallKernelOutput& out, int b
     return evaluateWallContacts(widestKernelIsa(), in, out, begin, end);
 }
 
-double kickAndDrift(KernelIsa isa, const MotionArrays& a, double half, double dt, int begin,
-                    int end) {
+DriftMeasure kickAndDrift(KernelIsa isa, const MotionArrays& a, const double* centre, double half,
+                          double dt, int begin, int end) {
     switch (isa) {
 #if defined(__x86_64__)
         case KernelIsa::kAvx512:
-            return kickAndDriftAvx512(a, half, dt, begin, end);
+            return kickAndDriftAvx512(a, centre, half, dt, begin, end);
         case KernelIsa::kAvx2:
-            return kickAndDriftAvx2(a, half, dt, begin, end);
+            return kickAndDriftAvx2(a, centre, half, dt, begin, end);
 #endif
         default:
-            return kickAndDriftGeneric(a, half, dt, begin, end);
+            return kickAndDriftGeneric(a, centre, half, dt, begin, end);
     }
 }
 
-double kickAndDrift(const MotionArrays& a, double half, double dt, int begin, int end) {
-    return kickAndDrift(widestKernelIsa(), a, half, dt, begin, end);
+DriftMeasure kickAndDrift(const MotionArrays& a, const double* centre, double half, double dt,
+                          int begin, int end) {
+    return kickAndDrift(widestKernelIsa(), a, centre, half, dt, begin, end);
+}
+
+void DriftMeasure::merge(const DriftMeasure& o) {
+    offCentre2 = std::max(offCentre2, o.offCentre2);
+    fastest2 = std::max(fastest2, o.fastest2);
+    for (int c = 0; c < 3; ++c) {
+        low[c] = std::min(low[c], o.low[c]);
+        high[c] = std::max(high[c], o.high[c]);
+    }
 }
 
 double kickVelocities(KernelIsa isa, const MotionArrays& a, double kick, int begin, int end) {

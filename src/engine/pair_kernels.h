@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace tabletsim {
@@ -203,14 +204,28 @@ int findNearCandidates(const NeighborCandidates& c, const NeighborQuery& q, cons
 int findNearCandidates(KernelIsa isa, const NeighborCandidates& c, const NeighborQuery& q,
                        const int* runBegin, const int* runEnd, int runs, int* hit);
 
+/// What a drift measured of its particles' displacements since the last neighbour build,
+/// d = x − x_ref, and of the velocities it drifted them with, for the lists' rebuild tests.
+struct DriftMeasure {
+    static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+    double offCentre2 = 0.0;  ///< largest |d − c|² for the centre c it was given [m²]
+    double fastest2 = 0.0;    ///< largest |v|² [m²/s²]
+    double low[3] = {kInfinity, kInfinity, kInfinity};     ///< smallest d per coordinate [m]
+    double high[3] = {-kInfinity, -kInfinity, -kInfinity};  ///< largest d per coordinate [m]
+    /// Folds in another range's measure (taken with the same centre); order does not matter.
+    void merge(const DriftMeasure& o);
+};
+
 /// Velocity Verlet's first half-kick and drift of particles [begin, end) with the widest variant:
 /// v += (h·F)/m and ω += (h·T)/I with h = Δt/2, then x += Δt·v, each as step()'s Eigen
-/// expressions round them (every variant gives their bits, tests/unit/test_motion.cpp). Returns the
-/// largest |x − x_ref|² [m²] (0 for an empty range).
-double kickAndDrift(const MotionArrays& a, double half, double dt, int begin, int end);
+/// expressions round them (every variant gives their bits, tests/unit/test_motion.cpp). Returns
+/// their displacements' measure for the centre c (x, y, z) [m]: every value is std::min or
+/// std::max over the Eigen expressions' squaredNorm and differences, to the bit.
+DriftMeasure kickAndDrift(const MotionArrays& a, const double* centre, double half, double dt,
+                          int begin, int end);
 /// The same with a chosen variant, which must be available.
-double kickAndDrift(KernelIsa isa, const MotionArrays& a, double half, double dt, int begin,
-                    int end);
+DriftMeasure kickAndDrift(KernelIsa isa, const MotionArrays& a, const double* centre, double half,
+                          double dt, int begin, int end);
 
 /// Velocity Verlet's second half-kick of particles [begin, end) with the widest variant: v +=
 /// (k·F)/m and ω += (k·T)/I, each as the force pass's Eigen expressions round them (every variant

@@ -2,8 +2,10 @@
 // incline.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 #include "core/rng.h"
 #include "engine/pair_kernels.h"
@@ -122,8 +124,9 @@ TEST(Motion, SphereSlidesDownASteepIncline) {
 
 // The motion kernels, velocity Verlet's half-kicks and drift in vector lanes, give the bits of
 // the engine's Eigen expressions in every variant this processor runs, over a range that starts
-// and ends off the lanes' boundaries, and leave the particles outside it alone; their largest
-// squared displacement and speed are std::max over Eigen's squaredNorm, to the bit.
+// and ends off the lanes' boundaries, and leave the particles outside it alone; the drift's
+// measure (each coordinate's range of d = x − x_ref, the largest |d − c|² and |v|²) and the
+// kick's largest |v|² are std::min and std::max over Eigen's expressions, to the bit.
 TEST(Motion, TheMotionKernelsGiveTheEigenExpressionsBits) {
     const int n = 1037, begin = 3, end = 1030;
     Rng rng(5);
@@ -142,17 +145,25 @@ TEST(Motion, TheMotionKernelsGiveTheEigenExpressionsBits) {
         }
     }
     const double dt = 3.7e-7, half = 0.5 * dt;  // [s]
+    const Vec3 centre(2e-6, -3e-6, 1e-6);        // [m]
     Matrix3X v = velocity, w = spin, x = position;
-    double largest = 0.0;
+    DriftMeasure expected;
     for (int i = begin; i < end; ++i) {  // step()'s expressions
         v.col(i) += half * force.col(i) / mass[i];
         w.col(i) += half * torque.col(i) / inertia[i];
         x.col(i) += dt * v.col(i);
-        largest = std::max(largest, (x.col(i) - reference.col(i)).squaredNorm());
+        const Vec3 moved = x.col(i) - reference.col(i);
+        for (int c = 0; c < 3; ++c) {
+            expected.low[c] = std::min(expected.low[c], moved[c]);
+            expected.high[c] = std::max(expected.high[c], moved[c]);
+        }
+        expected.offCentre2 = std::max(expected.offCentre2, (moved - centre).squaredNorm());
+        expected.fastest2 = std::max(expected.fastest2, v.col(i).squaredNorm());
     }
     auto sameBits = [](const Matrix3X& a, const Matrix3X& b) {
         return std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
     };
+    auto sameDouble = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
     int variants = 0;
     for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
         if (!kernelIsaAvailable(isa)) continue;
@@ -160,15 +171,24 @@ TEST(Motion, TheMotionKernelsGiveTheEigenExpressionsBits) {
         Matrix3X vk = velocity, wk = spin, xk = position;
         const MotionArrays arrays{vk.data(),     wk.data(),   xk.data(),      force.data(),
                                   torque.data(), mass.data(), inertia.data(), reference.data()};
-        const double got = kickAndDrift(isa, arrays, half, dt, begin, end);
-        EXPECT_TRUE(sameBits(v, vk)) << "velocities, variant " << static_cast<int>(isa);
-        EXPECT_TRUE(sameBits(w, wk)) << "spins, variant " << static_cast<int>(isa);
-        EXPECT_TRUE(sameBits(x, xk)) << "positions, variant " << static_cast<int>(isa);
-        EXPECT_EQ(std::memcmp(&got, &largest, sizeof got), 0)
-            << "largest squared displacement, variant " << static_cast<int>(isa);
+        const DriftMeasure got = kickAndDrift(isa, arrays, centre.data(), half, dt, begin, end);
+        const std::string variant = "variant " + std::to_string(static_cast<int>(isa));
+        EXPECT_TRUE(sameBits(v, vk)) << "velocities, " << variant;
+        EXPECT_TRUE(sameBits(w, wk)) << "spins, " << variant;
+        EXPECT_TRUE(sameBits(x, xk)) << "positions, " << variant;
+        EXPECT_TRUE(sameDouble(got.offCentre2, expected.offCentre2))
+            << "largest |d − c|², " << variant;
+        EXPECT_TRUE(sameDouble(got.fastest2, expected.fastest2)) << "largest |v|², " << variant;
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_TRUE(sameDouble(got.low[c], expected.low[c])) << "low " << c << ", " << variant;
+            EXPECT_TRUE(sameDouble(got.high[c], expected.high[c]))
+                << "high " << c << ", " << variant;
+        }
     }
     EXPECT_GE(variants, 1);
-    EXPECT_GT(largest, 0.0);
+    // The references sit within 10 µm of the start, so every coordinate's range spans zero.
+    for (int c = 0; c < 3; ++c) EXPECT_LT(expected.low[c], 0.0);
+    EXPECT_GT(expected.offCentre2, 0.0);
 
     // The force pass's half-kick (kickVelocities) against its Eigen expressions; it returns the
     // largest |v|².

@@ -32,6 +32,22 @@ State randomBox(int n, std::uint64_t seed, double boxEdge) {
     return s;
 }
 
+/// A lattice of polydisperse spheres 0.95 mm apart (a few overlap slightly), their ids shuffled
+/// as randomBox shuffles them, moving at random by up to 5 cm/s [m].
+State latticeBox(int edge, std::uint64_t seed) {
+    State s;
+    Rng rng(seed);
+    const int n = edge * edge * edge;
+    for (int i = 0; i < n; ++i) {
+        const Vec3 x = 0.95e-3 * Vec3(i % edge, (i / edge) % edge, i / (edge * edge));
+        const int idx = s.particles.add(static_cast<ParticleId>((i * 7919) % n), x,
+                                        rng.uniform(0.355e-3, 0.5e-3), kPelletDensity, 0);
+        s.particles.velocity.col(idx) =
+            Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+    }
+    return s;
+}
+
 std::set<std::pair<ParticleId, ParticleId>> bruteForce(const ParticleStore& p, double extra) {
     std::set<std::pair<ParticleId, ParticleId>> out;
     for (int i = 0; i < p.size(); ++i)
@@ -105,6 +121,65 @@ TEST(Neighbors, ContactsStayExactWhileParticlesMove) {
         EXPECT_GT(touching.size(), 200u);
     }
     EXPECT_GT(s.neighborBuilds, 1);
+}
+
+// A bed carried as a whole onto a wall: the pair list is rebuilt when the particles have moved half
+// the skin about the centre of their displacements, not when they have moved half the skin, and
+// the wall list when a bound on the fastest one's path since its build reaches a skin. The
+// contacts evaluated, with each other and with the wall, are exactly the touching ones at every
+// step checked, with far fewer rebuilds than the carrying alone would need under |d| ≤ skin / 2.
+TEST(Neighbors, ABedCarriedOntoAWallKeepsItsContactsExactWithoutARebuildForTheCarrying) {
+    // Linear springs (A = 0), for a step of ~1 µs.
+    Model model = modelWith(ContactLaw{900, 60000, 0.0, 0.1}, Unloading::kPlastic);
+    State s = latticeBox(8, 7);
+    const Vec3 carried(0.0, 0.0, -4.0);  // [m/s]
+    for (int i = 0; i < s.particles.size(); ++i) s.particles.velocity.col(i) += carried;
+    Wall floor;
+    floor.point = Vec3(0.0, 0.0, -3.5e-3);  // 3 mm below the lowest pellet
+    floor.normal = Vec3::UnitZ();
+    s.walls.push_back(floor);
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    const double halfSkin = 0.5 * model.skin;
+    std::int64_t buildsBeforeLanding = -1;
+    double carriedBeforeLanding = 0.0;  // [m]
+    int mostOnTheFloor = 0;
+    for (int k = 0; k < 3000; ++k) {
+        step(model, s, ws);
+        if (buildsBeforeLanding < 0 && s.walls[0].contacts > 0) {
+            buildsBeforeLanding = s.neighborBuilds;
+            carriedBeforeLanding = carried.norm() * s.time;
+        }
+        if (k % 50 != 49) continue;
+        std::set<std::pair<ParticleId, ParticleId>> touching;
+        for (int c = 0; c < s.pairs.size(); ++c)
+            if (ws.pairTouching[c])
+                touching.insert(
+                    {s.particles.id[s.pairs.first[c]], s.particles.id[s.pairs.second[c]]});
+        EXPECT_EQ(touching, bruteForce(s.particles, 0.0)) << "step " << k;
+        // Every pellet that overlaps the floor, r − (x − p)·n > 0 as wallContact computes it,
+        // has the floor listed (with plastic unloading, a touching pellet's force can be zero,
+        // so the wall's count of contacts would not show one missing).
+        int onTheFloor = 0, listedOnTheFloor = 0;
+        for (int i = 0; i < s.particles.size(); ++i) {
+            if (s.particles.radius[i] -
+                    (s.particles.position.col(i) - floor.point).dot(floor.normal) <=
+                0.0)
+                continue;
+            ++onTheFloor;
+            const WallContactList& wc = s.wallContacts;
+            listedOnTheFloor += std::count(wc.wall.begin() + wc.start[i],
+                                           wc.wall.begin() + wc.start[i + 1], 0) == 1;
+        }
+        EXPECT_EQ(listedOnTheFloor, onTheFloor) << "step " << k;
+        mostOnTheFloor = std::max(mostOnTheFloor, onTheFloor);
+    }
+    // |d| ≤ skin / 2 would have rebuilt the list once per half skin the bed was carried.
+    EXPECT_GT(carriedBeforeLanding, 20 * halfSkin) << "the bed should be carried many half skins";
+    EXPECT_LT(buildsBeforeLanding, carriedBeforeLanding / halfSkin / 4);
+    EXPECT_GT(mostOnTheFloor, 20) << "the bed should land on the floor";
+    EXPECT_GT(ws.wallListBuilds, s.neighborBuilds) << "the path bound rebuilds the wall list";
 }
 
 // A rebuild writes the new list into storage that earlier lists used (the old list's storage
