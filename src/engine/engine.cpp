@@ -1745,9 +1745,9 @@ void step(const Model& model, State& s, Workspace& ws) {
     // The pair list holds every pair within R_i + R_j + skin at its build. Two particles that
     // were not listed have since come nearer by at most |d_i − d_j| ≤ |d_i − c| + |d_j − c| for
     // any vector c, so none can touch while every |d − c| is at most half the skin. c is the
-    // centre of the displacements' bounding box at the last step: where the bed moves as a whole,
-    // or is pressed from one side (each layer moving less than the one above it), this rebuilds
-    // the list about half as often as |d| alone would.
+    // centre of the displacements' bounding box at the last step: a bed carried as a whole is not
+    // rebuilt for the carrying, and one pressed from one side (each layer moving less than the
+    // one above it) ~40 % less often than under |d| ≤ skin / 2 (docs/performance.md).
     const double halfSkin = 0.5 * model.skin;
     ws.pathSinceWallBuild += dt * std::sqrt(drift.fastest2);
     if (ws.needsRebuild || drift.offCentre2 > halfSkin * halfSkin) {
