@@ -29,8 +29,8 @@ namespace {
 
 }  // namespace
 
-DriftMeasure DRIFT_KERNEL_NAME(const MotionArrays& a, const double* centre, double half,
-                               double dt, int begin, int end) {
+DriftMeasure DRIFT_KERNEL_NAME(const MotionArrays& a, const double* centre, double half, double dt,
+                               int begin, int end) {
     double* __restrict velocity = a.velocity;
     double* __restrict spin = a.spin;
     double* __restrict position = a.position;
@@ -43,8 +43,10 @@ DriftMeasure DRIFT_KERNEL_NAME(const MotionArrays& a, const double* centre, doub
     double offCentre = 0.0, fastest = 0.0;
     double lowX = DriftMeasure::kInfinity, lowY = lowX, lowZ = lowX;
     double highX = -DriftMeasure::kInfinity, highY = highX, highZ = highX;
-#pragma omp simd reduction(max : offCentre, fastest, highX, highY, highZ) \
-    reduction(min : lowX, lowY, lowZ)
+#pragma omp simd reduction(max                                        \
+                           : offCentre, fastest, highX, highY, highZ) \
+    reduction(min                                                     \
+              : lowX, lowY, lowZ)
     for (int i = begin; i < end; ++i) {
         const std::ptrdiff_t x = 3 * static_cast<std::ptrdiff_t>(i), y = x + 1, z = x + 2;
         double vx, vy, vz;

@@ -47,8 +47,8 @@ int evaluateContactPairsAvx512(const ContactKernelInput& in, ContactKernelOutput
 int evaluateWallContactsAvx2(const WallKernelInput& in, WallKernelOutput& out, int begin, int end);
 DriftMeasure kickAndDriftAvx2(const MotionArrays& a, const double* centre, double half, double dt,
                               int begin, int end);
-DriftMeasure kickAndDriftAvx512(const MotionArrays& a, const double* centre, double half,
-                                double dt, int begin, int end);
+DriftMeasure kickAndDriftAvx512(const MotionArrays& a, const double* centre, double half, double dt,
+                                int begin, int end);
 double kickVelocitiesAvx2(const MotionArrays& a, double kick, int begin, int end);
 int findNearCandidatesAvx2(const NeighborCandidates& c, const NeighborQuery& q, const int* runBegin,
                            const int* runEnd, int runs, int* hit);

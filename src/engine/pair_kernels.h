@@ -210,7 +210,7 @@ struct DriftMeasure {
     static constexpr double kInfinity = std::numeric_limits<double>::infinity();
     double offCentre2 = 0.0;  ///< largest |d − c|² for the centre c it was given [m²]
     double fastest2 = 0.0;    ///< largest |v|² [m²/s²]
-    double low[3] = {kInfinity, kInfinity, kInfinity};     ///< smallest d per coordinate [m]
+    double low[3] = {kInfinity, kInfinity, kInfinity};      ///< smallest d per coordinate [m]
     double high[3] = {-kInfinity, -kInfinity, -kInfinity};  ///< largest d per coordinate [m]
     /// Folds in another range's measure (taken with the same centre); order does not matter.
     void merge(const DriftMeasure& o);

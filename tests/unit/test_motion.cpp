@@ -145,7 +145,7 @@ TEST(Motion, TheMotionKernelsGiveTheEigenExpressionsBits) {
         }
     }
     const double dt = 3.7e-7, half = 0.5 * dt;  // [s]
-    const Vec3 centre(2e-6, -3e-6, 1e-6);        // [m]
+    const Vec3 centre(2e-6, -3e-6, 1e-6);       // [m]
     Matrix3X v = velocity, w = spin, x = position;
     DriftMeasure expected;
     for (int i = begin; i < end; ++i) {  // step()'s expressions

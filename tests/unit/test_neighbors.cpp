@@ -18,34 +18,45 @@ using namespace tabletsim::testing;
 
 namespace {
 
+/// Adds pellet i of n at x: its id shuffled (i · 7919 mod n), a radius of 0.355–0.5 mm and a
+/// random velocity of up to 5 cm/s per coordinate, drawn in that order.
+void addShuffledPellet(State& s, Rng& rng, int i, int n, const Vec3& x) {
+    const int idx = s.particles.add(static_cast<ParticleId>((i * 7919) % n), x,
+                                    rng.uniform(0.355e-3, 0.5e-3), kPelletDensity, 0);
+    s.particles.velocity.col(idx) =
+        Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+}
+
 /// A random, dense box of polydisperse spheres (overlaps allowed), with random velocities.
 State randomBox(int n, std::uint64_t seed, double boxEdge) {
     State s;
     Rng rng(seed);
     for (int i = 0; i < n; ++i) {
         const Vec3 x(rng.uniform(0, boxEdge), rng.uniform(0, boxEdge), rng.uniform(0, boxEdge));
-        const int idx = s.particles.add(static_cast<ParticleId>((i * 7919) % n), x,
-                                        rng.uniform(0.355e-3, 0.5e-3), kPelletDensity, 0);
-        s.particles.velocity.col(idx) =
-            Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+        addShuffledPellet(s, rng, i, n, x);
     }
     return s;
 }
 
 /// A lattice of polydisperse spheres 0.95 mm apart (a few overlap slightly), their ids shuffled
-/// as randomBox shuffles them, moving at random by up to 5 cm/s [m].
+/// and their velocities drawn as randomBox's.
 State latticeBox(int edge, std::uint64_t seed) {
     State s;
     Rng rng(seed);
     const int n = edge * edge * edge;
-    for (int i = 0; i < n; ++i) {
-        const Vec3 x = 0.95e-3 * Vec3(i % edge, (i / edge) % edge, i / (edge * edge));
-        const int idx = s.particles.add(static_cast<ParticleId>((i * 7919) % n), x,
-                                        rng.uniform(0.355e-3, 0.5e-3), kPelletDensity, 0);
-        s.particles.velocity.col(idx) =
-            Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
-    }
+    for (int i = 0; i < n; ++i)
+        addShuffledPellet(s, rng, i, n,
+                          0.95e-3 * Vec3(i % edge, (i / edge) % edge, i / (edge * edge)));
     return s;
+}
+
+/// The pairs the engine evaluated as touching at its last step, by id.
+std::set<std::pair<ParticleId, ParticleId>> touchingPairs(const State& s, const Workspace& ws) {
+    std::set<std::pair<ParticleId, ParticleId>> touching;
+    for (int c = 0; c < s.pairs.size(); ++c)
+        if (ws.pairTouching[c])
+            touching.insert({s.particles.id[s.pairs.first[c]], s.particles.id[s.pairs.second[c]]});
+    return touching;
 }
 
 std::set<std::pair<ParticleId, ParticleId>> bruteForce(const ParticleStore& p, double extra) {
@@ -112,11 +123,7 @@ TEST(Neighbors, ContactsStayExactWhileParticlesMove) {
     for (int k = 0; k < 3000; ++k) {
         step(model, s, ws);
         if (k % 500 != 499) continue;
-        std::set<std::pair<ParticleId, ParticleId>> touching;
-        for (int c = 0; c < s.pairs.size(); ++c)
-            if (ws.pairTouching[c])
-                touching.insert(
-                    {s.particles.id[s.pairs.first[c]], s.particles.id[s.pairs.second[c]]});
+        const std::set<std::pair<ParticleId, ParticleId>> touching = touchingPairs(s, ws);
         EXPECT_EQ(touching, bruteForce(s.particles, 0.0)) << "step " << k;
         EXPECT_GT(touching.size(), 200u);
     }
@@ -152,11 +159,7 @@ TEST(Neighbors, ABedCarriedOntoAWallKeepsItsContactsExactWithoutARebuildForTheCa
             carriedBeforeLanding = carried.norm() * s.time;
         }
         if (k % 50 != 49) continue;
-        std::set<std::pair<ParticleId, ParticleId>> touching;
-        for (int c = 0; c < s.pairs.size(); ++c)
-            if (ws.pairTouching[c])
-                touching.insert(
-                    {s.particles.id[s.pairs.first[c]], s.particles.id[s.pairs.second[c]]});
+        const std::set<std::pair<ParticleId, ParticleId>> touching = touchingPairs(s, ws);
         EXPECT_EQ(touching, bruteForce(s.particles, 0.0)) << "step " << k;
         // Every pellet that overlaps the floor, r − (x − p)·n > 0 as wallContact computes it,
         // has the floor listed (with plastic unloading, a touching pellet's force can be zero,
