@@ -1322,9 +1322,16 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             mine.taken.assign(nThreads, 0);
             for (int u = 0; u < t; ++u) {
                 mine.firstOfSegment[u] = static_cast<int>(mine.pairs.size());
-                for (int c = pl.rowStart[segment[u]]; c < pl.rowStart[segment[u + 1]]; ++c) {
-                    const int j = pl.second[c];
-                    if (j >= segment[t] && j < crossingFrom) mine.pairs.push_back(c);
+                // A row lists its partners by id, which here is storage order: it has pairs
+                // into this segment only where its last partner reaches it, one after another.
+                // (Testing each row's end instead of every pair took the listing from ~33 to
+                // ~11 µs a step at 20 000 pellets.)
+                for (int i = segment[u]; i < segment[u + 1]; ++i) {
+                    const int rowEnd = pl.rowStart[i + 1];
+                    if (rowEnd == pl.rowStart[i] || pl.second[rowEnd - 1] < segment[t]) continue;
+                    int c = pl.rowStart[i];
+                    while (pl.second[c] < segment[t]) ++c;
+                    for (; c < rowEnd && pl.second[c] < crossingFrom; ++c) mine.pairs.push_back(c);
                 }
             }
             mine.firstOfSegment[t] = static_cast<int>(mine.pairs.size());
@@ -1340,6 +1347,31 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                                      *block);
                     limit.addMinimum(block->contact.minMassPerStiffness);
                     limit.addMinimum(block->bonded.minMassPerStiffness);
+                }
+                // A block without bonded pairs, as the pair loop takes its own such blocks: the
+                // histories stored without a branch, then the touching pairs' results alone.
+                // (Pair by pair, the loop after the kernels took ~28 ns a crossing pair at 20 000
+                // pellets on two threads, this way ~21 ns; docs/performance.md.)
+                if (block && kAdvanceHistory && block->bondedCount == 0) {
+                    storeUnbondedHistories(*block, pl, ws);
+                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
+                    const ContactKernelOutput& o = block->contact;
+                    for (int q = q0; q < q1; ++q) mine.results[q].touching = false;
+                    int q = q0;
+                    for (int k = 0; k < block->touchingCount; ++k) {
+                        const int c = o.touchingPair[k];
+                        while (mine.pairs[q] != c) ++q;
+                        Workspace::CrossingResult& x = mine.results[q];
+                        x.touching = true;
+                        x.force = Vec3(o.fx[k], o.fy[k], o.fz[k]);
+                        x.torqueAxis = Vec3(o.ax[k], o.ay[k], o.az[k]);
+                        const int j = pl.second[c];
+                        p.force.col(j) -= x.force;
+                        p.torque.col(j) += x.torqueAxis;
+                        ++ws.coordination[j];
+                    }
+                    std::atomic_ref<int>(mine.done).store(q1, std::memory_order_release);
+                    continue;
                 }
                 int nextContact = 0, nextBonded = 0, nextTouching = 0;
                 for (int q = q0; q < q1; ++q) {
