@@ -1350,7 +1350,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 }
                 // A block without bonded pairs, as the pair loop takes its own such blocks: the
                 // histories stored without a branch, then the touching pairs' results alone.
-                // (Pair by pair, the loop after the kernels took ~28 ns a crossing pair at 20 000
+                // (Pair by pair, the loop after the kernels took ~29 ns a crossing pair at 20 000
                 // pellets on two threads, this way ~21 ns; docs/performance.md.)
                 if (block && kAdvanceHistory && block->bondedCount == 0) {
                     storeUnbondedHistories(*block, pl, ws);
