@@ -912,7 +912,22 @@ struct RowSums {
         torqueAxis = p.torque.col(i);
         contacts = coordination[i];
     }
+    /// One touching pair of the row: its force and n × F_t on the row's particle.
+    [[gnu::always_inline]] void add(const Vec3& pairForce, const Vec3& pairTorqueAxis) {
+        force += pairForce;
+        torqueAxis += pairTorqueAxis;
+        ++contacts;
+    }
 };
+
+/// A touching pair's result on its partner j (the scatter, in j's sum order): −F, +n × F_t and
+/// one contact more.
+[[gnu::always_inline]] inline void addToPartner(ParticleStore& p, std::vector<int>& coordination,
+                                                int j, const Vec3& force, const Vec3& torqueAxis) {
+    p.force.col(j) -= force;
+    p.torque.col(j) += torqueAxis;
+    ++coordination[j];
+}
 
 }  // namespace
 
@@ -1106,10 +1121,11 @@ static void storeUnbondedResults(const Workspace::PairBlock& block, PairList& pl
 }
 
 /// The bonds the block's touching unbonded pairs form (MODEL.md §4: f(δ) above the threshold),
-/// in pair order, shaped at the current distance.
+/// in pair order, shaped at the current distance; none where bonds are off.
 static void formBondsOfBlock(const Model& model, const ParticleStore& p, const PairList& pl,
                              const Workspace::PairBlock& block,
                              std::vector<Workspace::BondEvent>& formed) {
+    if (!model.bondsEnabled) return;
     const ContactKernelOutput& o = block.contact;
     for (int k = 0; k < block.touchingCount; ++k) {
         if (!bondForms(model.bond, o.loadingForce[k])) continue;
@@ -1354,7 +1370,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 // pellets on two threads, this way ~21 ns; docs/performance.md.)
                 if (block && kAdvanceHistory && block->bondedCount == 0) {
                     storeUnbondedHistories(*block, pl, ws);
-                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
+                    formBondsOfBlock(model, p, pl, *block, formed);
                     const ContactKernelOutput& o = block->contact;
                     for (int q = q0; q < q1; ++q) mine.results[q].touching = false;
                     int q = q0;
@@ -1365,10 +1381,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                         x.touching = true;
                         x.force = Vec3(o.fx[k], o.fy[k], o.fz[k]);
                         x.torqueAxis = Vec3(o.ax[k], o.ay[k], o.az[k]);
-                        const int j = pl.second[c];
-                        p.force.col(j) -= x.force;
-                        p.torque.col(j) += x.torqueAxis;
-                        ++ws.coordination[j];
+                        addToPartner(p, ws.coordination, pl.second[c], x.force, x.torqueAxis);
                     }
                     std::atomic_ref<int>(mine.done).store(q1, std::memory_order_release);
                     continue;
@@ -1387,9 +1400,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     x.torqueAxis = r.torqueAxis;
                     if (!x.touching) continue;
                     limit.add(r.effectiveMass, r.stiffness);
-                    p.force.col(j) -= r.force;
-                    p.torque.col(j) += r.torqueAxis;
-                    ++ws.coordination[j];
+                    addToPartner(p, ws.coordination, j, r.force, r.torqueAxis);
                 }
                 std::atomic_ref<int>(mine.done).store(q1, std::memory_order_release);
             }
@@ -1516,9 +1527,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 const Workspace::CrossingResult& x = takeCrossingResult(pl.second[c]);
                 if (!x.touching) return;
                 if (row.owner != pl.first[c]) row.moveTo(pl.first[c], p, ws.coordination);
-                row.force += x.force;
-                row.torqueAxis += x.torqueAxis;
-                ++row.contacts;
+                row.add(x.force, x.torqueAxis);
             };
             // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
             // lanes, and the loop takes each result in pair order where it would have called
@@ -1542,7 +1551,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 // every pair, mispredicts it.)
                 if (block && scatter && kAdvanceHistory && block->bondedCount == 0) {
                     storeUnbondedHistories(*block, pl, ws);
-                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
+                    formBondsOfBlock(model, p, pl, *block, formed);
                     const ContactKernelOutput& o = block->contact;
                     int nextCrossing = 0;  // the block's next crossing pair (leftOutPairs)
                     const auto addCrossingPairsBefore = [&](int cLimit) {
@@ -1557,12 +1566,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                         if (row.owner != i) row.moveTo(i, p, ws.coordination);
                         const Vec3 force(o.fx[k], o.fy[k], o.fz[k]);
                         const Vec3 torqueAxis(o.ax[k], o.ay[k], o.az[k]);
-                        row.force += force;
-                        p.force.col(j) -= force;
-                        row.torqueAxis += torqueAxis;
-                        p.torque.col(j) += torqueAxis;
-                        ++row.contacts;
-                        ++ws.coordination[j];
+                        row.add(force, torqueAxis);
+                        addToPartner(p, ws.coordination, j, force, torqueAxis);
                     }
                     if constexpr (kCrossing) addCrossingPairsBefore(c1);
                     row.moveTo(-1, p, ws.coordination);
@@ -1572,7 +1577,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 const bool bondedOnly = block && storesUnbondedApart;
                 if (bondedOnly) {
                     storeUnbondedResults(*block, pl, ws);
-                    if (model.bondsEnabled) formBondsOfBlock(model, p, pl, *block, formed);
+                    formBondsOfBlock(model, p, pl, *block, formed);
                 }
                 // The pair's entry in the block's batch, and the next touching unbonded pair's
                 // result.
@@ -1599,12 +1604,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                     }
                     if (scatter) {
                         if (row.owner != i) row.moveTo(i, p, ws.coordination);
-                        row.force += r.force;
-                        p.force.col(j) -= r.force;
-                        row.torqueAxis += r.torqueAxis;
-                        p.torque.col(j) += r.torqueAxis;
-                        ++row.contacts;
-                        ++ws.coordination[j];
+                        row.add(r.force, r.torqueAxis);
+                        addToPartner(p, ws.coordination, j, r.force, r.torqueAxis);
                     } else {
                         ws.pairForce.col(c) = r.force;
                         ws.pairTorqueAxis.col(c) = r.torqueAxis;
