@@ -985,6 +985,21 @@ static void waitUntilAbove(int& flag, int value) {
         if (spins > 1000) std::this_thread::yield();
 }
 
+/// Thread t's first pair whose partner lies in a later segment, from what the later segments'
+/// threads listed (CrossingPairs: the pairs from segment t into theirs begin at
+/// firstOfSegment[t], in pair order); `none` if there is no such pair, −1 while a later thread
+/// has not listed yet.
+static int firstCrossingPairIfListed(Workspace& ws, int t, int none) {
+    int first = none;
+    for (size_t v = t + 1; v < ws.crossingPerThread.size(); ++v) {
+        Workspace::CrossingPairs& theirs = ws.crossingPerThread[v];
+        if (std::atomic_ref<int>(theirs.listed).load(std::memory_order_acquire) == 0) return -1;
+        const int k = theirs.firstOfSegment[t];
+        if (k < theirs.firstOfSegment[t + 1]) first = std::min(first, theirs.pairs[k]);
+    }
+    return first;
+}
+
 /// Runs the two kernels on the block's batches of unbonded and bonded pairs (a kernel with no
 /// pairs reports no step limit).
 static void runPairKernels(const ContactKernelInput& contact, const BondedKernelInput& bonded,
@@ -1516,9 +1531,9 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             if (finishBehindRows) finishBelow(c1 < cEnd ? pl.first[c1] : ownEnd, false);
         };
         if (teamScatter) evaluateCrossingPairs();
-        // The loop over this thread's pairs, compiled apart for a team's scatter (the only one
-        // with crossing pairs to take) to keep the others' loop as lean as it was.
-        auto pairLoop = [&](auto crossingTag) {
+        // One block of this thread's pairs, [c0, c1), compiled apart for a block that may hold
+        // crossing pairs to take, to keep the other blocks' code as lean as one thread's.
+        auto pairBlock = [&](auto crossingTag, const int c0, const int c1) {
             constexpr bool kCrossing = decltype(crossingTag)::value;
             RowSums row;  // the scatter's sums for the row's particle
             // A crossing pair c: evaluated by its partner's thread, which added it to the
@@ -1529,97 +1544,105 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
                 if (row.owner != pl.first[c]) row.moveTo(pl.first[c], p, ws.coordination);
                 row.add(x.force, x.torqueAxis);
             };
-            // Pairs in blocks; with the kernels each block's pairs are first evaluated in vector
-            // lanes, and the loop takes each result in pair order where it would have called
-            // contactForce or bondedPairForce (with the per-pair buffers, the bonded ones only: the
-            // unbonded ones go through storeUnbondedResults).
-            for (int c0 = cBegin; c0 < cEnd; c0 += kPairBlock) {
-                const int c1 = std::min(cEnd, c0 + kPairBlock);
-                Workspace::PairBlock* block = nullptr;
-                if (kernels) {
-                    block = &ws.pairBlocksPerThread[t];
-                    evaluatePairBlock(pl, contactIn, bondedIn, c0, c1,
-                                      kCrossing ? crossingFrom : std::numeric_limits<int>::max(),
-                                      *block);
-                    limit.addMinimum(block->contact.minMassPerStiffness);
-                    limit.addMinimum(block->bonded.minMassPerStiffness);
+            // With the kernels the block's pairs are first evaluated in vector lanes, and the
+            // loop takes each result in pair order where it would have called contactForce or
+            // bondedPairForce (with the per-pair buffers, the bonded ones only: the unbonded ones
+            // go through storeUnbondedResults).
+            Workspace::PairBlock* block = nullptr;
+            if (kernels) {
+                block = &ws.pairBlocksPerThread[t];
+                evaluatePairBlock(pl, contactIn, bondedIn, c0, c1,
+                                  kCrossing ? crossingFrom : std::numeric_limits<int>::max(),
+                                  *block);
+                limit.addMinimum(block->contact.minMassPerStiffness);
+                limit.addMinimum(block->bonded.minMassPerStiffness);
+            }
+            // A block without bonded pairs, with the scatter: its histories stored without a
+            // branch (storeUnbondedHistories), then the touching pairs' results alone, in pair
+            // order, with the block's crossing pairs merged in where they fall. (Whether a
+            // listed pair touches is close to a coin toss in a dense bed; the loop below, over
+            // every pair, mispredicts it.)
+            if (block && scatter && kAdvanceHistory && block->bondedCount == 0) {
+                storeUnbondedHistories(*block, pl, ws);
+                formBondsOfBlock(model, p, pl, *block, formed);
+                const ContactKernelOutput& o = block->contact;
+                int nextCrossing = 0;  // the block's next crossing pair (leftOutPairs)
+                const auto addCrossingPairsBefore = [&](int cLimit) {
+                    while (nextCrossing < block->leftOutCount &&
+                           block->leftOutPairs[nextCrossing] < cLimit)
+                        addCrossingPair(block->leftOutPairs[nextCrossing++]);
+                };
+                for (int k = 0; k < block->touchingCount; ++k) {
+                    const int c = o.touchingPair[k];
+                    if constexpr (kCrossing) addCrossingPairsBefore(c);
+                    const int i = pl.first[c], j = pl.second[c];
+                    if (row.owner != i) row.moveTo(i, p, ws.coordination);
+                    const Vec3 force(o.fx[k], o.fy[k], o.fz[k]);
+                    const Vec3 torqueAxis(o.ax[k], o.ay[k], o.az[k]);
+                    row.add(force, torqueAxis);
+                    addToPartner(p, ws.coordination, j, force, torqueAxis);
                 }
-                // A block without bonded pairs, with the scatter: its histories stored without a
-                // branch (storeUnbondedHistories), then the touching pairs' results alone, in pair
-                // order, with the block's crossing pairs merged in where they fall. (Whether a
-                // listed pair touches is close to a coin toss in a dense bed; the loop below, over
-                // every pair, mispredicts it.)
-                if (block && scatter && kAdvanceHistory && block->bondedCount == 0) {
-                    storeUnbondedHistories(*block, pl, ws);
-                    formBondsOfBlock(model, p, pl, *block, formed);
-                    const ContactKernelOutput& o = block->contact;
-                    int nextCrossing = 0;  // the block's next crossing pair (leftOutPairs)
-                    const auto addCrossingPairsBefore = [&](int cLimit) {
-                        while (nextCrossing < block->leftOutCount &&
-                               block->leftOutPairs[nextCrossing] < cLimit)
-                            addCrossingPair(block->leftOutPairs[nextCrossing++]);
-                    };
-                    for (int k = 0; k < block->touchingCount; ++k) {
-                        const int c = o.touchingPair[k];
-                        if constexpr (kCrossing) addCrossingPairsBefore(c);
-                        const int i = pl.first[c], j = pl.second[c];
-                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
-                        const Vec3 force(o.fx[k], o.fy[k], o.fz[k]);
-                        const Vec3 torqueAxis(o.ax[k], o.ay[k], o.az[k]);
-                        row.add(force, torqueAxis);
-                        addToPartner(p, ws.coordination, j, force, torqueAxis);
-                    }
-                    if constexpr (kCrossing) addCrossingPairsBefore(c1);
-                    row.moveTo(-1, p, ws.coordination);
-                    finishBeforePair(c1);
+                if constexpr (kCrossing) addCrossingPairsBefore(c1);
+                row.moveTo(-1, p, ws.coordination);
+                finishBeforePair(c1);
+                return;
+            }
+            const bool bondedOnly = block && storesUnbondedApart;
+            if (bondedOnly) {
+                storeUnbondedResults(*block, pl, ws);
+                formBondsOfBlock(model, p, pl, *block, formed);
+            }
+            // The pair's entry in the block's batch, and the next touching unbonded pair's
+            // result.
+            int nextContact = 0, nextBonded = 0, nextTouching = 0;
+            const int count = bondedOnly ? block->bondedCount : c1 - c0;
+            for (int q = 0; q < count; ++q) {
+                const int c = bondedOnly ? block->bondedPairs[q] : c0 + q;
+                const int i = pl.first[c], j = pl.second[c];
+                // A crossing pair: evaluated by j's thread, which added it to j's sums.
+                if (kCrossing && j >= crossingFrom) {
+                    addCrossingPair(c);
                     continue;
                 }
-                const bool bondedOnly = block && storesUnbondedApart;
-                if (bondedOnly) {
-                    storeUnbondedResults(*block, pl, ws);
-                    formBondsOfBlock(model, p, pl, *block, formed);
+                const int bond = pl.bond[c];
+                const int e = bondedOnly ? q : bond < 0 ? nextContact++ : nextBonded++;
+                ContactResult r;
+                if (!evaluatePair<kAdvanceHistory>(model, s, ws, t, dt, c, i, j, bond, block, e,
+                                                   nextTouching, r)) {
+                    if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
+                        ws.pairForce.col(c).setZero();
+                        ws.pairTorqueAxis.col(c).setZero();
+                    }
+                    continue;
                 }
-                // The pair's entry in the block's batch, and the next touching unbonded pair's
-                // result.
-                int nextContact = 0, nextBonded = 0, nextTouching = 0;
-                const int count = bondedOnly ? block->bondedCount : c1 - c0;
-                for (int q = 0; q < count; ++q) {
-                    const int c = bondedOnly ? block->bondedPairs[q] : c0 + q;
-                    const int i = pl.first[c], j = pl.second[c];
-                    // A crossing pair: evaluated by j's thread, which added it to j's sums.
-                    if (kCrossing && j >= crossingFrom) {
-                        addCrossingPair(c);
-                        continue;
-                    }
-                    const int bond = pl.bond[c];
-                    const int e = bondedOnly ? q : bond < 0 ? nextContact++ : nextBonded++;
-                    ContactResult r;
-                    if (!evaluatePair<kAdvanceHistory>(model, s, ws, t, dt, c, i, j, bond, block, e,
-                                                       nextTouching, r)) {
-                        if (!scatter) {  // a sum that adds ±0 is unchanged: the scatter skips them
-                            ws.pairForce.col(c).setZero();
-                            ws.pairTorqueAxis.col(c).setZero();
-                        }
-                        continue;
-                    }
-                    if (scatter) {
-                        if (row.owner != i) row.moveTo(i, p, ws.coordination);
-                        row.add(r.force, r.torqueAxis);
-                        addToPartner(p, ws.coordination, j, r.force, r.torqueAxis);
-                    } else {
-                        ws.pairForce.col(c) = r.force;
-                        ws.pairTorqueAxis.col(c) = r.torqueAxis;
-                    }
-                    limit.add(r.effectiveMass, r.stiffness);
+                if (scatter) {
+                    if (row.owner != i) row.moveTo(i, p, ws.coordination);
+                    row.add(r.force, r.torqueAxis);
+                    addToPartner(p, ws.coordination, j, r.force, r.torqueAxis);
+                } else {
+                    ws.pairForce.col(c) = r.force;
+                    ws.pairTorqueAxis.col(c) = r.torqueAxis;
                 }
-                if (scatter) row.moveTo(-1, p, ws.coordination);
-                finishBeforePair(c1);
+                limit.add(r.effectiveMass, r.stiffness);
             }
+            if (scatter) row.moveTo(-1, p, ws.coordination);
+            finishBeforePair(c1);
         };
-        if (teamScatter)
-            pairLoop(std::true_type{});
-        else
-            pairLoop(std::false_type{});
+        // This thread's first pair whose partner lies in a later segment (cEnd: none), once
+        // the later segments' threads have listed their crossing pairs (-1 before). Blocks that
+        // end before it take the lean code; those after it, or before it is known, the other.
+        int firstCrossing = teamScatter && t + 1 < threadsHere ? -1 : cEnd;
+        auto blockMayCross = [&](int c1) {
+            if (firstCrossing < 0) firstCrossing = firstCrossingPairIfListed(ws, t, cEnd);
+            return firstCrossing < 0 || c1 > firstCrossing;
+        };
+        for (int c0 = cBegin; c0 < cEnd; c0 += kPairBlock) {
+            const int c1 = std::min(cEnd, c0 + kPairBlock);
+            if (teamScatter && blockMayCross(c1))
+                pairBlock(std::true_type{}, c0, c1);
+            else
+                pairBlock(std::false_type{}, c0, c1);
+        }
         if (finishBehindRows) {
             finishBelow(ownEnd, true);
             // (In a team's scatter the pair split times both loops, so it balances the two.)
