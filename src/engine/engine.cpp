@@ -1630,7 +1630,8 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         };
         // This thread's first pair whose partner lies in a later segment (cEnd: none), once
         // the later segments' threads have listed their crossing pairs (-1 before). Blocks that
-        // end before it take the lean code; those after it, or before it is known, the other.
+        // end before it take the lean code; those that reach it, or come before it is known,
+        // the crossing code.
         int firstCrossing = teamScatter && t + 1 < threadsHere ? -1 : cEnd;
         auto blockMayCross = [&](int c1) {
             if (firstCrossing < 0) firstCrossing = firstCrossingPairIfListed(ws, t, cEnd);
