@@ -1628,10 +1628,10 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
             if (scatter) row.moveTo(-1, p, ws.coordination);
             finishBeforePair(c1);
         };
-        // This thread's first pair whose partner lies in a later segment (cEnd: none), once
-        // the later segments' threads have listed their crossing pairs (-1 before). Blocks that
-        // end before it take the lean code; those that reach it, or come before it is known,
-        // the crossing code.
+        // This thread's first pair whose partner lies in a later segment (cEnd: none, as without
+        // a team's scatter), once the later segments' threads have listed their crossing pairs
+        // (-1 before). Blocks that end before it take the lean code; those that reach it, or come
+        // before it is known, the crossing code.
         int firstCrossing = teamScatter && t + 1 < threadsHere ? -1 : cEnd;
         auto blockMayCross = [&](int c1) {
             if (firstCrossing < 0) firstCrossing = firstCrossingPairIfListed(ws, t, cEnd);
@@ -1639,7 +1639,7 @@ void computeForcesAndKick(const Model& model, State& s, Workspace& ws, double dt
         };
         for (int c0 = cBegin; c0 < cEnd; c0 += kPairBlock) {
             const int c1 = std::min(cEnd, c0 + kPairBlock);
-            if (teamScatter && blockMayCross(c1))
+            if (blockMayCross(c1))
                 pairBlock(std::true_type{}, c0, c1);
             else
                 pairBlock(std::false_type{}, c0, c1);
