@@ -406,6 +406,67 @@ TEST(Determinism, TheForcePassTakesATeamFromItsThresholdOn) {
 
 namespace {
 
+/// A straight chain of 2100 pellets along x, each pressed into the next and given a random
+/// velocity, after kChainSteps steps without gravity on `threads` threads (a team from
+/// kTeamMinWork on). Its pair list is (k, k + 1) in pair order, one pair per row, so a team's
+/// segment boundary falls where a pair block begins (the pair split's bounds are whole blocks)
+/// and thread 0's only crossing pair is the last pair of its last block: a touching pair at a
+/// block's very end, where a team's pair loop must switch to its crossing code.
+/// `crossingPairSteps`: the crossing pairs the team evaluated, summed over the steps.
+constexpr int kChainSteps = 300;
+
+std::vector<double> pressedChain(int threads, std::int64_t& crossingPairSteps) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    Model model = tabletsim::testing::modelWith(ContactLaw{900, 60000, 0.00032, 0.1},
+                                                Unloading::kPlastic, 0.3);
+    model.teamMinWork = kTeamMinWork;
+    State s;
+    Rng rng(23);
+    const double spacing = 1.99 * tabletsim::testing::kPelletRadius;  // [m]: 0.5 % overlap
+    constexpr int kPellets = 2100;
+    for (int k = 0; k < kPellets; ++k) {
+        const int i = s.particles.add(k, Vec3(spacing * k, 0, 0), tabletsim::testing::kPelletRadius,
+                                      tabletsim::testing::kPelletDensity, 0);
+        s.particles.velocity.col(i) =
+            Vec3(rng.uniform(-0.002, 0.002), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+    }
+    resolveModel(model, s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    for (int k = 0; k < kChainSteps; ++k) step(model, s, ws);
+    omp_set_num_threads(saved);
+    EXPECT_EQ(s.pairs.size(), kPellets - 1) << "the chain lists its neighbours alone";
+    for (int c = 0; c < s.pairs.size(); ++c)
+        if (s.pairs.first[c] != c || s.pairs.second[c] != c + 1) {
+            ADD_FAILURE() << "pair " << c << " is not (" << c << ", " << c + 1 << ")";
+            break;
+        }
+    int touching = 0;
+    for (std::uint8_t t : ws.pairTouching) touching += t;
+    EXPECT_GT(touching, kPellets / 2) << "most of the chain should stay pressed";
+    crossingPairSteps = ws.crossingPairsEvaluated;
+    return snapshot(s);
+}
+
+}  // namespace
+
+// Where a thread's first crossing pair is the last pair of a block, that block takes the crossing
+// code (the pair's result is the partner thread's, published, not the owner's to add): the chain
+// ends bitwise where one thread leaves it. One crossing pair in every force pass of the team says
+// that the segment boundary stayed inside the pair list throughout.
+TEST(Determinism, AFirstCrossingPairAtABlocksEndIsTakenAsCrossing) {
+    std::int64_t crossingPairSteps = -1;
+    const std::vector<double> reference = pressedChain(1, crossingPairSteps);
+    EXPECT_EQ(crossingPairSteps, 0) << "one thread passes no pairs between threads";
+    const std::vector<double> team = pressedChain(2, crossingPairSteps);
+    EXPECT_EQ(crossingPairSteps, kChainSteps + 1)  // initialize's force pass and each step's
+        << "the team should take one crossing pair a force pass";
+    EXPECT_TRUE(bitwiseEqual(reference, team));
+}
+
+namespace {
+
 /// A short compaction of one fill with the given skin [m] (≤ 0: the default): the state, the
 /// walls' totals and the max punch force; also how the wall contact list was kept.
 struct PressedWithSkin {
