@@ -355,30 +355,44 @@ TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
 
 namespace {
 
-/// A cube of 10 × 10 × 10 pellets on a lattice, each pressed into its six neighbours and given a
-/// random velocity, after 200 steps without gravity on `threads` threads with the force pass's
-/// team threshold at `teamMinWork`; `teamed`: whether the force pass stepped on a team.
-std::vector<double> latticeCube(int threads, int teamMinWork, bool& teamed) {
+/// Pellets of the mean size at `positions` (ids in that order), each given a random velocity
+/// within ±maxSpeed [m/s] per axis (seeded), after `steps` steps without gravity or walls on
+/// `threads` threads with the force pass's team threshold at `teamMinWork`: the printed Eq. 1 law,
+/// plastic unloading, μ = 0.3.
+void stepPressedPellets(const std::vector<Vec3>& positions, const Vec3& maxSpeed,
+                        std::uint64_t seed, int threads, int teamMinWork, int steps, State& s,
+                        Workspace& ws) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
     Model model = tabletsim::testing::modelWith(ContactLaw{900, 60000, 0.00032, 0.1},
                                                 Unloading::kPlastic, 0.3);
     model.teamMinWork = teamMinWork;
-    State s;
-    Rng rng(21);
-    const double spacing = 1.98 * tabletsim::testing::kPelletRadius;  // [m]: 1 % overlap
-    for (int k = 0; k < 1000; ++k) {
-        const Vec3 x = spacing * Vec3(k % 10, k / 10 % 10, k / 100);
-        const int i = s.particles.add(k, x, tabletsim::testing::kPelletRadius,
+    Rng rng(seed);
+    for (size_t k = 0; k < positions.size(); ++k) {
+        const int i = s.particles.add(static_cast<ParticleId>(k), positions[k],
+                                      tabletsim::testing::kPelletRadius,
                                       tabletsim::testing::kPelletDensity, 0);
         s.particles.velocity.col(i) =
-            Vec3(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+            Vec3(rng.uniform(-maxSpeed.x(), maxSpeed.x()), rng.uniform(-maxSpeed.y(), maxSpeed.y()),
+                 rng.uniform(-maxSpeed.z(), maxSpeed.z()));
     }
     resolveModel(model, s.particles, s.walls);
-    Workspace ws;
     initialize(model, s, ws);
-    for (int k = 0; k < 200; ++k) step(model, s, ws);
+    for (int k = 0; k < steps; ++k) step(model, s, ws);
     omp_set_num_threads(saved);
+}
+
+/// A cube of 10 × 10 × 10 pellets on a lattice, each pressed into its six neighbours and given a
+/// random velocity, after 200 steps on `threads` threads with the force pass's team threshold at
+/// `teamMinWork`; `teamed`: whether the force pass stepped on a team.
+std::vector<double> latticeCube(int threads, int teamMinWork, bool& teamed) {
+    const double spacing = 1.98 * tabletsim::testing::kPelletRadius;  // [m]: 1 % overlap
+    std::vector<Vec3> positions;
+    for (int k = 0; k < 1000; ++k)
+        positions.push_back(spacing * Vec3(k % 10, k / 10 % 10, k / 100));
+    State s;
+    Workspace ws;
+    stepPressedPellets(positions, Vec3::Constant(0.05), 21, threads, teamMinWork, 200, s, ws);
     EXPECT_EQ(s.pairs.size(), 3 * 900) << "the cube lists its lattice neighbours";
     teamed = !ws.pairSplit.bounds.empty();  // (rebalanced on a team only)
     if (teamed) EXPECT_GT(ws.crossingPairsEvaluated, 0) << "a team in id order scatters";
@@ -407,35 +421,23 @@ TEST(Determinism, TheForcePassTakesATeamFromItsThresholdOn) {
 namespace {
 
 /// A straight chain of 2100 pellets along x, each pressed into the next and given a random
-/// velocity, after kChainSteps steps without gravity on `threads` threads (a team from
-/// kTeamMinWork on). Its pair list is (k, k + 1) in pair order, one pair per row, so a team's
-/// segment boundary falls where a pair block begins (the pair split's bounds are whole blocks)
-/// and thread 0's only crossing pair is the last pair of its last block: a touching pair at a
-/// block's very end, where a team's pair loop must switch to its crossing code.
-/// `crossingPairSteps`: the crossing pairs the team evaluated, summed over the steps.
+/// velocity, after kChainSteps steps on `threads` threads (a team from kTeamMinWork on). Its pair
+/// list is (k, k + 1) in pair order, one pair per row, so a team's segment boundary falls where a
+/// pair block begins (the pair split's bounds are whole blocks) and thread 0's only crossing pair
+/// is the last pair of its last block: a touching pair at a block's very end, where a team's pair
+/// loop must switch to its crossing code. `crossingPairSteps`: the crossing pairs the team
+/// evaluated, summed over the steps.
 constexpr int kChainSteps = 300;
 
 std::vector<double> pressedChain(int threads, std::int64_t& crossingPairSteps) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
-    Model model = tabletsim::testing::modelWith(ContactLaw{900, 60000, 0.00032, 0.1},
-                                                Unloading::kPlastic, 0.3);
-    model.teamMinWork = kTeamMinWork;
-    State s;
-    Rng rng(23);
     const double spacing = 1.99 * tabletsim::testing::kPelletRadius;  // [m]: 0.5 % overlap
     constexpr int kPellets = 2100;
-    for (int k = 0; k < kPellets; ++k) {
-        const int i = s.particles.add(k, Vec3(spacing * k, 0, 0), tabletsim::testing::kPelletRadius,
-                                      tabletsim::testing::kPelletDensity, 0);
-        s.particles.velocity.col(i) =
-            Vec3(rng.uniform(-0.002, 0.002), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
-    }
-    resolveModel(model, s.particles, s.walls);
+    std::vector<Vec3> positions;
+    for (int k = 0; k < kPellets; ++k) positions.push_back(Vec3(spacing * k, 0, 0));
+    State s;
     Workspace ws;
-    initialize(model, s, ws);
-    for (int k = 0; k < kChainSteps; ++k) step(model, s, ws);
-    omp_set_num_threads(saved);
+    stepPressedPellets(positions, Vec3(0.002, 0.05, 0.05), 23, threads, kTeamMinWork, kChainSteps,
+                       s, ws);
     EXPECT_EQ(s.pairs.size(), kPellets - 1) << "the chain lists its neighbours alone";
     for (int c = 0; c < s.pairs.size(); ++c)
         if (s.pairs.first[c] != c || s.pairs.second[c] != c + 1) {
