@@ -134,7 +134,7 @@ int makeBed(int n, const std::string& out, std::uint64_t seed) {
             }
     }
     s.walls = bench::dieAndLowerPunch(dieR);
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     Workspace ws;
     auto settle = [&](int steps, double gravity, double quench) {
         model.gravity = Vec3(0, 0, -gravity);
@@ -151,7 +151,7 @@ int makeBed(int n, const std::string& out, std::uint64_t seed) {
     settle(3000, 9.81, 0.99);
     settle(1500, 9.81, 0.9);
     long touching = 0;
-    for (std::uint8_t t : ws.pairTouching) touching += t;
+    for (std::uint8_t t : ws.forces.pairTouching) touching += t;
     writeBed(out, s.particles, dieR);
     double top = 0.0;
     for (int i = 0; i < n; ++i)
@@ -207,7 +207,7 @@ int runBed(const std::string& path, const std::string& lawName, long steps, doub
     upper.motion.turn = bed.top - travel;
     upper.motion.halfPeriod = steps * dt;
     s.walls.push_back(upper);
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     Workspace ws;
     initialize(model, s, ws);
     double maxForce = 0.0;
@@ -219,7 +219,7 @@ int runBed(const std::string& path, const std::string& lawName, long steps, doub
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     long touching = 0;
-    for (std::uint8_t t : ws.pairTouching) touching += t;
+    for (std::uint8_t t : ws.forces.pairTouching) touching += t;
     const int n = s.particles.size();
     std::printf(
         "{\"code\": \"tabletsim\", \"law\": \"%s\", \"N\": %d, \"threads\": %d, \"steps\": %ld, "
@@ -230,9 +230,10 @@ int runBed(const std::string& path, const std::string& lawName, long steps, doub
         "\"crossing_pairs_per_step\": %.1f, \"pairs_listed\": %d, \"final_dt_s\": %.6g}\n",
         lawName.c_str(), n, threads, steps, dt, wall, n * double(steps) / wall,
         s.walls[2].force.z(), maxForce, -s.walls[1].force.z(), 2.0 * touching / n,
-        static_cast<long long>(s.neighborBuilds), peakRssKb(), static_cast<long long>(ws.resorts),
-        static_cast<long long>(ws.wallListBuilds), s.wallContacts.size(),
-        static_cast<double>(ws.crossingPairsEvaluated) / steps, s.pairs.size(), s.dt);
+        static_cast<long long>(s.neighborBuilds), peakRssKb(),
+        static_cast<long long>(ws.neighbors.resorts), static_cast<long long>(ws.wallList.builds),
+        s.wallContacts.size(), static_cast<double>(ws.forces.crossingPairsEvaluated) / steps,
+        s.pairs.size(), s.dt);
     return 0;
 }
 

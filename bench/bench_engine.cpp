@@ -36,7 +36,7 @@ static void BM_DenseBedStep(benchmark::State& bm) {
     Workspace ws;
     bench::relaxedBed(n, bedIds(), model, s, ws);
     long touching = 0;
-    for (std::uint8_t t : ws.pairTouching) touching += t;
+    for (std::uint8_t t : ws.forces.pairTouching) touching += t;
     int stepsInWindow = 0;
     for (auto _ : bm) {
         if (stepsInWindow == bench::kWindow) {

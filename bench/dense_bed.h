@@ -60,7 +60,7 @@ inline void makeDenseBed(int n, Model& model, State& s, std::uint64_t seed = 1,
                 ++placed;
             }
     s.walls = dieAndLowerPunch(dieR);
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     if (ids == BedIds::kZCurve) {
         const double maxRadius =
             *std::max_element(s.particles.radius.begin(), s.particles.radius.end());

@@ -1,10 +1,19 @@
 # src/ — tabletsim_core (physics, engine, scenarios, analysis: Eigen + OpenMP only),
 # tabletsim_io (config, VTK, HDF5, JSON, CSV) and the tabletsim command line.
 add_library(tabletsim_core STATIC
-  engine/engine.cpp
-  engine/pair_kernels.cpp
-  engine/pair_kernels_avx2.cpp
-  engine/pair_kernels_avx512.cpp
+  model/contact_law.cpp
+  engine/team.cpp
+  engine/resolve_model.cpp
+  engine/neighbor_list.cpp
+  engine/wall_list.cpp
+  engine/force_pass.cpp
+  engine/force_pass_pairs.cpp
+  engine/force_pass_particles.cpp
+  engine/integrator.cpp
+  engine/kernels/kernel_table.cpp
+  engine/kernels/kernels_generic.cpp
+  engine/kernels/kernels_avx2.cpp
+  engine/kernels/kernels_avx512.cpp
   engine/guards.cpp
   scenario/run_config.cpp
   scenario/build.cpp
@@ -18,16 +27,16 @@ add_library(tabletsim_core STATIC
 target_include_directories(tabletsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tabletsim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 target_compile_options(tabletsim_core PRIVATE ${TABLETSIM_WARNINGS})
-# The pair kernels: selects may evaluate both sides (no traps), no fused multiply-adds (the
-# same bits in every variant: a fused multiply-add only where the source calls std::fma); the AVX2
-# and AVX-512 variants may gather.
-set_source_files_properties(engine/pair_kernels.cpp engine/pair_kernels_avx2.cpp
-  engine/pair_kernels_avx512.cpp PROPERTIES
+# The kernels: selects may evaluate both sides (no traps), no fused multiply-adds (the same bits
+# in every variant: a fused multiply-add only where the source calls std::fma); the AVX2 and
+# AVX-512 variants may gather.
+set_source_files_properties(engine/kernels/kernels_generic.cpp engine/kernels/kernels_avx2.cpp
+  engine/kernels/kernels_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-trapping-math;-fno-math-errno;-ffp-contract=off;-fopenmp-simd")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  set_property(SOURCE engine/pair_kernels_avx2.cpp APPEND PROPERTY
+  set_property(SOURCE engine/kernels/kernels_avx2.cpp APPEND PROPERTY
     COMPILE_OPTIONS "-mavx2;-mfma;-mtune-ctrl=use_gather_4parts")
-  set_property(SOURCE engine/pair_kernels_avx512.cpp APPEND PROPERTY
+  set_property(SOURCE engine/kernels/kernels_avx512.cpp APPEND PROPERTY
     COMPILE_OPTIONS "-mavx512f;-mprefer-vector-width=512;-mtune=skylake-avx512")
 endif()
 

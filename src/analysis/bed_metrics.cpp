@@ -60,8 +60,8 @@ double solidFraction(const ParticleStore& p, double radius, double zLo, double z
     return total > 0 ? static_cast<double>(inside) / static_cast<double>(total) : 0.0;
 }
 
-BedMetrics measureBed(const State& s, const Workspace& ws, double floorZ, double dieRadius,
-                      int samplesPerDiameter) {
+BedMetrics measureBed(const State& s, const std::vector<int>& coordination, double floorZ,
+                      double dieRadius, int samplesPerDiameter) {
     BedMetrics m;
     const ParticleStore& p = s.particles;
     const int n = p.size();
@@ -78,7 +78,7 @@ BedMetrics measureBed(const State& s, const Workspace& ws, double floorZ, double
     m.packingFraction = m.sphereVolume / (area * m.fillHeight);
     m.solidHeight = m.sphereVolume / area;
     long contacts = 0;
-    for (int c : ws.coordination) contacts += c;
+    for (int c : coordination) contacts += c;
     m.meanCoordination = static_cast<double>(contacts) / n;
     long wallContacts = 0;
     for (const Wall& w : s.walls) wallContacts += w.contacts;

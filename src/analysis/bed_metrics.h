@@ -1,7 +1,9 @@
 // analysis/bed_metrics.h — fill height, packing fractions and coordination of a bed in the die.
 #pragma once
 
-#include "engine/engine.h"
+#include <vector>
+
+#include "state/state.h"
 
 namespace tabletsim {
 
@@ -18,9 +20,10 @@ struct BedMetrics {
 };
 
 /// Measures the bed above a lower punch at z = floorZ in a die of radius dieRadius centred on the
-/// z axis. The core fraction samples a grid of `samplesPerDiameter` points per mean diameter.
-BedMetrics measureBed(const State& state, const Workspace& ws, double floorZ, double dieRadius,
-                      int samplesPerDiameter = 12);
+/// z axis; coordination: the particle–particle contacts of each particle. The core fraction
+/// samples a grid of `samplesPerDiameter` points per mean diameter.
+BedMetrics measureBed(const State& state, const std::vector<int>& coordination, double floorZ,
+                      double dieRadius, int samplesPerDiameter = 12);
 
 /// Solid fraction (union of spheres) inside the cylinder r < radius, zLo < z < zHi, by sampling
 /// a regular grid of spacing h [m].

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "engine/engine.h"
+#include "state/state.h"
 
 namespace tabletsim {
 

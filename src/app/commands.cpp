@@ -415,7 +415,6 @@ int executeRun(RunConfig c, const std::string& dir, const RunOptions& o, const C
     if (!resume) writeFileAtomically(dir + "/config.resolved.toml", resolvedConfigToml(c, {}));
 
     if (c.scenario == Scenario::kFree) {
-        Model model = buildModel(c);
         State state = buildFreeState(c);
         Workspace ws;
         TrajectoryCsvWriter trajectories(dir + "/trajectories.csv");
@@ -427,11 +426,11 @@ int executeRun(RunConfig c, const std::string& dir, const RunOptions& o, const C
             vtkEvery = std::make_unique<IntervalSink>(*vtk, c.output.interval);
             sinks.push_back(vtkEvery.get());
         }
-        const FreeRunResult r = runFree(c, model, state, ws, sinks);
+        const FreeRunResult r = runFree(c, state, ws, sinks);
         summary["n_particles"] = state.particles.size();
         summary["steps"] = r.steps;
         summary["simulated_time_s"] = r.simulatedTime;
-        resolved = {model.timeStep.maxStep, model.timeStep.stiffnessFactor, model.skin};
+        resolved = {r.model.timeStep.maxStep, r.model.timeStep.stiffnessFactor, r.model.skin};
     } else {
         const std::unique_ptr<State> fill =
             o.fromFill.empty() ? nullptr : std::make_unique<State>(readStateFile(o.fromFill));

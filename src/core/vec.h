@@ -1,22 +1,17 @@
-// core/vec.h — 3-vectors, particle-array shapes and constants shared by every module (Eigen).
+// core/vec.h — 3-vectors, particle-array shapes and ids shared by every module (Eigen).
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
 
+#include "core/constants.h"
+
 namespace tabletsim {
 
 using Vec3 = Eigen::Vector3d;
 using Matrix3X = Eigen::Matrix3Xd;  ///< (3 x N) arrays, one column per particle
 using ParticleId = std::int32_t;    ///< stable particle id, independent of storage order
-
-constexpr double kPi = 3.14159265358979323846;
-
-/// Volume of a sphere of radius r [m^3].
-inline double sphereVolume(double r) {
-    return 4.0 / 3.0 * kPi * r * r * r;
-}
 
 /// Key of an unordered particle pair: (lower id << 32) | higher id.
 inline std::uint64_t pairKey(ParticleId a, ParticleId b) {

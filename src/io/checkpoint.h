@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "engine/engine.h"
 #include "scenario/die.h"
+#include "state/state.h"
 
 namespace tabletsim {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/engine.h"
+#include "state/state.h"
 
 namespace tabletsim {
 

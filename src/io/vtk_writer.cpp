@@ -112,7 +112,7 @@ void writeParticlesVtp(const std::string& path, const Frame& frame, const std::s
     for (int i = 0; i < n; ++i) {
         ids->InsertNextValue(p.id[i]);
         radius->InsertNextValue(p.radius[i]);
-        const auto& c = frame.workspace.coordination;
+        const auto& c = frame.coordination;
         coordination->InsertNextValue(static_cast<size_t>(i) < c.size() ? c[i] : 0);
     }
     pd->GetPointData()->AddArray(ids);

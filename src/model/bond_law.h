@@ -1,17 +1,20 @@
 // model/bond_law.h — bonds between pressed particles: formation, Eq. 2 relaxation, Eq. 3 force with
-// the smoothing multiplier L, Eq. 4 re-forming, Eq. 5 breaking force (MODEL.md §4).
+// the smoothing multiplier L, Eq. 4 re-forming, Eq. 5 breaking force (docs/model.md §4); a bonded
+// pair in one branch-free form that the scalar path and the bonded vector kernel evaluate.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 
+#include "core/constants.h"
 #include "core/exp.h"
-#include "core/vec.h"
 #include "model/contact_law.h"
+#include "model/friction.h"
 
 namespace tabletsim {
 
-/// Bond constants. The paper gives B_lim only; F_mb, K_b and k_rel are inputs (docs/model.md).
+/// Bond constants. The paper gives B_lim only; F_mb, K_b and k_rel are inputs whose defaults give
+/// the paper's bond counts (docs/calibration.md).
 struct BondParams {
     double minForce = 0.003;     ///< F_mb: a touching pair bonds when f(S − r) exceeds it [N]
     double coefficient = 1.0e6;  ///< K_b: breaking force per contact area, F_BMax = K_b·A_s [N/m²]
@@ -53,11 +56,6 @@ inline bool bondForms(const BondParams& p, double loadingForce) {
     return loadingForce > p.minForce;
 }
 
-/// Eq. 4: pressed further, the bond re-forms shorter when r < B_lim·R_f + (1 − B_lim)·S.
-inline bool bondReforms(const BondParams& p, double formDistance, double touching, double r) {
-    return r < p.reformLimit * formDistance + (1.0 - p.reformLimit) * touching;
-}
-
 /// Bond force along the normal (positive = repulsive) and its stiffness |dF/dr|.
 struct BondForce {
     double force = 0.0;             ///< [N]
@@ -65,36 +63,100 @@ struct BondForce {
     double loadingStiffness = 0.0;  ///< f' at the branch's overlap, for the tangential spring [N/m]
 };
 
-/// MODEL.md §4, with S = touching distance, δ_r = S − R_r and w = R_r − R_f:
+/// One step of a bonded pair: its results on the first particle and its new history.
+struct BondedPair {
+    double fx, fy, fz;     ///< force [N] (0 when the bond broke)
+    double ax, ay, az;     ///< n × F_t [N]
+    double applied;        ///< bond force as applied, + repulsive [N] (0 when the bond broke)
+    double stiffness;      ///< k_eff for the time-step rule [N/m]
+    double xi0, xi1, xi2;  ///< new tangential displacement ξ [m] (kept when the bond broke)
+    bool broke;            ///< the bond transmitted more tension than F_BMax
+    bool reforms;          ///< unbroken and pressed past Eq. 4's limit
+};
+
+// Internal linkage: one copy per translation unit, as the laws in contact_law.h.
+namespace {
+
+/// Eq. 4: pressed further, the bond re-forms shorter when r < B_lim·R_f + (1 − B_lim)·S.
+[[gnu::always_inline]] inline bool bondReforms(const BondParams& p, double formDistance,
+                                               double touching, double r) {
+    return r < p.reformLimit * formDistance + (1.0 - p.reformLimit) * touching;
+}
+
+/// Breaking: the attractive force the bond transmits exceeds F_BMax [choice: the force as applied,
+/// with L and B'].
+[[gnu::always_inline]] inline bool bondBreaks(double appliedForce, double breakForce) {
+    return (appliedForce < 0.0) & (-appliedForce > breakForce);
+}
+
+/// docs/model.md §4, with S = touching distance, R_f, R_r, δ_r = S − R_r and w = R_r − R_f:
 ///   r ≤ R_f            : F =  f(S − r)                        (the collision force, Eq. 1)
 ///   R_f < r ≤ R_r      : F =  f(S − r)·(R_r − r)/w            (L = |r − R_r|/w)
 ///   R_r < r < R_r + w  : F = −f(δ_r + (r − R_r))·(r − R_r)/w  (Eq. 3 mirrored about R_r, with L)
 ///   r ≥ R_r + w        : F = −f(δ_r + (r − R_r))              (Eq. 3)
 /// so F(R_r + x) = −F(R_r − x) and F(R_r) = 0. With w = 0 (k_rel = 0) there is no smoothing zone.
-inline BondForce bondForce(const ContactLaw& law, double touching, const BondShape& b, double r) {
-    const double rf = b.formDistance, rr = b.relaxedDistance;
+/// Eq. 1's exponential is reproducibleExp (core/exp.h), the same bits in every vector width.
+[[gnu::always_inline]] inline BondForce bondForceLane(const ContactLaw& law, double touching,
+                                                      double rf, double rr, double r) {
     const double w = rr - rf;
     const bool compressed = r <= rr;
     // Overlap at which f is evaluated: S − r below R_r, its mirror δ_r + (r − R_r) above.
     const double overlap = compressed ? touching - r : (touching - rr) + (r - rr);
-    // Eq. 1's exponential as the vector kernel evaluates it (engine/bonded_kernel_body.inc), so
-    // the scalar loop and the kernel give the same bits; within 1 ulp of std::exp.
     const double e = reproducibleExp(law.a * overlap);
     const double f = law.k * overlap + law.A * (e - 1.0);
     const double fPrime = law.k + law.A * law.a * e;
     const double sign = compressed ? 1.0 : -1.0;
     const double distanceFromRest = std::abs(r - rr);
-    if (w > 0.0 && distanceFromRest < w && (compressed ? r > rf : true)) {
-        const double L = distanceFromRest / w;
-        return {sign * f * L, fPrime * L + f / w, fPrime};
-    }
-    return {sign * f, fPrime, fPrime};
+    const bool smoothed = (w > 0.0) & (distanceFromRest < w) & ((r > rf) | !compressed);
+    const double L = distanceFromRest / w;
+    return {smoothed ? sign * f * L : sign * f, smoothed ? fPrime * L + f / w : fPrime, fPrime};
 }
 
-/// Breaking: the attractive force the bond transmits exceeds F_BMax [choice: the force as applied,
-/// with L and B'].
-inline bool bondBreaks(double appliedForce, double breakForce) {
-    return appliedForce < 0.0 && -appliedForce > breakForce;
+/// A bonded pair of touching distance S and bond (R_f, R_r, F_BMax) at centre distance r > 0 along
+/// unit normal n (first towards second), relative velocity v of the first at the contact point
+/// [m/s], effective mass mEff [kg] and tangential history ξ = (h0, h1, h2) [m]: the bond force of
+/// §4 instead of the collision, with B' as for collisions where `paperSwitch` (1 while |r − R_r|
+/// grows, B while it shrinks), or else (plastic unloading) B' = 1 and a viscous term −c·ṙ,
+/// c = ζ·2·√(m_eff·k_eff). Friction acts while r < S, capped by μ·|F|. A bond that transmits more
+/// tension than F_BMax breaks (bondBreaks) and carries nothing this step. Branch-free: every
+/// condition is a select.
+[[gnu::always_inline]] inline BondedPair bondedPairLane(
+    const ContactLaw& law, const BondParams& bond, bool paperSwitch, double mu, double touching,
+    double rf, double rr, double breakForce, double r, double nx, double ny, double nz, double vx,
+    double vy, double vz, double mEff, double h0, double h1, double h2, double dt) {
+    const BondForce bf = bondForceLane(law, touching, rf, rr, r);
+    const double rRate = -((vx * nx + vy * ny) + vz * nz);  // dr/dt
+    const bool movingAwayFromRest = (r - rr) * rRate >= 0.0;
+    const double applied = !paperSwitch || movingAwayFromRest ? bf.force : bf.force * law.B;
+    const bool broke = bondBreaks(applied, breakForce);
+    const double normal =
+        paperSwitch ? applied
+                    : applied - bond.dampingRatio * 2.0 * std::sqrt(mEff * bf.stiffness) * rRate;
+    const TangentialForce t =
+        tangentialLane(h0, h1, h2, nx, ny, nz, vx + rRate * nx, vy + rRate * ny, vz + rRate * nz,
+                       dt, tangentialStiffness(bf.loadingStiffness), mu, applied);
+    const bool rubs = r < touching;
+    const double g0 = rubs ? t.fx : 0.0, g1 = rubs ? t.fy : 0.0, g2 = rubs ? t.fz : 0.0;
+    return {broke ? 0.0 : -normal * nx + g0,
+            broke ? 0.0 : -normal * ny + g1,
+            broke ? 0.0 : -normal * nz + g2,
+            broke ? 0.0 : ny * g2 - nz * g1,
+            broke ? 0.0 : nz * g0 - nx * g2,
+            broke ? 0.0 : nx * g1 - ny * g0,
+            broke ? 0.0 : applied,
+            bf.stiffness,
+            broke ? h0 : (rubs ? t.xi0 : 0.0),
+            broke ? h1 : (rubs ? t.xi1 : 0.0),
+            broke ? h2 : (rubs ? t.xi2 : 0.0),
+            broke,
+            static_cast<bool>(!broke & bondReforms(bond, rf, touching, r))};
 }
 
+/// bondForceLane for a bond's shape.
+[[gnu::always_inline]] inline BondForce bondForce(const ContactLaw& law, double touching,
+                                                  const BondShape& b, double r) {
+    return bondForceLane(law, touching, b.formDistance, b.relaxedDistance, r);
+}
+
+}  // namespace
 }  // namespace tabletsim

@@ -1,4 +1,4 @@
-// model/time_step.h — the adaptive time-step rule of MODEL.md §6 (a [choice]; the paper gives
+// model/time_step.h — the adaptive time-step rule of docs/model.md §6 (a [choice]; the paper gives
 // none).
 #pragma once
 
@@ -6,15 +6,23 @@
 #include <cmath>
 #include <limits>
 
+#include "model/contact_law.h"
+
 namespace tabletsim {
 
 /// Parameters of Δt = min(Δt_max, C_c·min √(m_eff/k_eff), C_v·R_min/v_max), growth bounded.
 struct TimeStepRule {
-    double maxStep = 0.0;           ///< Δt_max [s]; resolved by resolveMaxStep when ≤ 0
-    double stiffnessFactor = 0.10;  ///< C_c [-]
-    double velocityFactor = 0.02;   ///< C_v [-]
+    double maxStep = 0.0;          ///< Δt_max [s]; 0: resolveModel sets the first-touch bound
+    double stiffnessFactor = 0.0;  ///< C_c [-]; 0: resolveModel sets defaultStiffnessFactor
+    double velocityFactor = 0.02;  ///< C_v [-]
     double growthLimit = 1.05;  ///< a step may grow by at most this factor [-]; it shrinks at once
 };
+
+/// Default stiffness factor C_c of each unloading variant: the restitution within 1e-3 of √B
+/// (docs/model.md §6).
+inline double defaultStiffnessFactor(Unloading unloading) {
+    return unloading == Unloading::kPaper ? 0.02 : 0.10;
+}
 
 /// Stiffness-limited step of one contact: C_c·√(m_eff/k_eff) [s].
 inline double contactStepLimit(double stiffnessFactor, double effectiveMass, double stiffness) {

@@ -11,7 +11,7 @@ int materialIndex(const RunConfig& config, const std::string& name) {
     throw ConfigError("materials." + name + ": not defined; add a [materials." + name + "] table");
 }
 
-Model buildModel(const RunConfig& c) {
+Model buildModel(const RunConfig& c, bool bondsForm) {
     Model m;
     for (const MaterialConfig& mc : c.materials) {
         Material mat;
@@ -22,17 +22,14 @@ Model buildModel(const RunConfig& c) {
     }
     m.unloading = c.unloading;
     m.timeStep.maxStep = c.time.maxStep;
-    m.timeStep.stiffnessFactor =
-        c.time.stiffnessFactor > 0.0 ? c.time.stiffnessFactor : defaultStiffnessFactor(c.unloading);
+    m.timeStep.stiffnessFactor = c.time.stiffnessFactor;
     m.timeStep.velocityFactor = c.time.velocityFactor;
     m.timeStep.growthLimit = c.time.growthLimit;
     m.gravity = Vec3(0.0, 0.0, -c.gravity);
     m.skin = c.skin;
-    m.vectorKernel = c.vectorKernel;
-    if (c.teamMinWork > 0) m.teamMinWork = c.teamMinWork;
     m.bond = BondParams{c.bonds.minForce, c.bonds.coefficient, c.bonds.relaxation,
                         c.bonds.reformLimit, c.bonds.dampingRatio};
-    m.bondsEnabled = false;  // the die scenario switches them on with the compression stroke
+    m.bondsForm = bondsForm && c.bonds.enabled;
     return m;
 }
 

@@ -1,7 +1,9 @@
-// scenario/build.h — turns a validated RunConfig into the engine's Model and an initial State.
+// scenario/build.h — turns a validated RunConfig into the engine's Model.
 #pragma once
 
-#include "engine/engine.h"
+#include <string>
+
+#include "model/model.h"
 #include "scenario/run_config.h"
 
 namespace tabletsim {
@@ -9,8 +11,9 @@ namespace tabletsim {
 /// Index of the named material in Model::materials (same order as RunConfig::materials).
 int materialIndex(const RunConfig& config, const std::string& name);
 
-/// Model from the config: materials, unloading variant, time-step rule (C_c resolved), gravity.
-/// Δt_max and the skin are resolved later by resolveModel once the particles exist.
-Model buildModel(const RunConfig& config);
+/// Model from the config: materials, unloading variant, time-step rule, gravity, skin, bond law;
+/// bonds form where `bondsForm`. Δt_max, C_c and the skin where the config leaves them automatic,
+/// and the pair tables, are set by resolveModel (engine/resolve_model.h) once the particles exist.
+Model buildModel(const RunConfig& config, bool bondsForm = false);
 
 }  // namespace tabletsim

@@ -50,8 +50,8 @@ std::vector<double> drawDiameters(const ParticlesConfig& p, int count, Rng& rng)
     return d;
 }
 
-DieSimulation::DieSimulation(const RunConfig& config)
-    : mConfig(config), mModel(buildModel(config)), mRng(config.seed) {
+DieSimulation::DieSimulation(const RunConfig& config, const EngineOptions& options)
+    : mConfig(config), mWs(options), mRng(config.seed) {
     const double radius = dieRadius();
     Wall die;
     die.kind = Wall::Kind::kCylinder;
@@ -134,7 +134,7 @@ void DieSimulation::generate(int count, double regionHeight) {
 
 void DieSimulation::emit(const std::vector<FrameSink*>& sinks, const std::string& phase,
                          const std::string& event) {
-    const Frame frame{mState, mWs, phase, event};
+    const Frame frame{mState, mWs.forces.coordination, phase, event};
     for (FrameSink* s : sinks) s->write(frame);
 }
 
@@ -150,7 +150,7 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
             throw Interrupted("stopped during the fill at t = " + fmt(mState.time) +
                               " s; the fill has no checkpoint and is rerun from the start (it "
                               "is deterministic)");
-        step(mModel, mState, mWs);
+        step(fillModel(), mState, mWs);
         guard();
         if (interval > 0.0 && mState.time >= frameClock + interval) {
             frameClock += interval * std::floor((mState.time - frameClock) / interval);
@@ -194,8 +194,8 @@ int DieSimulation::startFill() {
         regionHeight =
             std::max(mConfig.die.depth, count * meanVolume / (dieArea * f.generationFraction));
     generate(count, regionHeight);
-    resolveModel(mModel, mState.particles, mState.walls);
-    initialize(mModel, mState, mWs);
+    resolveModels();
+    initialize(fillModel(), mState, mWs);
     return count;
 }
 
@@ -218,11 +218,11 @@ FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const Progr
                 kept.push_back(i);
         report.removed = count - static_cast<int>(kept.size());
         reorderParticles(mState, mWs, kept);
-        initialize(mModel, mState, mWs);
+        initialize(fillModel(), mState, mWs);
         settle("fill", sinks, progress, frameClock);
     }
 
-    report.bed = measureBed(mState, mWs, 0.0, dieRadius());
+    report.bed = measureBed(mState, mWs.forces.coordination, 0.0, dieRadius());
     report.particles = mState.particles.size();
     report.simulatedTime = mState.time;
     report.steps = mState.steps;
@@ -259,16 +259,22 @@ FillReport DieSimulation::adoptFill(State state) {
     }
     state.walls[kUpperPunch].enabled = false;
     mState = std::move(state);
-    resolveModel(mModel, mState.particles, mState.walls);
-    initialize(mModel, mState, mWs);
+    resolveModels();
+    initialize(fillModel(), mState, mWs);
     FillReport report;
-    report.bed = measureBed(mState, mWs, 0.0, dieRadius());
+    report.bed = measureBed(mState, mWs.forces.coordination, 0.0, dieRadius());
     report.particles = report.generated = mState.particles.size();
     report.simulatedTime = mState.time;
     report.steps = mState.steps;
     report.bedTop = report.bed.fillHeight;
     report.bedAboveTable = report.bedTop > tableZ();
     return report;
+}
+
+void DieSimulation::resolveModels() {
+    mFillModel = resolveModel(buildModel(mConfig), mState.particles, mState.walls);
+    mCompactionModel =
+        resolveModel(buildModel(mConfig, /*bondsForm=*/true), mState.particles, mState.walls);
 }
 
 double DieSimulation::strength() const {
@@ -362,8 +368,8 @@ CompressionReport DieSimulation::compress(const std::vector<FrameSink*>& sinks,
     upper.motion.t0 = mState.time;
     upper.motion.halfPeriod = cc.halfPeriod;
     upper.point = Vec3(0.0, 0.0, mReport.startZ);
-    mModel.bondsEnabled = mConfig.bonds.enabled;
-    initialize(mModel, mState, mWs);
+    mPhase = Phase::kCompaction;
+    initialize(compactionModel(), mState, mWs);
 
     mProgress = CompressionProgress{};
     mProgress.t0 = mState.time;
@@ -390,9 +396,9 @@ CompressionReport DieSimulation::resumeCompression(
     const Matrix3X force = state.particles.force, torque = state.particles.torque;
     const double dt = state.dt, maxSpeed = state.maxSpeed;
     mState = std::move(state);
-    resolveModel(mModel, mState.particles, mState.walls);
-    mModel.bondsEnabled = mConfig.bonds.enabled;
-    initialize(mModel, mState, mWs);
+    resolveModels();
+    mPhase = Phase::kCompaction;
+    initialize(compactionModel(), mState, mWs);
     mState.particles.force = force;
     mState.particles.torque = torque;
     mState.dt = dt;
@@ -444,7 +450,7 @@ CompressionReport DieSimulation::runCompression(const std::vector<FrameSink*>& s
             mState.dt = std::max(g.tTurn - mState.time, 1e-15);
         report.minStep = std::min(report.minStep, mState.dt);
         report.maxStep = std::max(report.maxStep, mState.dt);
-        step(mModel, mState, mWs);
+        step(compactionModel(), mState, mWs);
         guard();
         const Wall& up = mState.walls[kUpperPunch];
         if (up.normalForce > report.maxUpperForce) {

@@ -10,6 +10,7 @@
 #include "analysis/bed_metrics.h"
 #include "core/rng.h"
 #include "engine/engine.h"
+#include "engine/options.h"
 #include "scenario/frame.h"
 #include "scenario/run_config.h"
 
@@ -100,10 +101,12 @@ using ProgressFn =
 /// Walls of the die scenario, in State::walls order.
 enum DieWall : int { kDieWall = 0, kLowerPunch = 1, kUpperPunch = 2 };
 
-/// A die simulation: owns model, state and workspace, runs phases, hands frames to sinks.
+/// A die simulation: owns the models, the state and the workspace, runs the phases, hands frames
+/// to sinks. The fill and the compaction each have a Model of their own (bonds form in the
+/// compaction only), built together once the particles exist.
 class DieSimulation {
   public:
-    explicit DieSimulation(const RunConfig& config);
+    explicit DieSimulation(const RunConfig& config, const EngineOptions& options = {});
 
     /// Generates particles without overlap in the region above the lower punch (seeded), pours them
     /// under gravity and runs until settled; in volume mode scrapes off what stands above the
@@ -146,7 +149,10 @@ class DieSimulation {
     Rng& rng() { return mRng; }
     const Rng& rng() const { return mRng; }
 
-    const Model& model() const { return mModel; }
+    /// The model of the phase under way (the fill's until the compaction starts).
+    const Model& model() const {
+        return mPhase == Phase::kCompaction ? mCompactionModel : mFillModel;
+    }
     const State& state() const { return mState; }
     State& state() { return mState; }
     const Workspace& workspace() const { return mWs; }
@@ -157,6 +163,11 @@ class DieSimulation {
     double dieRadius() const { return 0.5 * mConfig.die.diameter; }
 
   private:
+    enum class Phase { kFill, kCompaction };
+    const Model& fillModel() const { return mFillModel; }
+    const Model& compactionModel() const { return mCompactionModel; }
+    /// Both models for the particles and walls there are now (resolveModel).
+    void resolveModels();
     void generate(int count, double regionHeight);
     void settle(const std::string& phase, const std::vector<FrameSink*>& sinks,
                 const ProgressFn& progress, double& frameClock);
@@ -174,7 +185,8 @@ class DieSimulation {
     CompressionProgress mProgress;
     CompressionReport mReport;
     double mGuardEnergy = -1.0;  ///< kinetic energy at the last guard check [J]
-    Model mModel;
+    Phase mPhase = Phase::kFill;
+    Model mFillModel, mCompactionModel;
     State mState;
     Workspace mWs;
     Rng mRng;

@@ -2,17 +2,18 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
-#include "engine/engine.h"
+#include "state/state.h"
 
 namespace tabletsim {
 
 /// One output instant. Sinks only read it; the engine knows no file format.
 struct Frame {
     const State& state;
-    const Workspace& workspace;
-    const std::string& phase;  ///< "fill", "compress", "free"
-    const std::string& event;  ///< "" for periodic frames, else e.g. "end_of_fill"
+    std::vector<int> coordination;  ///< particle–particle contacts per particle (storage order)
+    const std::string& phase;       ///< "fill", "compress", "free"
+    const std::string& event;       ///< "" for periodic frames, else e.g. "end_of_fill"
 };
 
 /// Receives frames (VTK writers, trajectory CSV, progress line). Called per frame, never per step.

@@ -37,14 +37,15 @@ State buildFreeState(const RunConfig& c) {
     return s;
 }
 
-FreeRunResult runFree(const RunConfig& c, Model& model, State& s, Workspace& ws,
+FreeRunResult runFree(const RunConfig& c, State& s, Workspace& ws,
                       const std::vector<FrameSink*>& sinks) {
     const auto start = std::chrono::steady_clock::now();
-    resolveModel(model, s.particles, s.walls);
+    FreeRunResult r{resolveModel(buildModel(c), s.particles, s.walls)};
+    const Model& model = r.model;
     initialize(model, s, ws);
     const std::string phase = "free";
     auto emit = [&](const std::string& event) {
-        const Frame frame{s, ws, phase, event};
+        const Frame frame{s, ws.forces.coordination, phase, event};
         for (FrameSink* sink : sinks) sink->write(frame);
     };
     emit("start");
@@ -64,7 +65,6 @@ FreeRunResult runFree(const RunConfig& c, Model& model, State& s, Workspace& ws,
     }
     emit("end");
     for (FrameSink* sink : sinks) sink->finish();
-    FreeRunResult r;
     r.steps = s.steps;
     r.simulatedTime = s.time;
     r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

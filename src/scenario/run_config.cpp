@@ -8,11 +8,6 @@
 
 namespace tabletsim {
 
-double defaultStiffnessFactor(Unloading unloading) {
-    // Measured in tests/unit/test_restitution.cpp: max |e − √B| < 1e-3 over B, speeds and laws.
-    return unloading == Unloading::kPaper ? 0.02 : 0.10;
-}
-
 namespace {
 
 std::string num(double v) {

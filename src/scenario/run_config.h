@@ -139,10 +139,8 @@ struct RunConfig {
     int threads = 0;  ///< 0 = all cores (results do not depend on it)
     Scenario scenario = Scenario::kDie;
     Unloading unloading = Unloading::kPlastic;
-    double gravity = 9.81;     ///< magnitude, along −z [m/s²]
-    double skin = 0.0;         ///< Verlet skin [m]; 0 = 0.1 × largest diameter
-    bool vectorKernel = true;  ///< not a config key: false runs the engine's scalar reference loop
-    int teamMinWork = 0;       ///< not a config key: Model::teamMinWork where > 0, else its default
+    double gravity = 9.81;  ///< magnitude, along −z [m/s²]
+    double skin = 0.0;      ///< Verlet skin [m]; 0 = 0.1 × largest diameter
     std::vector<MaterialConfig> materials{
         MaterialConfig{}, MaterialConfig{"wall", 20.7, 20000.0, 0.003105, 0.1, 0.3, 7800.0}};
     ParticlesConfig particles;
@@ -178,8 +176,5 @@ double meanSphereVolume(const ParticlesConfig& particles);
 /// h_min below this fraction of the bed's solid height (sphere volume / die area) is refused; up
 /// to the solid height it is a warning.
 constexpr double kMinSeparationOfSolidHeight = 0.8;
-
-/// Default stiffness factor C_c of each unloading variant (restitution within 1e-3 of √B).
-double defaultStiffnessFactor(Unloading unloading);
 
 }  // namespace tabletsim

@@ -1,6 +1,7 @@
 // state/particle_store.h — particles as a structure of arrays with stable ids (plain data).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -74,5 +75,14 @@ struct ParticleStore {
         pickVec(material);
     }
 };
+
+/// Storage index for each id (−1 where absent); deterministic reductions iterate it.
+inline std::vector<int> indexById(const ParticleStore& particles) {
+    ParticleId maxId = -1;
+    for (ParticleId id : particles.id) maxId = std::max(maxId, id);
+    std::vector<int> index(static_cast<size_t>(maxId + 1), -1);
+    for (int i = 0; i < particles.size(); ++i) index[particles.id[i]] = i;
+    return index;
+}
 
 }  // namespace tabletsim

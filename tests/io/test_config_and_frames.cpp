@@ -129,12 +129,11 @@ TEST(Frames, ParticleFramesReadBackWithVtk) {
     c.free.particles.push_back(c.free.particles[0]);
     c.free.particles[1].position = {2e-3, 0.0, 3e-3};
     c.free.particles[1].angularVelocity = {0.0, 10.0, 0.0};
-    Model model = buildModel(c);
     State state = buildFreeState(c);
     Workspace ws;
     VtkFrameWriter writer(dir.string(), c.name);
     IntervalSink every(writer, 0.005);
-    runFree(c, model, state, ws, {&every});
+    runFree(c, state, ws, {&every});
 
     // The last frame is the final state.
     const int frames = writer.framesWritten();
@@ -191,11 +190,10 @@ TEST(Frames, TrajectoriesCsvHoldsEveryInstant) {
     RunConfig c = loadConfig(TABLETSIM_SOURCE_DIR "/examples/free/drop.toml");
     c.free.duration = 0.01;
     c.free.trajectoryInterval = 0.001;
-    Model model = buildModel(c);
     State state = buildFreeState(c);
     Workspace ws;
     TrajectoryCsvWriter writer(path.string());
-    runFree(c, model, state, ws, {&writer});
+    runFree(c, state, ws, {&writer});
     std::ifstream in(path);
     std::string line, last;
     std::getline(in, line);

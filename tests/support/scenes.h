@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "engine/engine.h"
-#include "scenario/run_config.h"
 
 namespace tabletsim::testing {
 
@@ -21,8 +20,7 @@ inline Model modelWith(const ContactLaw& law, Unloading unloading, double mu = 0
     mat.density = kPelletDensity;
     m.materials = {mat};
     m.unloading = unloading;
-    m.timeStep.stiffnessFactor =
-        stiffnessFactor > 0.0 ? stiffnessFactor : defaultStiffnessFactor(unloading);
+    m.timeStep.stiffnessFactor = stiffnessFactor;  // (0: resolveModel's default for the variant)
     m.gravity = Vec3(0, 0, -gravity);
     return m;
 }
@@ -61,7 +59,7 @@ inline Collision collide(const Model& modelIn, double v0, bool withWall, double 
         s.particles.velocity.col(0) = Vec3(0.5 * v0, 0, 0);
         s.particles.velocity.col(1) = Vec3(-0.5 * v0, 0, 0);
     }
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     Workspace ws;
     initialize(model, s, ws);
     const double ke0 = kineticEnergy(s, ws).translational;

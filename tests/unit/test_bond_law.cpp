@@ -128,11 +128,11 @@ struct DrivenPair {
         model = modelWith(kLaw, Unloading::kPlastic);
         model.materials[0].density = 1e18;
         model.timeStep.maxStep = 2e-8;
-        model.bondsEnabled = true;
+        model.bondsForm = true;
         model.bond = bond;
         s.particles.add(0, Vec3(-0.5 * startDistance, 0, 0), R1, 1e18, 0);
         s.particles.add(1, Vec3(0.5 * startDistance, 0, 0), R2, 1e18, 0);
-        resolveModel(model, s.particles, s.walls);
+        model = resolveModel(model, s.particles, s.walls);
         initialize(model, s, ws);
     }
     double distance() const { return s.particles.position(0, 1) - s.particles.position(0, 0); }
@@ -231,7 +231,7 @@ TEST(BondLaw, ABondedPairLimitsTheTimeStepByItsOwnStiffness) {
         ASSERT_GE(pair.bond(), 0) << "the bond broke";
         ASSERT_EQ(pair.s.bonds.formDistance[pair.bond()], shape.formDistance);
         const double k = bondForce(kLaw, S, shape, pair.distance()).stiffness;
-        EXPECT_EQ(pair.ws.contactStepLimit,
+        EXPECT_EQ(pair.ws.forces.contactStepLimit,
                   contactStepLimit(pair.model.timeStep.stiffnessFactor, mEff, k))
             << "at r = " << pair.distance();
         ++checked;

@@ -1,7 +1,8 @@
-// tests/unit/test_bonded_kernel.cpp — the vector kernel of bonded pairs (engine/pair_kernels.h):
-// every instruction-set variant gives the generic loop's bits, and the loop gives the bond law's
-// force, stiffness and re-forming test (bond_law.h) on every branch. The engine-level check against
-// the scalar reference loop is Determinism.BondedCompactionIsTheSameOnOneAndTwoThreads.
+// tests/unit/test_bonded_kernel.cpp — the vector kernel of bonded pairs (engine/kernels/): the
+// generic loop gives the scalar path's bits (bondedPairForce, engine/contact.h) and the bond law's
+// force, stiffness and re-forming test (bond_law.h) on every branch, and every instruction-set
+// variant gives the generic loop's bits. The engine-level check against the scalar reference loop
+// is Determinism.BondedCompactionIsTheSameOnOneAndTwoThreads.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,9 +12,11 @@
 #include <utility>
 #include <vector>
 
-#include "engine/pair_kernels.h"
+#include "engine/contact.h"
+#include "engine/kernels/kernels.h"
 #include "model/bond_law.h"
 #include "model/time_step.h"
+#include "support/scenes.h"
 
 using namespace tabletsim;
 
@@ -21,6 +24,15 @@ namespace {
 
 const ContactLaw kLaw{900.0, 60000.0, 0.00032, 0.1};
 constexpr double kReformLimit = 1.05;  // B_lim of Eq. 4
+constexpr double kMu = 0.3, kDt = 2e-7;
+
+/// The bond law's constants of the batch.
+BondParams bondParams() {
+    BondParams params;
+    params.reformLimit = kReformLimit;
+    params.dampingRatio = 0.1;
+    return params;
+}
 
 /// Where a pair's centre distance r lies against its bond.
 enum Branch {
@@ -48,13 +60,21 @@ struct Batch {
                 rf.data(),
                 rr.data(),
                 breakForce.data(),
-                kLaw.k,
-                kLaw.a,
-                kLaw.A,
-                0.1,
-                0.3,
-                2e-7,
-                kReformLimit};
+                kLaw,
+                bondParams(),
+                kMu,
+                kDt};
+    }
+    /// The batch's particles as the scalar path reads them.
+    ParticleStore particles() const {
+        ParticleStore p;
+        for (int k = 0; k < static_cast<int>(radius.size()); ++k) {
+            p.add(k, Vec3(&x[3 * k]), radius[k], 1530.0, 0);
+            p.velocity.col(k) = Vec3(&v[3 * k]);
+            p.angularVelocity.col(k) = Vec3(&w[3 * k]);
+            p.mass[k] = mass[k];
+        }
+        return p;
     }
 };
 
@@ -136,7 +156,7 @@ bool same(double a, double b) {
 BondedKernelOutput run(KernelIsa isa, const Batch& b, int begin, int end) {
     BondedKernelOutput out;
     out.resize(static_cast<int>(b.pair.size()));
-    evaluateBondedPairs(isa, b.input(), out, begin, end);
+    kernelsFor(isa).bondedPairs(b.input(), out, begin, end);
     return out;
 }
 
@@ -162,9 +182,7 @@ TEST(BondedKernel, GivesTheBondLawOnEveryBranch) {
         limit.add(effectiveMass(mi, mj), expected.stiffness);
         const bool broke = b.branch[c] == kBreaking;
         EXPECT_EQ(o.broke[c], broke ? 1.0 : 0.0) << c;
-        BondParams params;
-        params.reformLimit = kReformLimit;
-        const bool reforms = !broke && bondReforms(params, b.rf[bond], S, o.dist[c]);
+        const bool reforms = !broke && bondReforms(bondParams(), b.rf[bond], S, o.dist[c]);
         EXPECT_EQ(o.reforms[c], reforms ? 1.0 : 0.0) << c;
         (reforms ? reforming : keeping) += 1;
         if (broke) {
@@ -206,6 +224,42 @@ TEST(BondedKernel, GivesTheBondLawOnEveryBranch) {
     EXPECT_GT(sticking, 20) << "and the tangential spring below it";
     EXPECT_GT(reforming, 20) << "the batch should press bonds past Eq. 4's limit";
     EXPECT_GT(keeping, 20) << "and leave others short of it";
+}
+
+// The generic loop against the scalar path's bondedPairForce, entry by entry, bit for bit: the
+// force, n × F_t, the applied force, the stiffness, the new ξ, the break and re-forming flags.
+TEST(BondedKernel, GivesTheScalarPathsBits) {
+    const int n = 7 * 40 + 3;
+    const Batch b = makeBatch(n);
+    const BondedKernelOutput o = run(KernelIsa::kGeneric, b, 0, n);
+    const ParticleStore p = b.particles();
+    Model model = tabletsim::testing::modelWith(kLaw, Unloading::kPlastic, kMu);
+    model.bond = bondParams();
+    model = resolveModel(model, p, {});
+    for (int c = 0; c < n; ++c) {
+        const int i = 2 * c, j = 2 * c + 1, bond = b.bond[c];
+        const Vec3 d = p.position.col(j) - p.position.col(i);
+        const double dist = std::sqrt(d.squaredNorm());
+        ContactHistory h{Vec3(&b.history[4 * c]), 0.0};
+        const ContactResult r = bondedPairForce(
+            model, p, i, j, BondShape{b.rf[bond], b.rr[bond], 0.0, b.breakForce[bond]}, d, dist,
+            kDt, h);
+        EXPECT_TRUE(same(o.dist[c], dist)) << c;
+        EXPECT_TRUE(same(o.fx[c], r.force.x()) && same(o.fy[c], r.force.y()) &&
+                    same(o.fz[c], r.force.z()))
+            << c;
+        EXPECT_TRUE(same(o.ax[c], r.torqueAxis.x()) && same(o.ay[c], r.torqueAxis.y()) &&
+                    same(o.az[c], r.torqueAxis.z()))
+            << c;
+        EXPECT_TRUE(same(o.applied[c], r.normalForce)) << c;
+        EXPECT_TRUE(same(o.stiffness[c], r.stiffness)) << c;
+        EXPECT_TRUE(same(o.mEff[c], r.effectiveMass)) << c;
+        EXPECT_TRUE(same(o.xi0[c], h.tangential.x()) && same(o.xi1[c], h.tangential.y()) &&
+                    same(o.xi2[c], h.tangential.z()))
+            << c;
+        EXPECT_EQ(o.broke[c], r.bondBroke ? 1.0 : 0.0) << c;
+        EXPECT_EQ(o.reforms[c], r.bondReforms ? 1.0 : 0.0) << c;
+    }
 }
 
 // Any range of entries (fewer than a vector, whole vectors, whole vectors and a remainder) gives

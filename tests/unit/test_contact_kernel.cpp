@@ -1,8 +1,8 @@
-// tests/unit/test_contact_kernel.cpp — the vector kernel of unbonded pairs (engine/pair_kernels.h):
-// it gives the scalar path's bits (the same geometry and contact_law.h / friction.h calls as the
-// pair loop's contactForce) for Eq. 1 and for a linear law, on every branch of plastic unloading
-// and friction, and every instruction-set variant gives the generic loop's bits. The engine-level
-// check against the scalar reference loop is
+// tests/unit/test_contact_kernel.cpp — the vector kernels of unbonded pairs and of wall contacts
+// (engine/kernels/): they give the scalar path's bits (pairContact and wallContact,
+// engine/contact.h) for Eq. 1 and for a linear law, on every branch of plastic unloading and
+// friction, for planes and the die cylinder, and every instruction-set variant gives the generic
+// loop's bits. The engine-level check against the scalar reference loop is
 // Determinism.BondedCompactionIsTheSameOnOneAndTwoThreads.
 #include <gtest/gtest.h>
 
@@ -15,9 +15,10 @@
 #include <vector>
 
 #include "core/vec.h"
-#include "engine/pair_kernels.h"
+#include "engine/contact.h"
+#include "engine/kernels/kernels.h"
+#include "engine/resolve_model.h"
 #include "model/contact_law.h"
-#include "model/friction.h"
 #include "model/time_step.h"
 
 using namespace tabletsim;
@@ -50,14 +51,30 @@ struct Batch {
         return {entry.data(),
                 {first.data(), second.data(), x.data(), v.data(), w.data(), radius.data(),
                  mass.data(), history.data()},
-                law.k,
-                law.a,
-                law.A,
-                law.B,
+                law,
                 kMu,
                 kDt};
     }
+    /// The batch's particles as the scalar path reads them.
+    ParticleStore particles() const {
+        ParticleStore p;
+        for (int k = 0; k < static_cast<int>(radius.size()); ++k) {
+            p.add(k, Vec3(&x[3 * k]), radius[k], 1530.0, 0);
+            p.velocity.col(k) = Vec3(&v[3 * k]);
+            p.angularVelocity.col(k) = Vec3(&w[3 * k]);
+            p.mass[k] = mass[k];
+        }
+        return p;
+    }
 };
+
+/// A model of one pellet material with the law and friction of the batches.
+Model pelletModel(const ContactLaw& law, const ParticleStore& p) {
+    Model model;
+    model.materials = {Material{law, kMu, 1530.0}};
+    model.unloading = Unloading::kPlastic;
+    return resolveModel(model, p, {});
+}
 
 Batch makeBatch(int pairs, const ContactLaw& law) {
     std::mt19937_64 rng(77);
@@ -109,7 +126,7 @@ struct Run {
 Run run(KernelIsa isa, const Batch& b, const ContactLaw& law, int count) {
     Run r;
     r.out.resize(count);
-    r.touching = evaluateContactPairs(isa, b.input(law), r.out, count);
+    r.touching = kernelsFor(isa).contactPairs(b.input(law), r.out, count);
     return r;
 }
 
@@ -144,12 +161,13 @@ void expectTheScalarPath(const ContactLaw& law) {
     int k = 0, slipping = 0, sticking = 0;
     std::vector<int> seen(kCases, 0);
     StepLimitMinimum limit;  // the scalar path's step limit, contact by contact
+    const ParticleStore p = b.particles();
+    const Model model = pelletModel(law, p);
     for (int e = 0; e < n; ++e) {
         const int c = b.entry[e];
         const int i = b.first[c], j = b.second[c];
-        // The pair loop's geometry (engine.cpp) and contactForce, with plastic unloading.
-        const Vec3 xi(&b.x[3 * i]), xj(&b.x[3 * j]);
-        const Vec3 d = xj - xi;
+        // The pair loop's test of touching, then the scalar path's pairContact.
+        const Vec3 d = p.position.col(j) - p.position.col(i);
         const double sumR = b.radius[i] + b.radius[j];
         const double dist2 = d.squaredNorm();
         const bool touching = !(dist2 >= sumR * sumR || dist2 == 0.0);
@@ -159,19 +177,10 @@ void expectTheScalarPath(const ContactLaw& law) {
         if (!touching) continue;
         ++seen[b.kind[c]];
         const double dist = std::sqrt(dist2);
-        const Vec3 nrm = d / dist;
-        const Vec3 vRel =
-            Vec3(&b.v[3 * i]) - Vec3(&b.v[3 * j]) +
-            (b.radius[i] * Vec3(&b.w[3 * i]) + b.radius[j] * Vec3(&b.w[3 * j])).cross(nrm);
-        double maxOverlap = b.history[4 * c + 3];
-        Vec3 tangential(&b.history[4 * c]);
-        const double overlapRate = vRel.dot(nrm);
-        const NormalForce normal = plasticNormalForce(law, sumR - dist, maxOverlap);
-        const Vec3 vt = vRel - overlapRate * nrm;
-        const double kt = tangentialStiffness(normal.loadingStiffness);
-        const Vec3 ft = tangentialForce(tangential, nrm, vt, kDt, kt, kMu, normal.force);
-        const Vec3 force = -normal.force * nrm + ft;
-        const Vec3 axis = nrm.cross(ft);
+        ContactHistory h{Vec3(&b.history[4 * c]), b.history[4 * c + 3]};
+        const ContactResult scalar = pairContact(model, p, i, j, d, dist, kDt, h);
+        const Vec3& force = scalar.force;
+        const Vec3& axis = scalar.torqueAxis;
         const double mi = b.mass[i], mj = b.mass[j];
         ASSERT_LT(k, r.touching);
         EXPECT_EQ(o.touchingPair[k], c);
@@ -181,17 +190,19 @@ void expectTheScalarPath(const ContactLaw& law) {
             << c << ": " << o.fx[k] << " vs " << force.x();
         EXPECT_TRUE(same(o.ax[k], axis.x()) && same(o.ay[k], axis.y()) && same(o.az[k], axis.z()))
             << c;
-        EXPECT_TRUE(same(o.stiffness[k], normal.stiffness)) << c;
-        EXPECT_TRUE(same(o.loadingForce[k], normal.loadingForce)) << c;
-        EXPECT_TRUE(same(o.mEff[k], mi * mj / (mi + mj))) << c;
-        limit.add(effectiveMass(mi, mj), normal.stiffness);
-        EXPECT_TRUE(same(o.maxOverlap[k], maxOverlap)) << c;
-        EXPECT_TRUE(same(o.xi0[k], tangential.x()) && same(o.xi1[k], tangential.y()) &&
-                    same(o.xi2[k], tangential.z()))
+        EXPECT_TRUE(same(o.stiffness[k], scalar.stiffness)) << c;
+        EXPECT_TRUE(same(o.loadingForce[k], scalar.loadingForce)) << c;
+        EXPECT_TRUE(same(o.mEff[k], scalar.effectiveMass)) << c;
+        EXPECT_TRUE(same(scalar.effectiveMass, mi * mj / (mi + mj))) << c;
+        limit.add(scalar.effectiveMass, scalar.stiffness);
+        EXPECT_TRUE(same(o.maxOverlap[k], h.maxOverlap)) << c;
+        EXPECT_TRUE(same(o.xi0[k], h.tangential.x()) && same(o.xi1[k], h.tangential.y()) &&
+                    same(o.xi2[k], h.tangential.z()))
             << c;
-        if (b.kind[c] == kBelowResidual) EXPECT_EQ(normal.force, 0.0) << c;
-        if (b.kind[c] == kUnloading) EXPECT_GT(normal.force, 0.0) << c;
-        const double cap = kMu * std::abs(normal.force);
+        if (b.kind[c] == kBelowResidual) EXPECT_EQ(scalar.normalForce, 0.0) << c;
+        if (b.kind[c] == kUnloading) EXPECT_GT(scalar.normalForce, 0.0) << c;
+        const Vec3 ft = force + scalar.normalForce * d / dist;  // the tangential part of the force
+        const double cap = kMu * std::abs(scalar.normalForce);
         if (ft.norm() > 0.0) (ft.norm() >= cap * (1.0 - 1e-12) ? slipping : sticking) += 1;
         ++k;
     }
@@ -278,7 +289,7 @@ TEST(ContactKernel, AskingForTheLinesAheadChangesNoBit) {
                 in.prefetchAhead = ahead;
                 ::Run r;
                 r.out.resize(n);
-                r.touching = evaluateContactPairs(isa, in, r.out, n);
+                r.touching = kernelsFor(isa).contactPairs(in, r.out, n);
                 EXPECT_TRUE(bitwiseEqual(flatten(r, n), reference))
                     << static_cast<int>(isa) << " ahead " << ahead;
             }
@@ -293,22 +304,14 @@ namespace {
 std::vector<WallLaneParams> dieWalls() {
     const double h = 4e-3, rDie = 2e-3;
     auto plane = [](double z, double nz, const Vec3& v, const ContactLaw& law, bool enabled) {
-        return WallLaneParams{1.0,      enabled ? 1.0 : 0.0,
-                              0.0,      0.0,
-                              z,        0.0,
-                              0.0,      nz,
-                              0.0,      -INFINITY,
-                              INFINITY, v.x(),
-                              v.y(),    v.z(),
-                              law.k,    law.a,
-                              law.A,    law.B,
-                              kMu};
+        return WallLaneParams{1.0, enabled ? 1.0 : 0.0, 0.0,      0.0,   z,     0.0,   0.0, nz,
+                              0.0, -INFINITY,           INFINITY, v.x(), v.y(), v.z(), law, kMu};
     };
     // The upper punch moves, and slides sideways too (every velocity component is used).
     return {plane(0.0, 1.0, Vec3::Zero(), kEq1, true),
             plane(h, -1.0, Vec3(0.01, -0.02, -0.05), kLinear, true),
             WallLaneParams{0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, rDie, 0.0, h, 0.0, 0.0, 0.0,
-                           kEq1.k, kEq1.a, kEq1.A, kEq1.B, kMu},
+                           kEq1, kMu},
             plane(0.5 * h, 1.0, Vec3::Zero(), kEq1, false)};
 }
 
@@ -326,6 +329,7 @@ struct WallBatch {
     std::vector<int> particle, wall;
     std::vector<double> x, v, w, radius, history;
     std::vector<WallCase> kind;
+    std::vector<bool> apart;  ///< placed apart from its wall (kWallApart, or beside the die)
     WallKernelInput input() const {
         return {particle.data(), wall.data(),   walls.data(),   x.data(), v.data(),
                 w.data(),        radius.data(), history.data(), kDt};
@@ -333,8 +337,45 @@ struct WallBatch {
 };
 
 ContactLaw lawOf(const WallLaneParams& w) {
-    return {w.k, w.a, w.A, w.B};
+    return w.law;
 }
+
+/// The batch as the scalar path's wallContact reads it: its particles, its walls (wall l of
+/// material l + 1) and a model whose wall–pellet laws are the walls' own.
+struct ScalarWalls {
+    ParticleStore particles;
+    std::vector<Wall> walls;
+    Model model;
+    explicit ScalarWalls(const WallBatch& b) {
+        for (int e = 0; e < static_cast<int>(b.radius.size()); ++e) {
+            particles.add(e, Vec3(&b.x[3 * e]), b.radius[e], 1530.0, 0);
+            particles.velocity.col(e) = Vec3(&b.v[3 * e]);
+            particles.angularVelocity.col(e) = Vec3(&b.w[3 * e]);
+        }
+        model.unloading = Unloading::kPlastic;
+        model.materials.assign(b.walls.size() + 1, Material{});
+        for (size_t l = 0; l < b.walls.size(); ++l) {
+            const WallLaneParams& lane = b.walls[l];
+            Wall w;
+            w.kind = lane.plane != 0.0 ? Wall::Kind::kPlane : Wall::Kind::kCylinder;
+            w.enabled = lane.enabled != 0.0;
+            w.point = Vec3(lane.px, lane.py, lane.pz);
+            w.normal = Vec3(lane.nx, lane.ny, lane.nz);
+            w.radius = lane.radius;
+            w.zMin = lane.zMin;
+            w.zMax = lane.zMax;
+            w.velocity = Vec3(lane.vx, lane.vy, lane.vz);
+            w.material = static_cast<int>(l) + 1;
+            walls.push_back(w);
+        }
+        model = resolveModel(model, particles, walls);
+        const size_t nm = model.materials.size();
+        for (size_t l = 0; l < b.walls.size(); ++l) {
+            model.pairLaws[(l + 1) * nm] = b.walls[l].law;
+            model.pairFrictions[(l + 1) * nm] = b.walls[l].mu;
+        }
+    }
+};
 
 /// Particle e touches wall e % 4 in case (e / 4) % kWallCases; a few extra die entries sit on
 /// either side of its extent, and one particle on the axis of a die narrower than itself.
@@ -361,8 +402,8 @@ WallBatch makeWallBatch(int entries) {
         } else {
             const double phi = 2.0 * kPi * u(rng), rho = wall.radius - r + overlap;
             double z = wall.zMax * u(rng);
-            if (e % 41 == 2) z = wall.zMin - 1e-4;  // beside the die: no contact
-            if (e % 41 == 6) z = wall.zMax + 1e-4;
+            if (e % 41 == 2 || e % 41 == 6)  // beside the die: no contact
+                z = e % 41 == 2 ? wall.zMin - 1e-4 : wall.zMax + 1e-4;
             p = Vec3(rho * std::cos(phi), rho * std::sin(phi), z);
         }
         for (int d = 0; d < 3; ++d) {
@@ -374,6 +415,8 @@ WallBatch makeWallBatch(int entries) {
         b.particle.push_back(e);
         b.wall.push_back(wl);
         b.kind.push_back(kind);
+        b.apart.push_back(kind == kWallApart ||
+                          (wall.plane == 0.0 && (e % 41 == 2 || e % 41 == 6)));
         const double scale = e % 3 == 0 ? 0.0 : (e % 3 == 1 ? 1e-8 : 1e-4);
         for (int d = 0; d < 3; ++d) b.history.push_back(scale * sym(rng));
         b.history.push_back(maxOverlap);
@@ -381,8 +424,8 @@ WallBatch makeWallBatch(int entries) {
     return b;
 }
 
-/// wallContact of engine.cpp (the plane or cylinder geometry, contactForce with plastic
-/// unloading) on entry e of the batch: status as the kernel reports it, and the results.
+/// wallContact (engine/contact.h) on entry e of the batch, and the status the kernel should report:
+/// 0 for a disabled wall, 1 for an entry placed apart from its wall, 2 touching.
 struct WallReference {
     double status = 0.0;
     Vec3 force = Vec3::Zero(), axis = Vec3::Zero();
@@ -391,50 +434,19 @@ struct WallReference {
     double maxOverlap = 0.0;
 };
 
-WallReference wallReference(const WallBatch& b, int e) {
+WallReference wallReference(const WallBatch& b, const ScalarWalls& scalar, int e) {
     WallReference out;
-    const WallLaneParams& w = b.walls[b.wall[e]];
-    if (w.enabled == 0.0) return out;
-    const int i = b.particle[e];
-    const Vec3 x(&b.x[3 * i]);
-    const double r = b.radius[i];
-    const Vec3 point(w.px, w.py, w.pz), wallNormal(w.nx, w.ny, w.nz);
-    double overlap = 0.0;
-    Vec3 n;
-    if (w.plane != 0.0) {
-        const double gap = (x - point).dot(wallNormal);
-        overlap = r - gap;
-        n = -wallNormal;
-    } else {
-        Vec3 radial = x - point;
-        radial.z() = 0.0;
-        const double rho2 = radial.squaredNorm();
-        const double inside = (w.radius - r) * (1.0 - 1e-9);
-        if (x.z() < w.zMin || x.z() > w.zMax || (inside > 0.0 && rho2 < inside * inside))
-            overlap = -1.0;
-        else {
-            const double rho = std::sqrt(rho2);
-            overlap = r - (w.radius - rho);
-            n = rho > 0.0 ? Vec3(radial / rho) : Vec3::UnitX();
-        }
-    }
-    out.status = overlap <= 0.0 ? 1.0 : 2.0;
-    if (overlap <= 0.0) return out;
-    const Vec3 vRel = Vec3(&b.v[3 * i]) - Vec3(w.vx, w.vy, w.vz) + r * Vec3(&b.w[3 * i]).cross(n);
-    double maxOverlap = b.history[4 * e + 3];
-    Vec3 xi(&b.history[4 * e]);
-    const ContactLaw law = lawOf(w);
-    const double overlapRate = vRel.dot(n);
-    const NormalForce normal = plasticNormalForce(law, overlap, maxOverlap);
-    const Vec3 vt = vRel - overlapRate * n;
-    const Vec3 ft = tangentialForce(xi, n, vt, kDt, tangentialStiffness(normal.loadingStiffness),
-                                    w.mu, normal.force);
-    out.force = -normal.force * n + ft;
-    out.axis = n.cross(ft);
-    out.normal = normal.force;
-    out.stiffness = normal.stiffness;
-    out.xi = xi;
-    out.maxOverlap = maxOverlap;
+    const Wall& w = scalar.walls[b.wall[e]];
+    if (!w.enabled) return out;
+    out.status = b.apart[e] ? 1.0 : 2.0;
+    ContactHistory h{Vec3(&b.history[4 * e]), b.history[4 * e + 3]};
+    const ContactResult r = wallContact(scalar.model, w, scalar.particles, b.particle[e], kDt, h);
+    out.force = r.force;
+    out.axis = r.torqueAxis;
+    out.normal = r.normalForce;
+    out.stiffness = r.stiffness;
+    out.xi = h.tangential;
+    out.maxOverlap = h.maxOverlap;
     return out;
 }
 
@@ -452,15 +464,17 @@ TEST(WallKernel, GivesTheScalarPathsBits) {
     b.walls.push_back(narrow);
     b.x[6] = b.x[7] = 0.0, b.x[8] = 1e-3;
     b.wall[2] = 4;
+    b.apart[2] = false;
+    const ScalarWalls scalar(b);
     const int begin = 2, end = n;  // a range off the vector width, not from entry 0
     WallKernelOutput o;
     o.resize(end - begin);
-    const int touching = evaluateWallContacts(KernelIsa::kGeneric, b.input(), o, begin, end);
+    const int touching = kernelsFor(KernelIsa::kGeneric).wallContacts(b.input(), o, begin, end);
     int t = 0;
     std::vector<int> seen(kWallCases, 0);
     int disabled = 0, beside = 0;
     for (int e = begin; e < end; ++e) {
-        const WallReference ref = wallReference(b, e);
+        const WallReference ref = wallReference(b, scalar, e);
         ASSERT_EQ(o.status[e - begin], ref.status) << e;
         disabled += b.walls[b.wall[e]].enabled == 0.0;
         if (ref.status != 2.0) {
@@ -499,7 +513,7 @@ TEST(WallKernel, EveryRangeGivesTheWholeListsResults) {
     auto evaluate = [&](KernelIsa isa, int begin, int end) {
         WallKernelOutput o;
         o.resize(end - begin);
-        const int touching = evaluateWallContacts(isa, b.input(), o, begin, end);
+        const int touching = kernelsFor(isa).wallContacts(b.input(), o, begin, end);
         return std::pair{o, touching};
     };
     for (KernelIsa isa : {KernelIsa::kGeneric, KernelIsa::kAvx2, KernelIsa::kAvx512}) {
@@ -532,7 +546,7 @@ TEST(WallKernel, EveryInstructionSetGivesTheSameBits) {
         auto flatten = [&](KernelIsa isa) {
             WallKernelOutput o;
             o.resize(end - 1);
-            const int touching = evaluateWallContacts(isa, b.input(), o, 1, end);
+            const int touching = kernelsFor(isa).wallContacts(b.input(), o, 1, end);
             std::vector<double> all(o.status.begin(), o.status.end());
             for (int t = 0; t < touching; ++t) all.push_back(o.touchingEntry[t]);
             for (const std::vector<double>* v :
@@ -553,8 +567,8 @@ TEST(WallKernel, EveryInstructionSetGivesTheSameBits) {
     }
 }
 
-// The wall kernel's memo of exp(a·δ_max) (ExpMemo, pair_kernels.h): empty, filled by the step
-// before, or holding other entries' values (as after a list rebuild), it gives the results
+// The wall kernel's memo of exp(a·δ_max) (ExpMemo, engine/kernels/kernels.h): empty, filled by the
+// step before, or holding other entries' values (as after a list rebuild), it gives the results
 // without a memo bit for bit on every variant; entries unloading against a wall with Eq. 1 leave
 // a·δ_max and libm's exp of it there, the others (loading, apart, a linear law, a disabled wall)
 // nothing; and the kernel does read it: a value planted for one entry changes that entry's force
@@ -562,13 +576,14 @@ TEST(WallKernel, EveryInstructionSetGivesTheSameBits) {
 TEST(WallKernel, TheExpMemoGivesLibmsBitsAndIsRead) {
     const int n = 4 * kWallCases * 30 + 3;
     const WallBatch b = makeWallBatch(n);
+    const ScalarWalls scalar(b);
     std::vector<double> argument(n), value(n);
     auto evaluate = [&](KernelIsa isa, bool memo) {
         WallKernelOutput o;
         o.resize(n);
         WallKernelInput in = b.input();
         if (memo) in.expMemo = {argument.data(), value.data()};
-        const int touching = evaluateWallContacts(isa, in, o, 0, n);
+        const int touching = kernelsFor(isa).wallContacts(in, o, 0, n);
         return std::pair{o, touching};
     };
     auto flatten = [&](const std::pair<WallKernelOutput, int>& r) {
@@ -588,11 +603,11 @@ TEST(WallKernel, TheExpMemoGivesLibmsBitsAndIsRead) {
         int unloading = 0, planted = -1;
         for (int e = 0; e < n; ++e) {
             const WallLaneParams& w = b.walls[b.wall[e]];
-            if (wallReference(b, e).status == 2.0 && w.A != 0.0 &&
+            if (wallReference(b, scalar, e).status == 2.0 && w.law.A != 0.0 &&
                 (b.kind[e] == kWallUnloading || b.kind[e] == kWallBelowResidual)) {
                 ++unloading;
                 if (planted < 0 && b.kind[e] == kWallUnloading) planted = e;
-                EXPECT_TRUE(same(argument[e], w.a * b.history[4 * e + 3])) << e;
+                EXPECT_TRUE(same(argument[e], w.law.a * b.history[4 * e + 3])) << e;
                 EXPECT_TRUE(same(value[e], std::exp(argument[e]))) << e;
             } else {
                 EXPECT_TRUE(std::isnan(argument[e])) << e << ": no second exponential";

@@ -14,14 +14,21 @@ using namespace tabletsim;
 
 namespace {
 
-/// The force pass's team threshold (particles + listed pairs, Model::teamMinWork) for these tests'
-/// small beds: below the engine's default, so that they step on a team as a large bed does.
+/// The force pass's team threshold (particles + listed pairs, EngineOptions::teamMinWork) for
+/// these tests' small beds: below the engine's default, so that they step on a team as a large bed
+/// does.
 constexpr int kTeamMinWork = 2000;
+
+/// The engine's options with the team threshold at kTeamMinWork.
+EngineOptions teamOptions() {
+    EngineOptions options;
+    options.teamMinWork = kTeamMinWork;
+    return options;
+}
 
 RunConfig smallPour(std::uint64_t seed) {
     RunConfig c;
     c.seed = seed;
-    c.teamMinWork = kTeamMinWork;
     c.particles.count = 700;  // with its pairs above kTeamMinWork
     c.die.diameter = 7e-3;
     c.gravity = 400.0;  // a fast pour: the bed lands and packs within the test's 30000 steps
@@ -81,13 +88,14 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
     omp_set_num_threads(threads);
     RunConfig config = smallPour(seed);
     if (neighbors == Neighbors::kSearchEveryStep) config.skin = 1e-12;  // [m]: rebuilds each step
-    DieSimulation sim(config);
-    sim.startFill();
-    Model model = sim.model();
+    EngineOptions options = teamOptions();
     if (neighbors == Neighbors::kVerletSorted) {
-        model.sortMinParticles = 0;  // the pour is below the default threshold
-        model.sortEveryBuilds = 3;
+        options.sortMinParticles = 0;  // the pour is below the default threshold
+        options.sortEveryBuilds = 3;
     }
+    DieSimulation sim(config, options);
+    sim.startFill();
+    const Model model = sim.model();
     const std::int64_t buildsBefore = sim.state().neighborBuilds;
     BlockSplit searchAtLastBuild;  // the neighbour search's split and times, at the last rebuild
     for (int k = 0; k < steps; ++k) {
@@ -101,30 +109,30 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
         if (split != Split::kMeasured) {
             const std::vector<double> seconds =
                 plantedSeconds(split == Split::kFirstThreadSlow ? 0 : 1);
-            sim.workspace().pairSplit.seconds = seconds;
-            sim.workspace().particleSplit.seconds = seconds;
-            sim.workspace().searchSplit.seconds = seconds;  // (read at the next rebuild)
+            sim.workspace().forces.pairSplit.seconds = seconds;
+            sim.workspace().forces.particleSplit.seconds = seconds;
+            sim.workspace().neighbors.searchSplit.seconds = seconds;  // (read at the next rebuild)
         }
         const std::int64_t buildsNow = sim.state().neighborBuilds;
         step(model, sim.state(), sim.workspace());
         if (sim.state().neighborBuilds != buildsNow)
-            searchAtLastBuild = sim.workspace().searchSplit;
+            searchAtLastBuild = sim.workspace().neighbors.searchSplit;
     }
     omp_set_num_threads(saved);
     if (split != Split::kMeasured) {
         const int slow = split == Split::kFirstThreadSlow ? 0 : 1;
-        expectSlowThreadIdle(sim.workspace().pairSplit, slow, "pair");
+        expectSlowThreadIdle(sim.workspace().forces.pairSplit, slow, "pair");
         expectSlowThreadIdle(searchAtLastBuild, slow, "neighbour search");
     }
     const std::int64_t builds = sim.state().neighborBuilds - buildsBefore;
     if (neighbors == Neighbors::kVerletSorted)
-        EXPECT_GE(sim.workspace().resorts, 2) << "the pour's storage should be re-sorted";
+        EXPECT_GE(sim.workspace().neighbors.resorts, 2) << "the pour's storage should be re-sorted";
     if (neighbors == Neighbors::kSearchEveryStep)
         EXPECT_EQ(builds, steps) << "the reference path searches neighbours at every step";
     else
         EXPECT_LT(builds, steps / 5) << "the Verlet list should outlive several steps";
     int touching = 0;
-    for (std::uint8_t t : sim.workspace().pairTouching) touching += t;
+    for (std::uint8_t t : sim.workspace().forces.pairTouching) touching += t;
     EXPECT_GT(touching, 300) << "the test should exercise many contacts";
     EXPECT_GT(sim.state().walls[kLowerPunch].contacts, 20);
     return snapshot(sim.state());
@@ -181,15 +189,15 @@ std::vector<double> largePour(int threads, int steps, int slow) {
     omp_set_num_threads(threads);
     RunConfig config = smallPour(7);
     config.particles.count = 2500;
-    DieSimulation sim(config);
+    DieSimulation sim(config, teamOptions());
     sim.startFill();
     const Model model = sim.model();
     for (int k = 0; k < steps; ++k) {
-        if (slow >= 0) sim.workspace().driftSplit.seconds = plantedSeconds(slow);
+        if (slow >= 0) sim.workspace().drift.split.seconds = plantedSeconds(slow);
         step(model, sim.state(), sim.workspace());
     }
     omp_set_num_threads(saved);
-    if (slow >= 0) expectSlowThreadIdle(sim.workspace().driftSplit, slow, "drift");
+    if (slow >= 0) expectSlowThreadIdle(sim.workspace().drift.split, slow, "drift");
     return snapshot(sim.state());
 }
 
@@ -251,7 +259,7 @@ namespace {
 std::vector<double> pourThenShrink(int threads) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
-    DieSimulation sim(smallPour(3));
+    DieSimulation sim(smallPour(3), teamOptions());
     sim.startFill();
     const Model model = sim.model();
     for (int k = 0; k < kSteps / 2; ++k) step(model, sim.state(), sim.workspace());
@@ -292,18 +300,19 @@ std::vector<double> compressOnThreads(RunConfig c, const State& fill, int thread
                                       bool vectorKernel = true) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
-    c.vectorKernel = vectorKernel;
-    DieSimulation sim(c);
+    EngineOptions options = teamOptions();
+    options.vectorKernels = vectorKernel;
+    DieSimulation sim(c, options);
     sim.adoptFill(fill);
     const CompressionReport r = sim.compress({});
     omp_set_num_threads(saved);
     const State& s = sim.state();
-    EXPECT_TRUE(sim.workspace().storageInIdOrder)
+    EXPECT_TRUE(sim.workspace().neighbors.storageInIdOrder)
         << "the pair loop should add each pair's force to its particles as it goes";
     if (threads > 1)  // the team's scatter: the later segments' threads took crossing pairs
-        EXPECT_GT(sim.workspace().crossingPairsEvaluated, 1000000)
+        EXPECT_GT(sim.workspace().forces.crossingPairsEvaluated, 1000000)
             << "a team should pass crossing pairs between its threads";
-    EXPECT_EQ(!sim.workspace().pairBlocksPerThread.empty(),
+    EXPECT_EQ(!sim.workspace().forces.pairBlocksPerThread.empty(),
               vectorKernel && widestKernelIsa() != KernelIsa::kGeneric)
         << "the pairs should go through the kernels exactly when they are on";
     std::vector<double> out = snapshot(s);
@@ -336,7 +345,6 @@ std::vector<double> compressOnThreads(RunConfig c, const State& fill, int thread
 TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     RunConfig c;
     c.seed = 11;
-    c.teamMinWork = kTeamMinWork;
     c.particles.count = 450;  // with its pairs above kTeamMinWork
     c.die.diameter = 7e-3;
     c.compression.minSeparation = 4.4e-3;  // 111 % of the solid height
@@ -366,7 +374,7 @@ void stepPressedPellets(const std::vector<Vec3>& positions, const Vec3& maxSpeed
     omp_set_num_threads(threads);
     Model model = tabletsim::testing::modelWith(ContactLaw{900, 60000, 0.00032, 0.1},
                                                 Unloading::kPlastic, 0.3);
-    model.teamMinWork = teamMinWork;
+    ws.options.teamMinWork = teamMinWork;
     Rng rng(seed);
     for (size_t k = 0; k < positions.size(); ++k) {
         const int i = s.particles.add(static_cast<ParticleId>(k), positions[k],
@@ -376,7 +384,7 @@ void stepPressedPellets(const std::vector<Vec3>& positions, const Vec3& maxSpeed
             Vec3(rng.uniform(-maxSpeed.x(), maxSpeed.x()), rng.uniform(-maxSpeed.y(), maxSpeed.y()),
                  rng.uniform(-maxSpeed.z(), maxSpeed.z()));
     }
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     initialize(model, s, ws);
     for (int k = 0; k < steps; ++k) step(model, s, ws);
     omp_set_num_threads(saved);
@@ -394,28 +402,29 @@ std::vector<double> latticeCube(int threads, int teamMinWork, bool& teamed) {
     Workspace ws;
     stepPressedPellets(positions, Vec3::Constant(0.05), 21, threads, teamMinWork, 200, s, ws);
     EXPECT_EQ(s.pairs.size(), 3 * 900) << "the cube lists its lattice neighbours";
-    teamed = !ws.pairSplit.bounds.empty();  // (rebalanced on a team only)
-    if (teamed) EXPECT_GT(ws.crossingPairsEvaluated, 0) << "a team in id order scatters";
+    teamed = !ws.forces.pairSplit.bounds.empty();  // (rebalanced on a team only)
+    if (teamed) EXPECT_GT(ws.forces.crossingPairsEvaluated, 0) << "a team in id order scatters";
     return snapshot(s);
 }
 
 }  // namespace
 
-// The force pass steps on a team from Model::teamMinWork particles + listed pairs on. By default a
-// bed of 1000 pellets (3700 with its pairs) is below that and steps on one thread, as the paper's
-// 616-pellet tablet does; with the threshold lowered the same bed steps on a team, to the same
-// bits.
+// The force pass steps on a team from EngineOptions::teamMinWork particles + listed pairs on. By
+// default a bed of 1000 pellets (3700 with its pairs) is below that and steps on one thread, as the
+// paper's 616-pellet tablet does; with the threshold lowered the same bed steps on a team, to the
+// same bits.
 TEST(Determinism, TheForcePassTakesATeamFromItsThresholdOn) {
     bool teamed = true;
-    const std::vector<double> reference = latticeCube(1, Model{}.teamMinWork, teamed);
+    const std::vector<double> reference = latticeCube(1, EngineOptions{}.teamMinWork, teamed);
     EXPECT_FALSE(teamed);
-    const std::vector<double> byDefault = latticeCube(2, Model{}.teamMinWork, teamed);
+    const std::vector<double> byDefault = latticeCube(2, EngineOptions{}.teamMinWork, teamed);
     EXPECT_FALSE(teamed) << "below the default threshold the force pass takes one thread";
     EXPECT_TRUE(bitwiseEqual(reference, byDefault));
     const std::vector<double> lowered = latticeCube(2, 3000, teamed);
     EXPECT_TRUE(teamed) << "above a lowered threshold the force pass takes a team";
     EXPECT_TRUE(bitwiseEqual(reference, lowered));
-    EXPECT_GT(Model{}.teamMinWork, 3700) << "the default should keep such a bed on one thread";
+    EXPECT_GT(EngineOptions{}.teamMinWork, 3700)
+        << "the default should keep such a bed on one thread";
 }
 
 namespace {
@@ -445,9 +454,9 @@ std::vector<double> pressedChain(int threads, std::int64_t& crossingPairSteps) {
             break;
         }
     int touching = 0;
-    for (std::uint8_t t : ws.pairTouching) touching += t;
+    for (std::uint8_t t : ws.forces.pairTouching) touching += t;
     EXPECT_GT(touching, kPellets / 2) << "most of the chain should stay pressed";
-    crossingPairSteps = ws.crossingPairsEvaluated;
+    crossingPairSteps = ws.forces.crossingPairsEvaluated;
     return snapshot(s);
 }
 
@@ -482,7 +491,7 @@ PressedWithSkin compressWithSkin(RunConfig c, const State& fill, double skin) {
     DieSimulation sim(c);
     sim.adoptFill(fill);
     const std::int64_t pairBuildsBefore = sim.state().neighborBuilds;
-    const std::int64_t wallBuildsBefore = sim.workspace().wallListBuilds;
+    const std::int64_t wallBuildsBefore = sim.workspace().wallList.builds;
     const CompressionReport r = sim.compress({});
     PressedWithSkin out;
     out.values = snapshot(sim.state());
@@ -494,7 +503,7 @@ PressedWithSkin compressWithSkin(RunConfig c, const State& fill, double skin) {
     out.values.push_back(r.maxUpperForce);
     out.values.push_back(r.maxLowerForce);
     out.pairBuilds = sim.state().neighborBuilds - pairBuildsBefore;
-    out.wallListBuilds = sim.workspace().wallListBuilds - wallBuildsBefore;
+    out.wallListBuilds = sim.workspace().wallList.builds - wallBuildsBefore;
     out.wallEntries = sim.state().wallContacts.size();
     out.wallPairs = sim.state().particles.size() * static_cast<int>(sim.state().walls.size());
     EXPECT_GT(r.maxUpperForce, 0.0) << "the punch should press the bed";

@@ -9,7 +9,7 @@
 
 #include "core/exp.h"
 #include "core/glibc_exp.h"
-#include "engine/pair_kernels.h"
+#include "engine/kernels/kernels.h"
 
 using namespace tabletsim;
 

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "core/rng.h"
-#include "engine/pair_kernels.h"
-#include "model/friction.h"
+#include "engine/contact.h"
+#include "engine/kernels/kernels.h"
 #include "support/scenes.h"
 
 using namespace tabletsim;
@@ -27,7 +27,7 @@ TEST(Motion, FreeFallIsExact) {
     const Vec3 x0(1e-3, -2e-3, 0.05), v0(0.1, 0.0, 0.3);
     s.particles.add(0, x0, kPelletRadius, kPelletDensity, 0);
     s.particles.velocity.col(0) = v0;
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     Workspace ws;
     initialize(model, s, ws);
     for (int k = 0; k < 20000; ++k) step(model, s, ws);
@@ -79,7 +79,7 @@ InclineRun roll(double thetaDeg, double mu) {
         (kPaper.force(mid) < m * g * std::cos(th) ? lo : hi) = mid;
     }
     s.particles.add(0, (kPelletRadius - lo) * n, kPelletRadius, kPelletDensity, 0);
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     Workspace ws;
     initialize(model, s, ws);
     const Vec3 x0 = s.particles.position.col(0);
@@ -171,7 +171,8 @@ TEST(Motion, TheMotionKernelsGiveTheEigenExpressionsBits) {
         Matrix3X vk = velocity, wk = spin, xk = position;
         const MotionArrays arrays{vk.data(),     wk.data(),   xk.data(),      force.data(),
                                   torque.data(), mass.data(), inertia.data(), reference.data()};
-        const DriftMeasure got = kickAndDrift(isa, arrays, centre.data(), half, dt, begin, end);
+        const DriftMeasure got =
+            kernelsFor(isa).kickAndDrift(arrays, centre.data(), half, dt, begin, end);
         const std::string variant = "variant " + std::to_string(static_cast<int>(isa));
         EXPECT_TRUE(sameBits(v, vk)) << "velocities, " << variant;
         EXPECT_TRUE(sameBits(w, wk)) << "spins, " << variant;
@@ -206,7 +207,7 @@ TEST(Motion, TheMotionKernelsGiveTheEigenExpressionsBits) {
         Matrix3X vk = velocity, wk = spin;
         const MotionArrays arrays{vk.data(),     wk.data(),   nullptr,        force.data(),
                                   torque.data(), mass.data(), inertia.data(), nullptr};
-        const double got = kickVelocities(isa, arrays, kick, begin, end);
+        const double got = kernelsFor(isa).kickVelocities(arrays, kick, begin, end);
         EXPECT_TRUE(sameBits(v, vk)) << "kicked velocities, variant " << static_cast<int>(isa);
         EXPECT_TRUE(sameBits(w, wk)) << "kicked spins, variant " << static_cast<int>(isa);
         EXPECT_EQ(std::memcmp(&got, &fastest, sizeof got), 0)

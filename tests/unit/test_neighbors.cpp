@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/rng.h"
-#include "engine/pair_kernels.h"
+#include "engine/kernels/kernels.h"
 #include "support/scenes.h"
 
 using namespace tabletsim;
@@ -54,7 +54,7 @@ State latticeBox(int edge, std::uint64_t seed) {
 std::set<std::pair<ParticleId, ParticleId>> touchingPairs(const State& s, const Workspace& ws) {
     std::set<std::pair<ParticleId, ParticleId>> touching;
     for (int c = 0; c < s.pairs.size(); ++c)
-        if (ws.pairTouching[c])
+        if (ws.forces.pairTouching[c])
             touching.insert({s.particles.id[s.pairs.first[c]], s.particles.id[s.pairs.second[c]]});
     return touching;
 }
@@ -77,7 +77,7 @@ TEST(Neighbors, ListEqualsBruteForceWithinCutoff) {
     for (std::uint64_t seed : {1u, 2u, 3u}) {
         Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
         State s = randomBox(600, seed, 8e-3);
-        resolveModel(model, s.particles, s.walls);
+        model = resolveModel(model, s.particles, s.walls);
         Workspace ws;
         initialize(model, s, ws);
         std::set<std::pair<ParticleId, ParticleId>> listed;
@@ -99,7 +99,7 @@ TEST(Neighbors, ListEqualsBruteForceOnACoarsenedGrid) {
     Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
     State s = randomBox(600, 5, 8e-3);
     s.particles.add(600, Vec3(0.3, -0.2, 0.5), 0.4e-3, kPelletDensity, 0);  // the stray one
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     Workspace ws;
     initialize(model, s, ws);
     std::set<std::pair<ParticleId, ParticleId>> listed;
@@ -117,7 +117,7 @@ TEST(Neighbors, ListEqualsBruteForceOnACoarsenedGrid) {
 TEST(Neighbors, ContactsStayExactWhileParticlesMove) {
     Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
     State s = randomBox(500, 7, 7e-3);
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     Workspace ws;
     initialize(model, s, ws);
     for (int k = 0; k < 3000; ++k) {
@@ -145,7 +145,7 @@ TEST(Neighbors, ABedCarriedOntoAWallKeepsItsContactsExactWithoutARebuildForTheCa
     floor.point = Vec3(0.0, 0.0, -3.5e-3);  // 3 mm below the lowest pellet
     floor.normal = Vec3::UnitZ();
     s.walls.push_back(floor);
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     Workspace ws;
     initialize(model, s, ws);
     const double halfSkin = 0.5 * model.skin;
@@ -182,7 +182,7 @@ TEST(Neighbors, ABedCarriedOntoAWallKeepsItsContactsExactWithoutARebuildForTheCa
     EXPECT_GT(carriedBeforeLanding, 20 * halfSkin) << "the bed should be carried many half skins";
     EXPECT_LT(buildsBeforeLanding, carriedBeforeLanding / halfSkin / 4);
     EXPECT_GT(mostOnTheFloor, 20) << "the bed should land on the floor";
-    EXPECT_GT(ws.wallListBuilds, s.neighborBuilds) << "the path bound rebuilds the wall list";
+    EXPECT_GT(ws.wallList.builds, s.neighborBuilds) << "the path bound rebuilds the wall list";
 }
 
 // A rebuild writes the new list into storage that earlier lists used (the old list's storage
@@ -192,25 +192,27 @@ TEST(Neighbors, ARebuildOverwritesEveryEntryOfTheStorageItReuses) {
     Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
     State s = randomBox(500, 7, 7e-3);
     for (int k = 0; k < s.particles.size(); ++k) s.particles.id[k] = k;  // storage in id order
-    resolveModel(model, s.particles, s.walls);
+    model = resolveModel(model, s.particles, s.walls);
     Workspace ws;
     initialize(model, s, ws);
     while (s.neighborBuilds < 3 && s.steps < 20000) step(model, s, ws);
-    ASSERT_FALSE(ws.spareHistory.empty()) << "a step should keep the list before for reuse";
-    ASSERT_FALSE(ws.cellX.empty()) << "a step should keep the grid's copies for reuse";
+    ASSERT_FALSE(ws.neighbors.spareHistory.empty())
+        << "a step should keep the list before for reuse";
+    ASSERT_FALSE(ws.neighbors.cellX.empty()) << "a step should keep the grid's copies for reuse";
 
     State poisonedState = s;
     Workspace poisoned = ws;
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    std::fill(poisoned.spareHistory.begin(), poisoned.spareHistory.end(),
+    std::fill(poisoned.neighbors.spareHistory.begin(), poisoned.neighbors.spareHistory.end(),
               ContactHistory{Vec3::Constant(nan), nan});
-    std::fill(poisoned.spareBond.begin(), poisoned.spareBond.end(), 12345);
-    std::fill(poisoned.spareSecondId.begin(), poisoned.spareSecondId.end(), -7);
-    for (std::vector<double>* copy :
-         {&poisoned.cellX, &poisoned.cellY, &poisoned.cellZ, &poisoned.cellRadius})
+    std::fill(poisoned.neighbors.spareBond.begin(), poisoned.neighbors.spareBond.end(), 12345);
+    std::fill(poisoned.neighbors.spareSecondId.begin(), poisoned.neighbors.spareSecondId.end(), -7);
+    for (std::vector<double>* copy : {&poisoned.neighbors.cellX, &poisoned.neighbors.cellY,
+                                      &poisoned.neighbors.cellZ, &poisoned.neighbors.cellRadius})
         std::fill(copy->begin(), copy->end(), nan);
-    std::fill(poisoned.cellId.begin(), poisoned.cellId.end(), -7);
-    ws.needsRebuild = poisoned.needsRebuild = true;  // stale from here: the step rebuilds first
+    std::fill(poisoned.neighbors.cellId.begin(), poisoned.neighbors.cellId.end(), -7);
+    ws.neighbors.needsRebuild = poisoned.neighbors.needsRebuild =
+        true;  // stale from here: the step rebuilds first
     // A pair that the rebuild lists already touching, as after particles are placed: its history
     // starts at zero, not at what the reused storage holds (a Verlet list's new pairs are apart).
     int far = 1;
@@ -291,21 +293,22 @@ TEST(Neighbors, AResortMustBringPartnersNearer) {
 // its order (and ids their order where storage was in id order).
 TEST(Neighbors, ADueResortIsSkippedWhereStorageIsAlreadyLocal) {
     Model model = modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic);
-    model.sortMinParticles = 0;
-    model.sortEveryBuilds = 1;  // due at every build
+    EngineOptions options;
+    options.sortMinParticles = 0;
+    options.sortEveryBuilds = 1;  // due at every build
     State s = randomBox(600, 11, 8e-3);
-    resolveModel(model, s.particles, s.walls);
-    Workspace ws;
+    model = resolveModel(model, s.particles, s.walls);
+    Workspace ws(options);
     initialize(model, s, ws);
-    ASSERT_FALSE(ws.storageInIdOrder) << "randomBox scatters its ids";
+    ASSERT_FALSE(ws.neighbors.storageInIdOrder) << "randomBox scatters its ids";
     std::vector<ParticleId> idsAfterFirst;
     for (int k = 0; k < 6; ++k) {
-        ws.needsRebuild = true;  // a build, and so a due re-sort, at every step
+        ws.neighbors.needsRebuild = true;  // a build, and so a due re-sort, at every step
         step(model, s, ws);
         if (k == 0) idsAfterFirst = s.particles.id;
     }
     EXPECT_EQ(s.neighborBuilds, 7);
-    EXPECT_EQ(ws.resorts, 1) << "only the first re-sort brings partners nearer";
+    EXPECT_EQ(ws.neighbors.resorts, 1) << "only the first re-sort brings partners nearer";
     EXPECT_EQ(s.particles.id, idsAfterFirst) << "skipped re-sorts keep the storage order";
     EXPECT_GT(s.pairs.size(), 1000);
 }
@@ -372,8 +375,9 @@ TEST(Neighbors, EveryVariantOfTheNeighborKernelFindsTheScalarTestsCandidates) {
         if (!kernelIsaAvailable(isa)) continue;
         ++variants;
         std::vector<int> hits(n + kNeighborLanes * runBegin.size(), -1);
-        const int found = findNearCandidates(isa, candidates, q, runBegin.data(), runEnd.data(),
-                                             static_cast<int>(runBegin.size()), hits.data());
+        const int found =
+            kernelsFor(isa).nearCandidates(candidates, q, runBegin.data(), runEnd.data(),
+                                           static_cast<int>(runBegin.size()), hits.data());
         hits.resize(found);
         EXPECT_EQ(hits, expected) << "variant " << static_cast<int>(isa);
     }

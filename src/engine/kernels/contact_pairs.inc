@@ -1,15 +1,12 @@
-// engine/contact_kernel_body.inc — the loops of evaluateContactPairs, included once per
-// instruction set (pair_kernels.cpp, pair_kernels_avx2.cpp, pair_kernels_avx512.cpp). The same
-// IEEE operations, in the same order, as the scalar path does for one unbonded pair (the pair loop
-// in engine.cpp with contactForce, plasticNormalForce of contact_law.h and tangentialForce of
-// friction.h; the law's part in contact_lane.h), so every variant gives the same bits. Passes: the
-// pairs' particles copied, the distance (vector lanes), the touching pairs picked out with their
-// histories, Eq. 1's exponentials with std::exp's bits (the AVX2 and AVX-512 variants in lanes
-// through glibcExp where it matches libm, otherwise a plain loop calling std::exp as the scalar
-// path does; none for a linear law, A = 0), everything else for the touching pairs (vector lanes,
-// branch-free: each condition is a select). Needs -fno-trapping-math (selects may evaluate both
-// sides) and -ffp-contract=off.
-int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
+// engine/kernels/contact_pairs.inc — the contact kernel (KernelTable::contactPairs), included by
+// variant.inc once per instruction set. The geometry as the scalar pairContact computes it and the
+// collision through the same plasticNormalLane and collisionLane (engine/contact.h, model/), so
+// every variant gives the scalar path's bits. Passes: the pairs' particles copied, the distance
+// (vector lanes), the touching pairs picked out with their histories, Eq. 1's exponentials with
+// std::exp's bits (with TABLETSIM_KERNEL_VECTOR_EXP in lanes through glibcExp where it matches
+// libm, otherwise a plain loop calling std::exp as the scalar path does; none for a linear law,
+// A = 0), the collision for the touching pairs (vector lanes, branch-free).
+int contactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
     const int* __restrict pairOf = in.pair;
     const int* __restrict first = in.arrays.first;
     const int* __restrict second = in.arrays.second;
@@ -46,8 +43,8 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
     double* __restrict h1 = out.oldXi1.data();
     double* __restrict h2 = out.oldXi2.data();
     double* __restrict h3 = out.oldMaxOverlap.data();
-    const double a = in.a, A = in.A, dt = in.dt;
-    const LaneLaw law{in.k, in.a, in.A, in.B, in.friction};
+    const ContactLaw law = in.law;
+    const double a = law.a, A = law.A, mu = in.friction, dt = in.dt;
     // 0. Each entry's particles i and j, copied by plain loads: the pair arrays are read in
     // ascending order, which the processor's prefetcher follows (it does not follow gathers).
     for (int e = 0; e < count; ++e) {
@@ -110,7 +107,7 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
     // 2. exp(a·δ) and exp(a·δ_max) (exponentialTerm): only where the pair touches, only for Eq. 1.
     if (A != 0.0) {
         bool inLanes = false;
-#ifdef CONTACT_KERNEL_GLIBC_EXP
+#ifdef TABLETSIM_KERNEL_VECTOR_EXP
         // glibcExp in vector lanes where it gives std::exp's bits (vectorExpMatchesLibm), unless
         // an argument lies beyond its main path (never in a die: that is a·δ ≥ 512).
         if (vectorExpMatchesLibm()) {
@@ -142,8 +139,8 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
     } else {
         for (int e = 0; e < touching; ++e) expAt[e] = expMax[e] = 1.0;
     }
-    // 3. Plastic normal force (Eq. 1 loading, the unloading line), friction (contact_lane.h), and
-    // the least m_eff/k_eff of the step limit (time_step.h, massPerStiffness).
+    // 3. Plastic normal force (Eq. 1 loading, the unloading line), friction, and the least
+    // m_eff/k_eff of the step limit (time_step.h, massPerStiffness).
     double minMassPerStiffness = std::numeric_limits<double>::infinity();
     for (const EntryRange range : wholeVectors(0, touching)) {
 #pragma omp simd reduction(min : minMassPerStiffness)
@@ -153,17 +150,13 @@ int CONTACT_KERNEL_NAME(const ContactKernelInput& in, ContactKernelOutput& out, 
             const double ri = radius[i], rj = radius[j];
             const double r = distOut[e];
             const double nx = dx / r, ny = dy / r, nz = dz / r;
-            const double sx = ri * w[3 * i] + rj * w[3 * j],
-                         sy = ri * w[3 * i + 1] + rj * w[3 * j + 1],
-                         sz = ri * w[3 * i + 2] + rj * w[3 * j + 2];
-            const double vx = (v[3 * i] - v[3 * j]) + (sy * nz - sz * ny);
-            const double vy = (v[3 * i + 1] - v[3 * j + 1]) + (sz * nx - sx * nz);
-            const double vz = (v[3 * i + 2] - v[3 * j + 2]) + (sx * ny - sy * nx);
+            const Lane3 vRel = pairContactVelocity(v, w, i, j, ri, rj, nx, ny, nz);
             const double mi = mass[i], mj = mass[j];
             const double mEff = mi * mj / (mi + mj);
-            const ContactLane lane =
-                plasticContactLane(law, (ri + rj) - r, nx, ny, nz, vx, vy, vz, h0[e], h1[e], h2[e],
-                                   h3[e], expAt[e], expMax[e], dt);
+            const NormalForce normal =
+                plasticNormalLane(law, (ri + rj) - r, h3[e], expAt[e], expMax[e]);
+            const Collision lane = collisionLane(normal, mu, nx, ny, nz, vRel.x, vRel.y, vRel.z,
+                                                 h0[e], h1[e], h2[e], dt);
             xi0Out[e] = lane.xi0;
             xi1Out[e] = lane.xi1;
             xi2Out[e] = lane.xi2;

@@ -1,12 +1,15 @@
-// engine/pair_kernels.h — the contact forces of one step as loops over arrays, so the compiler
-// evaluates several contacts at once in vector lanes: bonded pairs (MODEL.md §3–4), unbonded
-// pairs and particle–wall contacts (§2–3), all with plastic unloading; and the step's motion and
-// the neighbour search's distance test, in lanes the same way.
+// engine/kernels/kernels.h — the step's loops over arrays that the compiler runs in vector lanes:
+// the contact forces of unbonded pairs, bonded pairs and particle–wall contacts (docs/model.md
+// §2–4, plastic unloading), velocity Verlet's half-kicks and drift, and the neighbour search's
+// distance test; compiled once per instruction set and called through that set's KernelTable.
 #pragma once
 
 #include <cstdint>
 #include <limits>
 #include <vector>
+
+#include "model/bond_law.h"
+#include "model/contact_law.h"
 
 namespace tabletsim {
 
@@ -24,8 +27,8 @@ struct PairArrays {
     int pairs = 0;           ///< pairs in the list (the contact kernel prefetches within it)
 };
 
-/// The neighbour search's copies of the particles in cell order (engine.cpp's grid), followed by
-/// kNeighborLanes − 1 entries of padding, which a kernel reads but never reports.
+/// The neighbour search's copies of the particles in cell order (neighbor_list.cpp's grid),
+/// followed by kNeighborLanes − 1 entries of padding, which a kernel reads but never reports.
 struct NeighborCandidates {
     const double* x;         ///< [m]
     const double* y;         ///< [m]
@@ -52,19 +55,19 @@ struct ExpMemo {
     double* value = nullptr;     ///< exp of it [-]
 };
 
-/// What the bonded kernel reads: the pairs' and particles' arrays and the bonds'.
+/// What the bonded kernel reads: the pairs' and particles' arrays and the bonds' (one pellet
+/// material).
 struct BondedKernelInput {
     const int* pair;                ///< pair index of each entry
     PairArrays arrays;              ///< pairs and particles
-    const int* bond;                ///< pair → bond
+    const int* bondOfPair;          ///< pair → bond
     const double* formDistance;     ///< R_f [m]
     const double* relaxedDistance;  ///< R_r [m]
     const double* breakForce;       ///< F_BMax [N]
-    double k, a, A;                 ///< Eq. 1 constants [N/m], [1/m], [N]
-    double dampingRatio;            ///< ζ [-]
+    ContactLaw law;                 ///< the pellets' Eq. 1
+    BondParams bond;                ///< the bond law's constants
     double friction;                ///< μ [-]
     double dt;                      ///< [s]
-    double reformLimit;             ///< B_lim of Eq. 4 [-]
 };
 
 /// Per entry: the force on the first particle, n × F_t, the applied bond force, the contact's
@@ -84,7 +87,7 @@ struct BondedKernelOutput {
 struct ContactKernelInput {
     const int* pair;        ///< pair index of each entry
     PairArrays arrays;      ///< pairs and particles
-    double k, a, A, B;      ///< Eq. 1 constants [N/m], [1/m], [N] and the elasticity B [-]
+    ContactLaw law;         ///< the pellets' Eq. 1
     double friction;        ///< μ [-]
     double dt;              ///< [s]
     int prefetchAhead = 0;  ///< pairs ahead whose lines the kernel asks for (0: none)
@@ -108,14 +111,15 @@ struct ContactKernelOutput {
 
 /// One wall as the wall kernel reads it, with its law against the pellet material.
 struct WallLaneParams {
-    double plane;           ///< 1 for a plane, 0 for a cylinder
-    double enabled;         ///< 1 or 0 (a disabled wall touches nothing and keeps histories)
-    double px, py, pz;      ///< plane: a point on it; cylinder: a point on the axis [m]
-    double nx, ny, nz;      ///< plane: unit normal towards the particles
-    double radius;          ///< cylinder radius [m]
-    double zMin, zMax;      ///< cylinder extent along z [m]
-    double vx, vy, vz;      ///< wall velocity [m/s]
-    double k, a, A, B, mu;  ///< Eq. 1 constants [N/m], [1/m], [N], B [-] and μ [-]
+    double plane;       ///< 1 for a plane, 0 for a cylinder
+    double enabled;     ///< 1 or 0 (a disabled wall touches nothing and keeps histories)
+    double px, py, pz;  ///< plane: a point on it; cylinder: a point on the axis [m]
+    double nx, ny, nz;  ///< plane: unit normal towards the particles
+    double radius;      ///< cylinder radius [m]
+    double zMin, zMax;  ///< cylinder extent along z [m]
+    double vx, vy, vz;  ///< wall velocity [m/s]
+    ContactLaw law;     ///< Eq. 1 between the wall and the pellets
+    double mu;          ///< μ [-]
 };
 
 /// What the wall kernel reads: one entry per listed particle–wall pair.
@@ -157,53 +161,6 @@ struct MotionArrays {
     const double* reference;  ///< positions at the last neighbour build [m]
 };
 
-/// The instruction sets the kernels are compiled for.
-enum class KernelIsa { kGeneric, kAvx2, kAvx512 };
-
-/// The widest variant this processor runs.
-KernelIsa widestKernelIsa();
-/// Whether this processor runs the variant.
-bool kernelIsaAvailable(KernelIsa isa);
-
-/// Whether glibcExp (core/glibc_exp.h) gives std::exp's bits on this machine, checked once on
-/// 20 000 arguments: then the AVX2 and AVX-512 contact and wall kernels take Eq. 1's exponentials
-/// in vector lanes; otherwise they call std::exp one by one, as the scalar path does.
-bool vectorExpMatchesLibm();
-
-/// Evaluates entries [begin, end) of the batch into out (which holds at least end entries) with the
-/// widest variant; every variant gives the same bits (tests/unit/test_bonded_kernel.cpp).
-void evaluateBondedPairs(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end);
-/// The same with a chosen variant, which must be available.
-void evaluateBondedPairs(KernelIsa isa, const BondedKernelInput& in, BondedKernelOutput& out,
-                         int begin, int end);
-
-/// Evaluates the unbonded pairs in.pair[0, count) into out (which holds count entries) with the
-/// widest variant and returns how many touch; every variant gives the scalar path's bits
-/// (tests/unit/test_contact_kernel.cpp).
-int evaluateContactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int count);
-/// The same with a chosen variant, which must be available.
-int evaluateContactPairs(KernelIsa isa, const ContactKernelInput& in, ContactKernelOutput& out,
-                         int count);
-
-/// Evaluates the particle–wall entries [begin, end) into out (which holds end − begin entries)
-/// with the widest variant and returns how many touch; every variant gives the scalar path's bits
-/// (tests/unit/test_contact_kernel.cpp).
-int evaluateWallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, int end);
-/// The same with a chosen variant, which must be available.
-int evaluateWallContacts(KernelIsa isa, const WallKernelInput& in, WallKernelOutput& out, int begin,
-                         int end);
-
-/// Writes to hit, in order, the candidates k of the runs [runBegin[r], runEnd[r]) of c within
-/// R_q + R_k + skin of q (|x_k − x_q|² < (R_q + R_k + skin)², the squared norm summed as Eigen's
-/// squaredNorm sums it) whose id is above q's, with the widest variant, and returns how many.
-/// hit holds, for each run, its length rounded up to whole kNeighborLanes. Every variant finds
-/// the same (tests/unit/test_neighbors.cpp).
-int findNearCandidates(const NeighborCandidates& c, const NeighborQuery& q, const int* runBegin,
-                       const int* runEnd, int runs, int* hit);
-/// The same with a chosen variant, which must be available.
-int findNearCandidates(KernelIsa isa, const NeighborCandidates& c, const NeighborQuery& q,
-                       const int* runBegin, const int* runEnd, int runs, int* hit);
-
 /// What a drift measured of its particles' displacements since the last neighbour build,
 /// d = x − x_ref, and of the velocities it drifted them with, for the lists' rebuild tests.
 struct DriftMeasure {
@@ -216,23 +173,53 @@ struct DriftMeasure {
     void merge(const DriftMeasure& o);
 };
 
-/// Velocity Verlet's first half-kick and drift of particles [begin, end) with the widest variant:
-/// v += (h·F)/m and ω += (h·T)/I with h = Δt/2, then x += Δt·v, each as step()'s Eigen
-/// expressions round them (every variant gives their bits, tests/unit/test_motion.cpp). Returns
-/// their displacements' measure for the centre c (x, y, z) [m]: every value is std::min or
-/// std::max over the Eigen expressions' squaredNorm and differences, to the bit.
-DriftMeasure kickAndDrift(const MotionArrays& a, const double* centre, double half, double dt,
-                          int begin, int end);
-/// The same with a chosen variant, which must be available.
-DriftMeasure kickAndDrift(KernelIsa isa, const MotionArrays& a, const double* centre, double half,
-                          double dt, int begin, int end);
+/// One instruction set's kernels. Every variant gives the same bits as the scalar path (the
+/// contact, bonded and wall kernels: engine/contact.h) or as the engine's Eigen expressions (the
+/// motion kernels), and every variant finds the same neighbours
+/// (tests/unit/test_contact_kernel.cpp, test_bonded_kernel.cpp, test_motion.cpp,
+/// test_neighbors.cpp).
+struct KernelTable {
+    /// Evaluates entries [begin, end) of the batch into out (which holds at least end entries).
+    void (*bondedPairs)(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end);
+    /// Evaluates the unbonded pairs in.pair[0, count) into out (which holds count entries);
+    /// returns how many touch.
+    int (*contactPairs)(const ContactKernelInput& in, ContactKernelOutput& out, int count);
+    /// Evaluates the particle–wall entries [begin, end) into out (which holds end − begin
+    /// entries); returns how many touch.
+    int (*wallContacts)(const WallKernelInput& in, WallKernelOutput& out, int begin, int end);
+    /// Writes to hit, in order, the candidates k of the runs [runBegin[r], runEnd[r]) of c within
+    /// R_q + R_k + skin of q (|x_k − x_q|² < (R_q + R_k + skin)², the squared norm summed as
+    /// Eigen's squaredNorm sums it) whose id is above q's, and returns how many. hit holds, for
+    /// each run, its length rounded up to whole kNeighborLanes.
+    int (*nearCandidates)(const NeighborCandidates& c, const NeighborQuery& q, const int* runBegin,
+                          const int* runEnd, int runs, int* hit);
+    /// Velocity Verlet's first half-kick and drift of particles [begin, end): v += (h·F)/m and ω +=
+    /// (h·T)/I with h = Δt/2, then x += Δt·v, each as step()'s Eigen expressions round them.
+    /// Returns their displacements' measure for the centre c (x, y, z) [m]: every value is
+    /// std::min or std::max over the Eigen expressions' squaredNorm and differences, to the bit.
+    DriftMeasure (*kickAndDrift)(const MotionArrays& a, const double* centre, double half,
+                                 double dt, int begin, int end);
+    /// Velocity Verlet's second half-kick of particles [begin, end): v += (k·F)/m and ω +=
+    /// (k·T)/I, each as the force pass's Eigen expressions round them. Returns the largest |v|²
+    /// [m²/s²] (0 for an empty range).
+    double (*kickVelocities)(const MotionArrays& a, double kick, int begin, int end);
+};
 
-/// Velocity Verlet's second half-kick of particles [begin, end) with the widest variant: v +=
-/// (k·F)/m and ω += (k·T)/I, each as the force pass's Eigen expressions round them (every variant
-/// gives their bits, tests/unit/test_motion.cpp). Returns the largest |v|² [m²/s²] (0 for an
-/// empty range).
-double kickVelocities(const MotionArrays& a, double kick, int begin, int end);
-/// The same with a chosen variant, which must be available.
-double kickVelocities(KernelIsa isa, const MotionArrays& a, double kick, int begin, int end);
+/// The instruction sets the kernels are compiled for.
+enum class KernelIsa { kGeneric, kAvx2, kAvx512 };
+
+/// Whether this processor runs the variant.
+bool kernelIsaAvailable(KernelIsa isa);
+/// The widest variant this processor runs.
+KernelIsa widestKernelIsa();
+/// A variant's kernels (it must be available).
+const KernelTable& kernelsFor(KernelIsa isa);
+/// The widest variant's kernels: the ones the engine calls.
+const KernelTable& kernels();
+
+/// Whether glibcExp (core/glibc_exp.h) gives std::exp's bits on this machine, checked once on
+/// 20 000 arguments: then the AVX2 and AVX-512 contact and wall kernels take Eq. 1's exponentials
+/// in vector lanes; otherwise they call std::exp one by one, as the scalar path does.
+bool vectorExpMatchesLibm();
 
 }  // namespace tabletsim

@@ -1,11 +1,10 @@
-// engine/neighbor_kernel_body.inc — the neighbour search's distance test as a vector loop,
-// included once per instruction set (pair_kernels.cpp, pair_kernels_avx2.cpp,
-// pair_kernels_avx512.cpp): the candidates of each run of the cell-ordered copies are tested
+// engine/kernels/near_candidates.inc — the neighbour search's distance test as a vector loop
+// (KernelTable::nearCandidates), included by variant.inc once per instruction set: the candidates of each run of the cell-ordered copies are tested
 // kNeighborLanes at a time (whole vectors; the copies are padded so that the last run may read
 // past its end), and the hits compressed in order without a branch. The test is the scalar one,
 // (dx² + dy²) + dz² < (R_i + R_k + skin)² with the id above i's, so every variant finds the same
 // candidates.
-int NEIGHBOR_KERNEL_NAME(const NeighborCandidates& c, const NeighborQuery& q, const int* runBegin,
+int nearCandidates(const NeighborCandidates& c, const NeighborQuery& q, const int* runBegin,
                          const int* runEnd, int runs, int* __restrict hit) {
     const double* __restrict cx = c.x;
     const double* __restrict cy = c.y;

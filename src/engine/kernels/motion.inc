@@ -1,14 +1,10 @@
-// engine/motion_kernel_body.inc — velocity Verlet's half-kicks and drift over a range of
-// particles, compiled once per instruction set (pair_kernels*.cpp define DRIFT_KERNEL_NAME and
-// KICK_KERNEL_NAME). The operations are the engine's Eigen expressions, coefficient by
-// coefficient and in their order, and a vector lane rounds each one as a scalar does, so every
-// variant gives the same bits.
-
-namespace {
+// engine/kernels/motion.inc — velocity Verlet's half-kicks and drift over a range of particles
+// (KernelTable::kickAndDrift, kickVelocities), included by variant.inc once per instruction set.
+// The operations are the engine's Eigen expressions, coefficient by coefficient and in their
+// order, and a vector lane rounds each one as a scalar does, so every variant gives the same bits.
 
 /// One particle's half-kick, v += (k·F)/m and ω += (k·T)/I [m/s], [1/s], its coefficients from x
-/// on; returns the new velocity in (vx, vy, vz). (Internal to each file that includes this one,
-/// so every instruction set keeps its own copy.)
+/// on; returns the new velocity in (vx, vy, vz).
 [[gnu::always_inline]] inline void kickParticle(double* __restrict velocity,
                                                 double* __restrict spin,
                                                 const double* __restrict force,
@@ -27,9 +23,7 @@ namespace {
     spin[z] = spin[z] + kick * torque[z] / inertiaI;
 }
 
-}  // namespace
-
-DriftMeasure DRIFT_KERNEL_NAME(const MotionArrays& a, const double* centre, double half, double dt,
+DriftMeasure kickAndDrift(const MotionArrays& a, const double* centre, double half, double dt,
                                int begin, int end) {
     double* __restrict velocity = a.velocity;
     double* __restrict spin = a.spin;
@@ -85,7 +79,7 @@ DriftMeasure DRIFT_KERNEL_NAME(const MotionArrays& a, const double* centre, doub
     return m;
 }
 
-double KICK_KERNEL_NAME(const MotionArrays& a, double kick, int begin, int end) {
+double kickVelocities(const MotionArrays& a, double kick, int begin, int end) {
     double* __restrict velocity = a.velocity;
     double* __restrict spin = a.spin;
     const double* __restrict force = a.force;
