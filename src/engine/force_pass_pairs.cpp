@@ -246,7 +246,8 @@ void ForcePassThread::pairBlock(int c0, int c1) {
 /// block's crossing pairs merged in where they fall. (Whether a listed pair touches is close to a
 /// coin toss in a dense bed; a loop over every pair mispredicts it.)
 template <bool kCrossing>
-void ForcePassThread::scatterUnbondedBlock(const PairBlock& block, int c1, RowSums& row) {
+[[gnu::always_inline]] inline void ForcePassThread::scatterUnbondedBlock(const PairBlock& block,
+                                                                         int c1, RowSums& row) {
     ParticleStore& p = mP;
     const PairList& pl = mPairs;
     std::vector<int>& coordination = mCache.coordination;
@@ -276,8 +277,9 @@ void ForcePassThread::scatterUnbondedBlock(const PairBlock& block, int c1, RowSu
 /// kernel batch (block) or evaluated by the scalar contacts, then added into its particles (the
 /// scatter) or stored in the per-pair buffers; crossing pairs merged in where they fall.
 template <bool kCrossing>
-void ForcePassThread::pairByPair(const PairBlock* block, bool bondedOnly, int c0, int c1,
-                                 RowSums& row) {
+[[gnu::always_inline]] inline void ForcePassThread::pairByPair(const PairBlock* block,
+                                                               bool bondedOnly, int c0, int c1,
+                                                               RowSums& row) {
     ParticleStore& p = mP;
     const PairList& pl = mPairs;
     std::vector<int>& coordination = mCache.coordination;
@@ -320,8 +322,10 @@ void ForcePassThread::pairByPair(const PairBlock* block, bool bondedOnly, int c0
 /// (block null: the scalar contacts), nextTouching counting the batch's touching unbonded pairs
 /// taken so far. Advances the pair's history and records its bond events as this thread's.
 /// Returns whether the pair touches (a bonded pair acts at any distance).
-bool ForcePassThread::evaluatePair(int c, int i, int j, int bond, const PairBlock* block, int e,
-                                   int& nextTouching, ContactResult& r) {
+[[gnu::always_inline]] inline bool ForcePassThread::evaluatePair(int c, int i, int j, int bond,
+                                                                 const PairBlock* block, int e,
+                                                                 int& nextTouching,
+                                                                 ContactResult& r) {
     const ParticleStore& p = mP;
     ContactHistory& h = mPairs.history[c];
     double dist = 0.0;
@@ -465,7 +469,8 @@ void ForcePassThread::evaluateCrossingBlock(int q0, int q1) {
 
 /// As the owner: the result of this thread's next crossing pair into particle j's segment, once
 /// j's thread has published it.
-const ForcePassCache::CrossingResult& ForcePassThread::takeCrossingResult(int j) {
+[[gnu::always_inline]] inline const ForcePassCache::CrossingResult&
+ForcePassThread::takeCrossingResult(int j) {
     const std::vector<int>& segment = mCache.scatterSegment;
     int v = mT + 1;  // j's thread
     while (j >= segment[v + 1]) ++v;
@@ -478,7 +483,7 @@ const ForcePassCache::CrossingResult& ForcePassThread::takeCrossingResult(int j)
 
 /// A crossing pair c of this thread's rows: its partner's thread evaluated it and added it to the
 /// partner's sums; its result goes into the row's.
-void ForcePassThread::addCrossingPair(int c, RowSums& row) {
+[[gnu::always_inline]] inline void ForcePassThread::addCrossingPair(int c, RowSums& row) {
     const CrossingResult& x = takeCrossingResult(mPairs.second[c]);
     if (!x.touching) return;
     if (row.owner != mPairs.first[c]) row.moveTo(mPairs.first[c], mP, mCache.coordination);

@@ -99,23 +99,25 @@ class ForcePassThread {
     using PairBlock = ForcePassCache::PairBlock;
     using CrossingResult = ForcePassCache::CrossingResult;
 
-    // The pair pass (force_pass_pairs.cpp).
+    // The pair pass (force_pass_pairs.cpp). The functions called per pair, and those holding a
+    // row's sums (RowSums) while its pairs come, are inlined into the block's loop: the sums stay
+    // in registers, and a pair costs no call.
     void runPairPass();
     template <bool kCrossing>
     void pairBlock(int c0, int c1);
     template <bool kCrossing>
-    void scatterUnbondedBlock(const PairBlock& block, int c1, RowSums& row);
+    inline void scatterUnbondedBlock(const PairBlock& block, int c1, RowSums& row);
     template <bool kCrossing>
-    void pairByPair(const PairBlock* block, bool bondedOnly, int c0, int c1, RowSums& row);
-    bool evaluatePair(int c, int i, int j, int bond, const PairBlock* block, int e,
-                      int& nextTouching, ContactResult& r);
+    inline void pairByPair(const PairBlock* block, bool bondedOnly, int c0, int c1, RowSums& row);
+    inline bool evaluatePair(int c, int i, int j, int bond, const PairBlock* block, int e,
+                             int& nextTouching, ContactResult& r);
     bool blockMayCross(int c1);
     // A team's crossing pairs (force_pass_crossing.cpp).
     void evaluateCrossingBlock(int q0, int q1);
     void evaluateCrossingPairs();
     void listCrossingPairs();
-    const CrossingResult& takeCrossingResult(int j);
-    void addCrossingPair(int c, RowSums& row);
+    inline const CrossingResult& takeCrossingResult(int j);
+    inline void addCrossingPair(int c, RowSums& row);
     int firstCrossingPairIfListed() const;
     // The particles' finishing (force_pass_particles.cpp).
     void finishParticles(int i0, int i1);

@@ -103,9 +103,10 @@ int wallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, in
             const double nx = nxOut[t], ny = nyOut[t], nz = nzOut[t];
             const Lane3 vRel = wallContactVelocity(v, w, i, radius[i], walls[wl].vx, walls[wl].vy,
                                                    walls[wl].vz, nx, ny, nz);
-            const double h3 = history[4 * e + 3];
+            const ContactLaw law{walls[wl].law.k, walls[wl].law.a, walls[wl].law.A,
+                                 walls[wl].law.B};
             const NormalForce normal =
-                plasticNormalLane(walls[wl].law, overlapOut[t], h3, expAt[t], expMax[t]);
+                plasticNormalLane(law, overlapOut[t], history[4 * e + 3], expAt[t], expMax[t]);
             const Collision lane =
                 collisionLane(normal, walls[wl].mu, nx, ny, nz, vRel.x, vRel.y, vRel.z,
                               history[4 * e], history[4 * e + 1], history[4 * e + 2], dt);
