@@ -16,6 +16,7 @@ add_library(tabletsim_core STATIC
   engine/kernels/kernels_avx512.cpp
   engine/guards.cpp
   scenario/run_config.cpp
+  scenario/config_keys.cpp
   scenario/build.cpp
   scenario/die.cpp
   scenario/free_run.cpp

@@ -32,6 +32,7 @@
 #include "io/vtk_writer.h"
 #include "scenario/build.h"
 #include "scenario/calibration.h"
+#include "scenario/config_keys.h"
 #include "scenario/die.h"
 #include "scenario/free_run.h"
 
@@ -391,6 +392,11 @@ int checkCommand(const std::string& configPath) {
     std::printf("%s: OK (%s scenario, %s unloading)\n", configPath.c_str(),
                 c.scenario == Scenario::kDie ? "die" : "free",
                 c.unloading == Unloading::kPaper ? "paper" : "plastic");
+    return kExitOk;
+}
+
+int configReferenceCommand() {
+    std::fputs(configReference().c_str(), stdout);
     return kExitOk;
 }
 

@@ -36,6 +36,8 @@ int calibrateCommand(const CalibrateOptions& options);
 /// packings × thicknesses of the config's [series]; series_table.csv/md in the series directory.
 int seriesCommand(const RunOptions& options);
 int checkCommand(const std::string& configPath);
+/// docs/config.md, made from the key tables (scenario/config_keys.h), on stdout.
+int configReferenceCommand();
 /// Runs viz/report.py (Debian's python3 with matplotlib) on a run or series directory.
 int reportCommand(const std::string& directory, const std::string& measuredCurve);
 

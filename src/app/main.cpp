@@ -82,6 +82,9 @@ int main(int argc, char** argv) {
     CLI::App* checkCmd = app.add_subcommand("check", "validate a config and list every problem");
     checkCmd->add_option("config", checkPath, "TOML config")->required();
 
+    CLI::App* referenceCmd = app.add_subcommand(
+        "config-reference", "print every config key (default, unit, range, meaning) as Markdown");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -93,6 +96,7 @@ int main(int argc, char** argv) {
         if (*resumeCmd) return resumeCommand(resume);
         if (*reportCmd) return reportCommand(reportDir, measuredCurve);
         if (*checkCmd) return checkCommand(checkPath);
+        if (*referenceCmd) return configReferenceCommand();
         if (*calCmd) return calibrateCommand(cal);
         if (*serCmd) return seriesCommand(ser);
     } catch (const Diverged& e) {

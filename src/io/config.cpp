@@ -1,28 +1,33 @@
-// io/config.cpp — TOML → RunConfig: unknown keys and bad values rejected with key, value and a fix.
+// io/config.cpp — TOML → RunConfig through the key tables of scenario/config_keys.h: unknown keys
+// and bad values rejected with key, value and a fix; and the resolved config written back.
 #include "io/config.h"
 
 #include <toml++/toml.h>
 
+#include <climits>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
-#include <map>
-#include <set>
 #include <sstream>
 
 #include "core/errors.h"
+#include "scenario/config_keys.h"
 
 namespace tabletsim {
 
 namespace {
 
-/// Reads one TOML table, remembering which keys were used so unknown ones (typos) are reported.
+using Problems = std::vector<ConfigProblem>;
+
 /// A short text of a TOML value for messages.
 std::string describe(const toml::node& n) {
     std::ostringstream os;
     n.visit([&](auto&& v) {
         if constexpr (toml::is_string<decltype(v)>)
             os << '"' << v.get() << '"';
-        else if constexpr (toml::is_number<decltype(v)> || toml::is_boolean<decltype(v)>)
+        else if constexpr (toml::is_boolean<decltype(v)>)
+            os << (v.get() ? "true" : "false");
+        else if constexpr (toml::is_number<decltype(v)>)
             os << v.get();
         else if constexpr (toml::is_array<decltype(v)>)
             os << "an array";
@@ -34,154 +39,213 @@ std::string describe(const toml::node& n) {
     return os.str();
 }
 
-class TableReader {
+/// "line N: " for a node from the file, "" for one without a source.
+std::string where(const toml::node& n) {
+    if (!n.source().begin) return "";
+    std::ostringstream os;
+    os << "line " << n.source().begin.line << ": ";
+    return os.str();
+}
+
+std::string directoryOf(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    return slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+}
+
+/// Reads the tables of one config file into a RunConfig, collecting every problem.
+class Reader {
   public:
-    TableReader(const toml::table* table, std::string prefix, std::vector<ConfigProblem>& problems)
-        : mTable(table), mPrefix(std::move(prefix)), mProblems(problems) {}
+    Reader(const std::string& sourceName, Problems& problems)
+        : mDirectory(directoryOf(sourceName)), mProblems(problems) {}
 
-    bool has(const std::string& key) const { return mTable && mTable->contains(key); }
-
-    void number(const std::string& key, double& out) {
-        const toml::node* n = node(key);
-        if (!n) return;
-        if (auto v = n->value<double>())
-            out = *v;
-        else
-            wrongType(key, *n, "a number");
-    }
-    void integer(const std::string& key, int& out) {
-        const toml::node* n = node(key);
-        if (!n) return;
-        if (n->is_integer())
-            out = static_cast<int>(*n->value<std::int64_t>());
-        else
-            wrongType(key, *n, "an integer");
-    }
-    void unsignedInteger(const std::string& key, std::uint64_t& out) {
-        const toml::node* n = node(key);
-        if (!n) return;
-        if (n->is_integer() && *n->value<std::int64_t>() >= 0)
-            out = static_cast<std::uint64_t>(*n->value<std::int64_t>());
-        else
-            wrongType(key, *n, "a non-negative integer");
-    }
-    void boolean(const std::string& key, bool& out) {
-        const toml::node* n = node(key);
-        if (!n) return;
-        if (auto v = n->value<bool>())
-            out = *v;
-        else
-            wrongType(key, *n, "true or false");
-    }
-    void string(const std::string& key, std::string& out) {
-        const toml::node* n = node(key);
-        if (!n) return;
-        if (auto v = n->value<std::string>())
-            out = *v;
-        else
-            wrongType(key, *n, "a string");
-    }
-    void vector3(const std::string& key, std::array<double, 3>& out) {
-        const toml::node* n = node(key);
-        if (!n) return;
-        const toml::array* arr = n->as_array();
-        if (!arr || arr->size() != 3) return wrongType(key, *n, "an array of 3 numbers");
-        for (size_t i = 0; i < 3; ++i) {
-            auto v = (*arr)[i].value<double>();
-            if (!v) return wrongType(key, *n, "an array of 3 numbers");
-            out[i] = *v;
+    /// Every key of `table` (null: none given) into `target` by the section's keys; a key the
+    /// section does not have, and is not one of its subtables, is reported.
+    template <class S>
+    void read(const toml::table* table, const Section<S>& section, const std::string& prefix,
+              S& target) {
+        if (!table) return;
+        for (const auto& [k, node] : *table) {
+            const std::string name(k.str());
+            const std::string key = fullKey(prefix, name.c_str());
+            const Key<S>* found = nullptr;
+            for (const Key<S>& candidate : section.keys)
+                if (name == candidate.name) found = &candidate;
+            if (found) {
+                readValue(*found, key, node, target);
+                continue;
+            }
+            bool subtable = false;
+            for (const char* s : section.subtables) subtable |= name == s;
+            if (!subtable)
+                mProblems.push_back({key, where(node) + "unknown key " + key + "; " +
+                                              keysAre(section, prefix) + " (docs/config.md)"});
         }
     }
-    template <class Enum>
-    void choice(const std::string& key, Enum& out, const std::map<std::string, Enum>& options) {
-        std::string text;
-        const toml::node* n = node(key);
-        if (!n) return;
-        if (auto v = n->value<std::string>())
-            text = *v;
-        else
-            return wrongType(key, *n, "a string");
-        auto it = options.find(text);
-        if (it != options.end()) {
-            out = it->second;
-            return;
-        }
-        std::string allowed;
-        for (const auto& [name, value] : options)
-            allowed += (allowed.empty() ? "\"" : ", \"") + name + "\"";
-        mProblems.push_back({full(key), where(key) + full(key) + " = \"" + text +
-                                            "\": expected one of " + allowed});
-    }
-    const toml::table* table(const std::string& key) {
-        const toml::node* n = node(key);
+
+    /// `table[name]` as a table, or null (a value of another kind is reported).
+    const toml::table* subtable(const toml::table& table, const std::string& name,
+                                const std::string& key) {
+        const toml::node* n = table.get(name);
         if (!n) return nullptr;
         if (const toml::table* t = n->as_table()) return t;
         wrongType(key, *n, "a table");
         return nullptr;
     }
-    const toml::array* array(const std::string& key) {
-        const toml::node* n = node(key);
+
+    /// `table[name]` as an array of tables, or null (a value of another kind is reported).
+    const toml::array* arrayOfTables(const toml::table& table, const std::string& name,
+                                     const std::string& key) {
+        const toml::node* n = table.get(name);
         if (!n) return nullptr;
         if (const toml::array* a = n->as_array()) return a;
         wrongType(key, *n, "an array of tables");
         return nullptr;
     }
-    /// Reports keys never read: almost always typos.
-    void reportUnknown(const std::string& hint) {
-        if (!mTable) return;
-        for (const auto& [k, v] : *mTable) {
-            const std::string key(k.str());
-            if (mUsed.count(key)) continue;
-            mProblems.push_back({full(key), where(key) + "unknown key " + full(key) + "; " + hint});
-        }
-    }
-    std::string full(const std::string& key) const {
-        return mPrefix.empty() ? key : mPrefix + "." + key;
+
+    void wrongType(const std::string& key, const toml::node& n, const std::string& expected) {
+        mProblems.push_back({key, where(n) + key + " = " + describe(n) + ": expected " + expected});
     }
 
   private:
-    const toml::node* node(const std::string& key) {
-        mUsed.insert(key);
-        if (!mTable) return nullptr;
-        return mTable->get(key);
+    /// "[particles] keys are count, …": the section's table as its heading names it.
+    template <class S>
+    static std::string keysAre(const Section<S>& section, const std::string& prefix) {
+        const std::string heading = section.heading;
+        const auto open = heading.find('`'), close = heading.find('`', open + 1);
+        std::string text = prefix.empty()
+                               ? "top-level keys are "
+                               : heading.substr(open + 1, close - open - 1) + " keys are ";
+        text += keyNames(section);
+        if (!section.subtables.empty()) {
+            text += prefix.empty() ? " and the tables " : ", ";
+            std::string tables;
+            for (const char* s : section.subtables)
+                tables += (tables.empty() ? "" : ", ") + std::string(s);
+            text += tables;
+        }
+        return text;
     }
-    std::string where(const std::string& key) const {
-        if (!mTable) return "";
-        const toml::node* n = mTable->get(key);
-        if (!n || !n->source().begin) return "";
-        std::ostringstream os;
-        os << "line " << n->source().begin.line << ": ";
-        return os.str();
+
+    template <class S>
+    void readValue(const Key<S>& key, const std::string& name, const toml::node& n, S& target) {
+        std::visit([&](const auto& f) { take(key, name, n, target, f); }, key.value);
     }
-    void wrongType(const std::string& key, const toml::node& n, const std::string& expected) {
+
+    template <class S>
+    void take(const Key<S>&, const std::string& name, const toml::node& n, S& s, double& (*f)(S&)) {
+        if (auto v = n.value<double>(); v && !n.is_boolean())
+            f(s) = *v;
+        else
+            wrongType(name, n, "a number");
+    }
+    template <class S>
+    void take(const Key<S>& key, const std::string& name, const toml::node& n, S& s,
+              int& (*f)(S&)) {
+        if (!n.is_integer()) return wrongType(name, n, "an integer");
+        const std::int64_t v = *n.value<std::int64_t>();
+        if (v < INT_MIN || v > INT_MAX)  // (as given: a cast would print another number)
+            return mProblems.push_back({name, where(n) + name + " = " + std::to_string(v) +
+                                                  ": expected " + key.range.expected() + "; " +
+                                                  key.fix});
+        f(s) = static_cast<int>(v);
+    }
+    template <class S>
+    void take(const Key<S>&, const std::string& name, const toml::node& n, S& s,
+              std::uint64_t& (*f)(S&)) {
+        if (n.is_integer() && *n.value<std::int64_t>() >= 0)
+            f(s) = static_cast<std::uint64_t>(*n.value<std::int64_t>());
+        else
+            wrongType(name, n, "a non-negative integer");
+    }
+    template <class S>
+    void take(const Key<S>&, const std::string& name, const toml::node& n, S& s, bool& (*f)(S&)) {
+        if (auto v = n.value<bool>())
+            f(s) = *v;
+        else
+            wrongType(name, n, "true or false");
+    }
+    template <class S>
+    void take(const Key<S>& key, const std::string& name, const toml::node& n, S& s,
+              std::string& (*f)(S&)) {
+        const auto v = n.value<std::string>();
+        if (!v) return wrongType(name, n, "a string");
+        f(s) = *v;
+        // A file named relative to the config file, as an absolute path (the resolved config
+        // and a checkpoint are read from elsewhere).
+        if (key.isPath && !v->empty() && (*v)[0] != '/')
+            f(s) = std::filesystem::absolute(mDirectory + *v).lexically_normal().string();
+    }
+    template <class S>
+    void take(const Key<S>&, const std::string& name, const toml::node& n, S& s,
+              std::array<double, 3>& (*f)(S&)) {
+        const toml::array* arr = n.as_array();
+        if (!arr || arr->size() != 3) return wrongType(name, n, "an array of 3 numbers");
+        std::array<double, 3> out;
+        for (size_t i = 0; i < 3; ++i) {
+            auto v = (*arr)[i].value<double>();
+            if (!v || (*arr)[i].is_boolean()) return wrongType(name, n, "an array of 3 numbers");
+            out[i] = *v;
+        }
+        f(s) = out;
+    }
+    template <class S>
+    void take(const Key<S>& key, const std::string& name, const toml::node& n, S& s,
+              std::vector<double>& (*f)(S&)) {
+        const toml::array* arr = n.as_array();
+        if (!arr) return wrongType(name, n, "an array of numbers");
+        for (const toml::node& e : *arr) {
+            const auto v = e.value<double>();
+            if (v && !e.is_boolean() && key.range.contains(*v)) {
+                f(s).push_back(*v);
+            } else {
+                mProblems.push_back({name, where(e) + name + ": expected an array of numbers " +
+                                               key.range.text() + "; " + key.fix});
+                return;
+            }
+        }
+    }
+    template <class S>
+    void take(const Key<S>& key, const std::string& name, const toml::node& n, S& s,
+              std::vector<std::uint64_t>& (*f)(S&)) {
+        const toml::array* arr = n.as_array();
+        if (!arr) return wrongType(name, n, "an array of non-negative integers");
+        for (const toml::node& e : *arr) {
+            if (e.is_integer() && *e.value<std::int64_t>() >= 0) {
+                f(s).push_back(static_cast<std::uint64_t>(*e.value<std::int64_t>()));
+            } else {
+                mProblems.push_back(
+                    {name,
+                     where(e) + name + ": expected an array of non-negative integers; " + key.fix});
+                return;
+            }
+        }
+    }
+    template <class S>
+    void take(const Key<S>& key, const std::string& name, const toml::node& n, S& s,
+              const ChoiceField<S>& f) {
+        const auto text = n.value<std::string>();
+        if (!text) return wrongType(name, n, "a string");
+        std::string allowed;
+        for (size_t i = 0; i < key.options.size(); ++i) {
+            if (*text == key.options[i]) return f.set(s, static_cast<int>(i));
+            allowed += (allowed.empty() ? "\"" : ", \"") + std::string(key.options[i]) + "\"";
+        }
         mProblems.push_back(
-            {full(key), where(key) + full(key) + " = " + describe(n) + ": expected " + expected});
+            {name, where(n) + name + " = \"" + *text + "\": expected one of " + allowed});
     }
-    const toml::table* mTable;
-    std::string mPrefix;
-    std::vector<ConfigProblem>& mProblems;
-    std::set<std::string> mUsed;
+
+    std::string mDirectory;
+    Problems& mProblems;
 };
 
-void readMaterial(TableReader& r, MaterialConfig& m) {
-    r.number("k", m.k);
-    r.number("a", m.a);
-    r.number("A", m.A);
-    r.number("B", m.B);
-    r.number("friction", m.friction);
-    r.number("density", m.density);
-    r.reportUnknown("material keys are k, a, A, B, friction, density (docs/config.md)");
-}
-
-std::vector<double> readDiameterFile(const std::string& path,
-                                     std::vector<ConfigProblem>& problems) {
+std::vector<double> readDiameterFile(const std::string& path, Problems& problems) {
     std::vector<double> out;
     std::ifstream in(path);
     if (!in) {
-        problems.push_back(
-            {"particles.diameter_file", "particles.diameter_file = \"" + path +
-                                            "\": cannot open the file; check the path (relative "
-                                            "paths are relative to the config file)"});
+        problems.push_back({"particles.diameter_file",
+                            "particles.diameter_file = \"" + path +
+                                "\": cannot open the file; check the path (relative paths are "
+                                "relative to the config file)"});
         return out;
     }
     std::string line;
@@ -193,8 +257,7 @@ std::vector<double> readDiameterFile(const std::string& path,
         std::string cell = line.substr(first, line.find_first_of(",;\t ", first) - first);
         try {
             size_t used = 0;
-            const double d = std::stod(cell, &used);
-            out.push_back(d);
+            out.push_back(std::stod(cell, &used));
         } catch (const std::exception&) {
             if (out.empty() && lineNo == 1) continue;  // a header row
             problems.push_back({"particles.diameter_file",
@@ -207,9 +270,65 @@ std::vector<double> readDiameterFile(const std::string& path,
     return out;
 }
 
-std::string directoryOf(const std::string& path) {
-    const auto slash = path.find_last_of('/');
-    return slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+/// [materials.NAME] tables. A new material starts from the pellet's values; the wall's constants
+/// default to the pellet's, key by key, where [materials.wall] does not give them [choice] (its
+/// density is its own).
+void readMaterials(const toml::table* materials, RunConfig& c, Reader& reader) {
+    if (!materials) return;
+    for (const auto& [k, v] : *materials) {
+        const std::string name(k.str());
+        const std::string key = "materials." + name;
+        MaterialConfig* target = nullptr;
+        for (MaterialConfig& m : c.materials)
+            if (m.name == name) target = &m;
+        if (!target) {
+            MaterialConfig m = c.materials.front();
+            m.name = name;
+            c.materials.push_back(m);
+            target = &c.materials.back();
+        }
+        if (!v.is_table()) {
+            reader.wrongType(key, v, "a table of " + keyNames(materialSection()));
+            continue;
+        }
+        reader.read(v.as_table(), materialSection(), key, *target);
+    }
+    const toml::table* pellet = (*materials)["pellet"].as_table();
+    const toml::table* wall = (*materials)["wall"].as_table();
+    MaterialConfig* w = nullptr;
+    MaterialConfig* p = nullptr;
+    for (MaterialConfig& m : c.materials) {
+        if (m.name == "wall") w = &m;
+        if (m.name == "pellet") p = &m;
+    }
+    if (!w || !p || !pellet) return;
+    for (const Key<MaterialConfig>& key : materialSection().keys) {
+        const std::string name = key.name;
+        if (name == "density" || !pellet->contains(name) || (wall && wall->contains(name)))
+            continue;
+        auto* f = std::get_if<double& (*)(MaterialConfig&)>(&key.value);
+        if (f) (*f)(*w) = (*f)(*p);
+    }
+}
+
+/// [free] with its [[free.particle]] and [[free.plane]] arrays.
+void readFree(const toml::table* free, RunConfig& c, Reader& reader) {
+    if (!free) return;
+    reader.read(free, freeSection(), "free", c.free);
+    if (const toml::array* ps = reader.arrayOfTables(*free, "particle", "free.particle"))
+        for (size_t i = 0; i < ps->size(); ++i) {
+            FreeParticle fp;
+            reader.read((*ps)[i].as_table(), freeParticleSection(),
+                        "free.particle[" + std::to_string(i) + "]", fp);
+            c.free.particles.push_back(fp);
+        }
+    if (const toml::array* planes = reader.arrayOfTables(*free, "plane", "free.plane"))
+        for (size_t i = 0; i < planes->size(); ++i) {
+            FreePlane pl;
+            reader.read((*planes)[i].as_table(), freePlaneSection(),
+                        "free.plane[" + std::to_string(i) + "]", pl);
+            c.free.planes.push_back(pl);
+        }
 }
 
 }  // namespace
@@ -226,230 +345,26 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
     }
     RunConfig c;
     c.sourcePath = sourceName;
-    std::vector<ConfigProblem> problems;
-    TableReader top(&root, "", problems);
-    top.string("name", c.name);
-    top.unsignedInteger("seed", c.seed);
-    top.integer("threads", c.threads);
-    top.choice("scenario", c.scenario,
-               std::map<std::string, Scenario>{{"die", Scenario::kDie}, {"free", Scenario::kFree}});
-    top.choice("unloading", c.unloading,
-               std::map<std::string, Unloading>{{"paper", Unloading::kPaper},
-                                                {"plastic", Unloading::kPlastic}});
-    top.number("gravity", c.gravity);
-    top.number("skin", c.skin);
-
-    if (const toml::table* mats = top.table("materials")) {
-        for (const auto& [k, v] : *mats) {
-            const std::string name(k.str());
-            MaterialConfig* target = nullptr;
-            for (auto& m : c.materials)
-                if (m.name == name) target = &m;
-            if (!target) {
-                // A new material starts from the pellet's values.
-                MaterialConfig m = c.materials.front();
-                m.name = name;
-                c.materials.push_back(m);
-                target = &c.materials.back();
-            }
-            TableReader r(v.as_table(), "materials." + name, problems);
-            if (!v.is_table()) {
-                problems.push_back(
-                    {"materials." + name,
-                     "materials." + name + ": expected a table of k, a, A, B, friction, density"});
-                continue;
-            }
-            readMaterial(r, *target);
-        }
+    Problems problems;
+    Reader reader(sourceName, problems);
+    reader.read(&root, topLevelSection(), "", c);
+    readMaterials(reader.subtable(root, "materials", "materials"), c, reader);
+    forEachSection([&](const auto& section) {
+        if (*section.name == '\0' || std::string(section.name) == "free") return;
+        reader.read(reader.subtable(root, section.name, section.name), section, section.name,
+                    section.of(c));
+    });
+    readFree(reader.subtable(root, "free", "free"), c, reader);
+    ParticlesConfig& particles = c.particles;
+    if (particles.distribution == SizeDistribution::kFile) {
+        if (particles.diameterFile.empty())
+            problems.push_back(
+                {"particles.diameter_file",
+                 "particles.size_distribution = \"file\" needs particles.diameter_file, a CSV "
+                 "with one diameter in metres per row"});
+        else
+            particles.diameterList = readDiameterFile(particles.diameterFile, problems);
     }
-    // The wall material defaults to the pellet's constants, key by key, where not given [choice].
-    if (const toml::table* mats = root["materials"].as_table()) {
-        const toml::table* wall = (*mats)["wall"].as_table();
-        const toml::table* pellet = (*mats)["pellet"].as_table();
-        MaterialConfig* w = nullptr;
-        const MaterialConfig* p = nullptr;
-        for (auto& m : c.materials) {
-            if (m.name == "wall") w = &m;
-            if (m.name == "pellet") p = &m;
-        }
-        if (w && p && pellet) {
-            for (const char* key : {"k", "a", "A", "B", "friction"}) {
-                if (wall && wall->contains(key)) continue;
-                if (!pellet->contains(key)) continue;
-                const std::string k(key);
-                if (k == "k") w->k = p->k;
-                if (k == "a") w->a = p->a;
-                if (k == "A") w->A = p->A;
-                if (k == "B") w->B = p->B;
-                if (k == "friction") w->friction = p->friction;
-            }
-        }
-    }
-
-    {
-        TableReader r(top.table("particles"), "particles", problems);
-        r.integer("count", c.particles.count);
-        r.choice("fill_mode", c.particles.fillMode,
-                 std::map<std::string, FillMode>{{"count", FillMode::kCount},
-                                                 {"volume", FillMode::kVolume}});
-        r.choice("size_distribution", c.particles.distribution,
-                 std::map<std::string, SizeDistribution>{
-                     {"uniform", SizeDistribution::kUniform},
-                     {"monodisperse", SizeDistribution::kMonodisperse},
-                     {"file", SizeDistribution::kFile}});
-        r.number("diameter_min", c.particles.diameterMin);
-        r.number("diameter_max", c.particles.diameterMax);
-        r.number("diameter", c.particles.diameter);
-        r.string("diameter_file", c.particles.diameterFile);
-        r.reportUnknown(
-            "[particles] keys are count, fill_mode, size_distribution, diameter_min, diameter_max, "
-            "diameter, diameter_file");
-        if (c.particles.distribution == SizeDistribution::kFile) {
-            std::string path = c.particles.diameterFile;
-            if (!path.empty() && path[0] != '/') path = directoryOf(sourceName) + path;
-            if (c.particles.diameterFile.empty())
-                problems.push_back(
-                    {"particles.diameter_file",
-                     "particles.size_distribution = \"file\" needs particles.diameter_file, a CSV "
-                     "with one diameter in metres per row"});
-            else
-                c.particles.diameterList = readDiameterFile(path, problems);
-        }
-    }
-    {
-        TableReader r(top.table("die"), "die", problems);
-        r.number("diameter", c.die.diameter);
-        r.number("depth", c.die.depth);
-        r.reportUnknown("[die] keys are diameter, depth");
-    }
-    {
-        TableReader r(top.table("fill"), "fill", problems);
-        r.number("region_height", c.fill.regionHeight);
-        r.number("generation_fraction", c.fill.generationFraction);
-        r.number("ke_threshold", c.fill.keThreshold);
-        r.number("settle_time", c.fill.settleTime);
-        r.number("max_time", c.fill.maxTime);
-        r.number("overfill", c.fill.overfill);
-        r.reportUnknown(
-            "[fill] keys are region_height, generation_fraction, ke_threshold, settle_time, "
-            "max_time, overfill");
-    }
-    {
-        TableReader r(top.table("compression"), "compression", problems);
-        r.boolean("enabled", c.compression.enabled);
-        r.number("min_separation", c.compression.minSeparation);
-        r.number("half_period", c.compression.halfPeriod);
-        r.number("start_gap", c.compression.startGap);
-        r.number("stop_after_release", c.compression.stopAfterRelease);
-        r.boolean("unload", c.compression.unload);
-        r.reportUnknown(
-            "[compression] keys are enabled, min_separation, half_period, start_gap, "
-            "stop_after_release, unload");
-    }
-    {
-        TableReader r(top.table("bonds"), "bonds", problems);
-        r.boolean("enabled", c.bonds.enabled);
-        r.number("min_force", c.bonds.minForce);
-        r.number("coefficient", c.bonds.coefficient);
-        r.number("relaxation", c.bonds.relaxation);
-        r.number("reform_limit", c.bonds.reformLimit);
-        r.number("damping_ratio", c.bonds.dampingRatio);
-        r.reportUnknown(
-            "[bonds] keys are enabled, min_force, coefficient, relaxation, reform_limit, "
-            "damping_ratio");
-    }
-    {
-        TableReader r(top.table("time"), "time", problems);
-        r.number("max_step", c.time.maxStep);
-        r.number("stiffness_factor", c.time.stiffnessFactor);
-        r.number("velocity_factor", c.time.velocityFactor);
-        r.number("growth_limit", c.time.growthLimit);
-        r.number("max_overlap_fraction", c.time.maxOverlapFraction);
-        r.number("energy_jump", c.time.energyJump);
-        r.reportUnknown(
-            "[time] keys are max_step, stiffness_factor, velocity_factor, growth_limit, "
-            "max_overlap_fraction, energy_jump");
-    }
-    {
-        TableReader r(top.table("output"), "output", problems);
-        r.number("interval", c.output.interval);
-        r.number("series_interval", c.output.seriesInterval);
-        r.number("force_scale", c.output.forceScale);
-        r.boolean("frames", c.output.frames);
-        r.boolean("fields", c.output.fields);
-        r.number("field_interval", c.output.fieldInterval);
-        r.number("voxel_size", c.output.voxelSize);
-        r.number("kernel_width", c.output.kernelWidth);
-        r.number("checkpoint_interval", c.output.checkpointInterval);
-        r.reportUnknown(
-            "[output] keys are interval, series_interval, force_scale, frames, fields, "
-            "field_interval, voxel_size, kernel_width, checkpoint_interval");
-    }
-    if (const toml::table* seriesTable = top.table("series")) {
-        TableReader r(seriesTable, "series", problems);
-        if (const toml::array* seeds = r.array("seeds"))
-            for (const toml::node& n : *seeds) {
-                if (n.is_integer() && *n.value<std::int64_t>() >= 0)
-                    c.series.seeds.push_back(static_cast<std::uint64_t>(*n.value<std::int64_t>()));
-                else
-                    problems.push_back(
-                        {"series.seeds",
-                         "series.seeds: expected non-negative integers, e.g. [1, 2, 3, 4]"});
-            }
-        if (const toml::array* hs = r.array("thicknesses"))
-            for (const toml::node& n : *hs) {
-                auto v = n.value<double>();
-                if (v && *v > 0.0)
-                    c.series.thicknesses.push_back(*v);
-                else
-                    problems.push_back({"series.thicknesses",
-                                        "series.thicknesses: expected positive numbers in metres, "
-                                        "e.g. [3.50e-3, 3.17e-3]"});
-            }
-        r.string("paper_table", c.series.paperTable);
-        r.string("measured_table", c.series.measuredTable);
-        for (std::string* path : {&c.series.paperTable, &c.series.measuredTable})
-            if (!path->empty() && (*path)[0] != '/') *path = directoryOf(sourceName) + *path;
-        r.reportUnknown("[series] keys are seeds, thicknesses, paper_table, measured_table");
-    }
-    if (const toml::table* freeTable = top.table("free")) {
-        TableReader r(freeTable, "free", problems);
-        r.number("duration", c.free.duration);
-        r.number("trajectory_interval", c.free.trajectoryInterval);
-        if (const toml::array* ps = r.array("particle")) {
-            for (size_t i = 0; i < ps->size(); ++i) {
-                FreeParticle fp;
-                TableReader pr((*ps)[i].as_table(), "free.particle[" + std::to_string(i) + "]",
-                               problems);
-                pr.vector3("position", fp.position);
-                pr.vector3("velocity", fp.velocity);
-                pr.vector3("angular_velocity", fp.angularVelocity);
-                pr.number("radius", fp.radius);
-                pr.string("material", fp.material);
-                pr.reportUnknown(
-                    "particle keys are position, velocity, angular_velocity, radius, material");
-                c.free.particles.push_back(fp);
-            }
-        }
-        if (const toml::array* planes = r.array("plane")) {
-            for (size_t i = 0; i < planes->size(); ++i) {
-                FreePlane pl;
-                TableReader pr((*planes)[i].as_table(), "free.plane[" + std::to_string(i) + "]",
-                               problems);
-                pr.vector3("point", pl.point);
-                pr.vector3("normal", pl.normal);
-                pr.string("material", pl.material);
-                pr.reportUnknown("plane keys are point, normal, material");
-                c.free.planes.push_back(pl);
-            }
-        }
-        r.reportUnknown("[free] keys are duration, trajectory_interval, particle, plane");
-    }
-    top.reportUnknown(
-        "top-level keys are name, seed, threads, scenario, unloading, gravity, skin and the tables "
-        "materials, particles, die, fill, compression, bonds, time, output, free, series "
-        "(docs/config.md)");
-
     for (const ConfigProblem& p : validate(c)) problems.push_back(p);
     if (!problems.empty()) throw ConfigProblems(sourceName, problems);
     return c;
@@ -473,82 +388,109 @@ ConfigProblems::ConfigProblems(const std::string& source, std::vector<ConfigProb
       mProblems(std::move(problems)) {}
 
 namespace {
-std::string q(const std::string& s) {
-    return "\"" + s + "\"";
+
+/// A TOML string: quoted, with quotes, backslashes and control characters escaped.
+std::string tomlString(const std::string& s) {
+    std::ostringstream os;
+    os << '"';
+    for (const char ch : s) {
+        const auto u = static_cast<unsigned char>(ch);
+        if (ch == '"' || ch == '\\')
+            os << '\\' << ch;
+        else if (u < 0x20 || u == 0x7f)
+            os << "\\u" << std::hex << std::setw(4) << std::setfill('0') << static_cast<int>(u)
+               << std::dec;
+        else
+            os << ch;
+    }
+    os << '"';
+    return os.str();
 }
-std::string d(double v) {
+
+/// A number that reads back to the same bits.
+std::string exact(double v) {
     std::ostringstream os;
     os << std::setprecision(17) << v;
     std::string s = os.str();
     if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
     return s;
 }
-std::string v3(const std::array<double, 3>& a) {
-    return "[" + d(a[0]) + ", " + d(a[1]) + ", " + d(a[2]) + "]";
+
+/// Writes `name = value` for every key of the section, in TOML.
+template <class S>
+void writeKeys(std::ostream& o, const Section<S>& section, S& values) {
+    for (const Key<S>& key : section.keys) {
+        struct Value {
+            S& s;
+            const Key<S>& key;
+            std::string operator()(double& (*f)(S&)) const { return exact(f(s)); }
+            std::string operator()(int& (*f)(S&)) const { return std::to_string(f(s)); }
+            std::string operator()(std::uint64_t& (*f)(S&)) const { return std::to_string(f(s)); }
+            std::string operator()(bool& (*f)(S&)) const { return f(s) ? "true" : "false"; }
+            std::string operator()(std::string& (*f)(S&)) const { return tomlString(f(s)); }
+            std::string operator()(std::array<double, 3>& (*f)(S&)) const {
+                const auto& v = f(s);
+                return "[" + exact(v[0]) + ", " + exact(v[1]) + ", " + exact(v[2]) + "]";
+            }
+            std::string operator()(std::vector<double>& (*f)(S&)) const {
+                std::string out;
+                for (double v : f(s)) out += (out.empty() ? "" : ", ") + exact(v);
+                return "[" + out + "]";
+            }
+            std::string operator()(std::vector<std::uint64_t>& (*f)(S&)) const {
+                std::string out;
+                for (std::uint64_t v : f(s)) out += (out.empty() ? "" : ", ") + std::to_string(v);
+                return "[" + out + "]";
+            }
+            std::string operator()(const ChoiceField<S>& f) const {
+                return tomlString(key.options[f.get(s)]);
+            }
+        };
+        o << key.name << " = " << std::visit(Value{values, key}, key.value) << "\n";
+    }
 }
+
 }  // namespace
 
-std::string resolvedConfigToml(const RunConfig& c, const ResolvedValues& r) {
+std::string resolvedConfigToml(const RunConfig& config, const ResolvedValues& r) {
+    RunConfig c = config;
+    c.skin = r.skin;
+    c.time.rule.maxStep = r.maxStep;
+    c.time.rule.stiffnessFactor = r.stiffnessFactor;
+    return "# Every value this run used (defaults resolved). Re-running this file repeats the "
+           "run.\n" +
+           configToml(c);
+}
+
+std::string configToml(const RunConfig& config) {
+    RunConfig c = config;  // (the tables' fields give mutable access)
     std::ostringstream o;
-    o << "# Every value this run used (defaults resolved). Re-running this file repeats the run.\n";
-    o << "name = " << q(c.name) << "\nseed = " << c.seed << "\nthreads = " << c.threads << "\n";
-    o << "scenario = " << q(c.scenario == Scenario::kDie ? "die" : "free") << "\n";
-    o << "unloading = " << q(c.unloading == Unloading::kPaper ? "paper" : "plastic") << "\n";
-    o << "gravity = " << d(c.gravity) << "\nskin = " << d(r.skin) << "\n";
-    for (const MaterialConfig& m : c.materials) {
-        o << "\n[materials." << m.name << "]\nk = " << d(m.k) << "\na = " << d(m.a)
-          << "\nA = " << d(m.A) << "\nB = " << d(m.B) << "\nfriction = " << d(m.friction)
-          << "\ndensity = " << d(m.density) << "\n";
+    writeKeys(o, topLevelSection(), c);
+    for (MaterialConfig& m : c.materials) {
+        const bool bare =
+            !m.name.empty() && m.name.find_first_not_of(
+                                   "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                   "0123456789_-") == std::string::npos;
+        o << "\n[materials." << (bare ? m.name : tomlString(m.name)) << "]\n";
+        writeKeys(o, materialSection(), m);
     }
-    const char* dist[] = {"uniform", "monodisperse", "file"};
-    o << "\n[particles]\ncount = " << c.particles.count
-      << "\nfill_mode = " << q(c.particles.fillMode == FillMode::kCount ? "count" : "volume")
-      << "\nsize_distribution = " << q(dist[static_cast<int>(c.particles.distribution)])
-      << "\ndiameter_min = " << d(c.particles.diameterMin)
-      << "\ndiameter_max = " << d(c.particles.diameterMax)
-      << "\ndiameter = " << d(c.particles.diameter) << "\n";
-    if (!c.particles.diameterFile.empty())
-        o << "diameter_file = " << q(c.particles.diameterFile) << "\n";
-    o << "\n[die]\ndiameter = " << d(c.die.diameter) << "\ndepth = " << d(c.die.depth) << "\n";
-    o << "\n[fill]\nregion_height = " << d(c.fill.regionHeight)
-      << "\ngeneration_fraction = " << d(c.fill.generationFraction)
-      << "\nke_threshold = " << d(c.fill.keThreshold) << "\nsettle_time = " << d(c.fill.settleTime)
-      << "\nmax_time = " << d(c.fill.maxTime) << "\noverfill = " << d(c.fill.overfill) << "\n";
-    o << "\n[compression]\nenabled = " << (c.compression.enabled ? "true" : "false")
-      << "\nmin_separation = " << d(c.compression.minSeparation)
-      << "\nhalf_period = " << d(c.compression.halfPeriod)
-      << "\nstart_gap = " << d(c.compression.startGap)
-      << "\nstop_after_release = " << d(c.compression.stopAfterRelease)
-      << "\nunload = " << (c.compression.unload ? "true" : "false") << "\n";
-    o << "\n[bonds]\nenabled = " << (c.bonds.enabled ? "true" : "false")
-      << "\nmin_force = " << d(c.bonds.minForce) << "\ncoefficient = " << d(c.bonds.coefficient)
-      << "\nrelaxation = " << d(c.bonds.relaxation) << "\nreform_limit = " << d(c.bonds.reformLimit)
-      << "\ndamping_ratio = " << d(c.bonds.dampingRatio) << "\n";
-    o << "\n[time]\nmax_step = " << d(r.maxStep) << "\nstiffness_factor = " << d(r.stiffnessFactor)
-      << "\nvelocity_factor = " << d(c.time.velocityFactor)
-      << "\ngrowth_limit = " << d(c.time.growthLimit)
-      << "\nmax_overlap_fraction = " << d(c.time.maxOverlapFraction)
-      << "\nenergy_jump = " << d(c.time.energyJump) << "\n";
-    o << "\n[output]\ninterval = " << d(c.output.interval)
-      << "\nseries_interval = " << d(c.output.seriesInterval)
-      << "\nforce_scale = " << d(c.output.forceScale)
-      << "\nframes = " << (c.output.frames ? "true" : "false")
-      << "\nfields = " << (c.output.fields ? "true" : "false")
-      << "\nfield_interval = " << d(c.output.fieldInterval)
-      << "\nvoxel_size = " << d(c.output.voxelSize)
-      << "\nkernel_width = " << d(c.output.kernelWidth)
-      << "\ncheckpoint_interval = " << d(c.output.checkpointInterval) << "\n";
+    forEachSection([&](const auto& section) {
+        const std::string name = section.name;
+        // (a series' table describes a study, not a run; free-scenario keys only where they run)
+        if (name.empty() || name == "series" || (name == "free" && c.scenario != Scenario::kFree))
+            return;
+        o << "\n[" << name << "]\n";
+        writeKeys(o, section, section.of(c));
+    });
     if (c.scenario == Scenario::kFree) {
-        o << "\n[free]\nduration = " << d(c.free.duration)
-          << "\ntrajectory_interval = " << d(c.free.trajectoryInterval) << "\n";
-        for (const FreeParticle& p : c.free.particles)
-            o << "\n[[free.particle]]\nposition = " << v3(p.position)
-              << "\nvelocity = " << v3(p.velocity)
-              << "\nangular_velocity = " << v3(p.angularVelocity) << "\nradius = " << d(p.radius)
-              << "\nmaterial = " << q(p.material) << "\n";
-        for (const FreePlane& p : c.free.planes)
-            o << "\n[[free.plane]]\npoint = " << v3(p.point) << "\nnormal = " << v3(p.normal)
-              << "\nmaterial = " << q(p.material) << "\n";
+        for (FreeParticle& p : c.free.particles) {
+            o << "\n[[free.particle]]\n";
+            writeKeys(o, freeParticleSection(), p);
+        }
+        for (FreePlane& p : c.free.planes) {
+            o << "\n[[free.plane]]\n";
+            writeKeys(o, freePlaneSection(), p);
+        }
     }
     return o.str();
 }

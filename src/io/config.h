@@ -34,4 +34,8 @@ struct ResolvedValues {
 /// TOML text with every value the run used; loading it reproduces the run.
 std::string resolvedConfigToml(const RunConfig& config, const ResolvedValues& resolved);
 
+/// TOML text of every key of the config as it is (automatic values as 0), in the order of
+/// docs/config.md: two configs that run the same give the same text.
+std::string configToml(const RunConfig& config);
+
 }  // namespace tabletsim

@@ -11,6 +11,9 @@
 
 namespace tabletsim {
 
+/// Standard gravity [m/s²]: every phase of a run feels it (docs/model.md §7).
+inline constexpr double kStandardGravity = 9.81;
+
 /// One material: the Eq. 1 constants, friction and density.
 struct Material {
     ContactLaw law;
@@ -25,8 +28,8 @@ struct Model {
     std::vector<Material> materials;
     Unloading unloading = Unloading::kPlastic;
     TimeStepRule timeStep;
-    Vec3 gravity = Vec3(0.0, 0.0, -9.81);  ///< [m/s²]
-    double skin = 0.0;                     ///< Verlet skin [m]; 0: resolveModel sets 0.2 × R_max
+    Vec3 gravity = Vec3(0.0, 0.0, -kStandardGravity);  ///< [m/s²]
+    double skin = 0.0;  ///< Verlet skin [m]; 0: resolveModel sets 0.2 × R_max
     BondParams bond;
     bool bondsForm = false;  ///< touching pairs bond (docs/model.md §4); off during the die fill
 

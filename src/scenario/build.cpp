@@ -13,22 +13,12 @@ int materialIndex(const RunConfig& config, const std::string& name) {
 
 Model buildModel(const RunConfig& c, bool bondsForm) {
     Model m;
-    for (const MaterialConfig& mc : c.materials) {
-        Material mat;
-        mat.law = ContactLaw{mc.k, mc.a, mc.A, mc.B};
-        mat.friction = mc.friction;
-        mat.density = mc.density;
-        m.materials.push_back(mat);
-    }
+    for (const MaterialConfig& mc : c.materials) m.materials.push_back(mc.material);
     m.unloading = c.unloading;
-    m.timeStep.maxStep = c.time.maxStep;
-    m.timeStep.stiffnessFactor = c.time.stiffnessFactor;
-    m.timeStep.velocityFactor = c.time.velocityFactor;
-    m.timeStep.growthLimit = c.time.growthLimit;
+    m.timeStep = c.time.rule;
     m.gravity = Vec3(0.0, 0.0, -c.gravity);
     m.skin = c.skin;
-    m.bond = BondParams{c.bonds.minForce, c.bonds.coefficient, c.bonds.relaxation,
-                        c.bonds.reformLimit, c.bonds.dampingRatio};
+    m.bond = c.bonds.law;
     m.bondsForm = bondsForm && c.bonds.enabled;
     return m;
 }

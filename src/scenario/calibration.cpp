@@ -39,9 +39,9 @@ CalibrationCandidate tryLaw(const RunConfig& base, const State& fill,
     c.output.seriesInterval = 2e-4;
     const double A0 = share * k0 / a;
     for (MaterialConfig& m : c.materials) {
-        m.k = k0;
-        m.a = a;
-        m.A = A0;
+        m.material.law.k = k0;
+        m.material.law.a = a;
+        m.material.law.A = A0;
     }
     DieSimulation sim(c);
     sim.adoptFill(fill);
@@ -69,7 +69,8 @@ CalibrationCandidate tryLaw(const RunConfig& base, const State& fill,
     }
     cand.logRms = std::sqrt(sq / static_cast<double>(measured.size()));
     const MaterialConfig* pellet = base.material("pellet");
-    cand.law = ContactLaw{cand.scale * k0, a, cand.scale * A0, pellet ? pellet->B : 0.1};
+    cand.law = ContactLaw{cand.scale * k0, a, cand.scale * A0,
+                          pellet ? pellet->material.law.B : ContactLaw{}.B};
     cand.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return cand;
 }

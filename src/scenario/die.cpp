@@ -75,7 +75,7 @@ void DieSimulation::generate(int count, double regionHeight) {
     const std::vector<double> diameters = drawDiameters(mConfig.particles, count, mRng);
     const double dieR = dieRadius();
     const int pellet = materialIndex(mConfig, "pellet");
-    const double density = mConfig.materials[pellet].density;
+    const double density = mConfig.materials[pellet].material.density;
     double dMax = 0.0;
     for (double d : diameters) dMax = std::max(dMax, d);
     const double cell = dMax;

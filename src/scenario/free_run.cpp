@@ -19,8 +19,9 @@ State buildFreeState(const RunConfig& c) {
     for (size_t i = 0; i < c.free.particles.size(); ++i) {
         const FreeParticle& fp = c.free.particles[i];
         const int mat = materialIndex(c, fp.material);
-        const int idx = s.particles.add(static_cast<ParticleId>(i), vec(fp.position), fp.radius,
-                                        c.materials[mat].density, static_cast<std::uint8_t>(mat));
+        const int idx =
+            s.particles.add(static_cast<ParticleId>(i), vec(fp.position), fp.radius,
+                            c.materials[mat].material.density, static_cast<std::uint8_t>(mat));
         s.particles.velocity.col(idx) = vec(fp.velocity);
         s.particles.angularVelocity.col(idx) = vec(fp.angularVelocity);
     }

@@ -1,5 +1,6 @@
-// scenario/run_config.h — every input of a run as plain structs; all defaults live here
-// (docs/config.md).
+// scenario/run_config.h — every input of a run as plain structs, each default once: here, or in
+// the model's own structs where a section is one (ContactLaw, BondParams, TimeStepRule). The keys
+// that name them are in config_keys.h.
 #pragma once
 
 #include <array>
@@ -7,23 +8,20 @@
 #include <string>
 #include <vector>
 
-#include "model/contact_law.h"
+#include "model/model.h"
 
 namespace tabletsim {
 
-/// Constants of one material; `pellet` is the particles', `wall` the die's and punches'.
-/// Defaults: Eq. 1 calibrated to the paper's measured forces (Table I) with `tabletsim calibrate`
-/// (docs/calibration.md); the printed constants (k = 900, a = 60000, A = 0.00032) are in
-/// examples/paper/as_printed/.
+/// One named material; `pellet` is the particles', `wall` the die's and punches'. Defaults: Eq. 1
+/// calibrated to the paper's measured forces (ContactLaw, docs/calibration.md); the printed
+/// constants (k = 900, a = 60000, A = 0.00032) are in examples/paper/as_printed/.
 struct MaterialConfig {
     std::string name = "pellet";
-    double k = 20.7;          ///< Eq. 1 linear stiffness [N/m]
-    double a = 20000.0;       ///< Eq. 1 exponential rate [1/m]
-    double A = 0.003105;      ///< Eq. 1 exponential magnitude [N]
-    double B = 0.1;           ///< elasticity [-], 0 ≤ B ≤ 1
-    double friction = 0.3;    ///< μ [-]
-    double density = 1530.0;  ///< ρ [kg/m³]
+    Material material;
 };
+
+/// The walls' density [kg/m³]: steel (it does not matter, walls are infinitely heavy).
+inline constexpr double kWallDensity = 7800.0;
 
 enum class SizeDistribution { kUniform, kMonodisperse, kFile };
 enum class FillMode { kCount, kVolume };
@@ -67,21 +65,15 @@ struct CompressionConfig {
     bool unload = true;  ///< false: end at maximum compression (calibration runs)
 };
 
-/// Bond constants (MODEL.md §4); the paper gives only B_lim.
+/// Bonds (docs/model.md §4): whether they form, and their law.
 struct BondConfig {
     bool enabled = true;
-    double minForce = 0.003;     ///< F_mb [N] (gives ~2500 bonds at 3.17 mm, docs/calibration.md)
-    double coefficient = 1.0e6;  ///< K_b [N/m²]
-    double relaxation = 0.5;     ///< k_rel [-]
-    double reformLimit = 1.05;   ///< B_lim [-]
-    double dampingRatio = 0.1;   ///< plastic unloading: bond damping, fraction of critical [-]
+    BondParams law;
 };
 
+/// The time-step rule (docs/model.md §6) and the divergence guards.
 struct TimeConfig {
-    double maxStep = 0.0;             ///< Δt_max [s]; 0 = auto (stiffness rule at first touch)
-    double stiffnessFactor = 0.0;     ///< C_c [-]; 0 = auto: 0.10 (plastic), 0.02 (paper)
-    double velocityFactor = 0.02;     ///< C_v [-]
-    double growthLimit = 1.05;        ///< largest growth of Δt per step [-]
+    TimeStepRule rule;
     double maxOverlapFraction = 1.0;  ///< guard: overlap / smaller radius that stops a run [-]
     double energyJump = 1e4;  ///< guard: kinetic-energy growth within 100 steps that stops it [-]
 };
@@ -89,7 +81,7 @@ struct TimeConfig {
 struct OutputConfig {
     double interval = 0.01;        ///< particle frames every this much simulated time [s]; 0 = none
     double seriesInterval = 1e-3;  ///< rows of series.csv [s]
-    double forceScale = 0.001;     ///< simulated / press force (MODEL.md §7) [-]
+    double forceScale = 0.001;     ///< simulated / press force (docs/model.md §7) [-]
     bool frames = true;            ///< write VTK frames
     bool fields = true;            ///< write OpenVDB fields and (r, h) maps (die runs)
     double fieldInterval = 0.05;   ///< field frames every this much simulated time [s]; 0 = events
@@ -139,10 +131,11 @@ struct RunConfig {
     int threads = 0;  ///< 0 = all cores (results do not depend on it)
     Scenario scenario = Scenario::kDie;
     Unloading unloading = Unloading::kPlastic;
-    double gravity = 9.81;  ///< magnitude, along −z [m/s²]
-    double skin = 0.0;      ///< Verlet skin [m]; 0 = 0.1 × largest diameter
+    double gravity = kStandardGravity;  ///< magnitude, along −z [m/s²]
+    double skin = 0.0;                  ///< Verlet skin [m]; 0 = 0.2 × the largest radius
     std::vector<MaterialConfig> materials{
-        MaterialConfig{}, MaterialConfig{"wall", 20.7, 20000.0, 0.003105, 0.1, 0.3, 7800.0}};
+        MaterialConfig{},
+        MaterialConfig{"wall", Material{ContactLaw{}, Material{}.friction, kWallDensity}}};
     ParticlesConfig particles;
     DieConfig die;
     FillConfig fill;

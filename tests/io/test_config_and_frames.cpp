@@ -17,6 +17,7 @@
 #include "io/csv.h"
 #include "io/vtk_writer.h"
 #include "scenario/build.h"
+#include "scenario/config_keys.h"
 #include "scenario/die.h"
 #include "scenario/free_run.h"
 
@@ -25,35 +26,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// Every key of both configs, as config.resolved.toml writes it, the same.
 void expectSameRun(const RunConfig& a, const RunConfig& b) {
-    EXPECT_EQ(a.name, b.name);
-    EXPECT_EQ(a.seed, b.seed);
-    EXPECT_EQ(a.unloading, b.unloading);
-    ASSERT_EQ(a.materials.size(), b.materials.size());
-    for (size_t i = 0; i < a.materials.size(); ++i) {
-        const MaterialConfig &x = a.materials[i], &y = b.materials[i];
-        EXPECT_EQ(x.name, y.name);
-        EXPECT_EQ(x.k, y.k) << x.name;
-        EXPECT_EQ(x.a, y.a) << x.name;
-        EXPECT_EQ(x.A, y.A) << x.name;
-        EXPECT_EQ(x.B, y.B) << x.name;
-        EXPECT_EQ(x.friction, y.friction) << x.name;
-        EXPECT_EQ(x.density, y.density) << x.name;
-    }
-    EXPECT_EQ(a.particles.count, b.particles.count);
-    EXPECT_EQ(a.particles.distribution, b.particles.distribution);
-    EXPECT_EQ(a.particles.diameterMin, b.particles.diameterMin);
-    EXPECT_EQ(a.particles.diameterMax, b.particles.diameterMax);
-    EXPECT_EQ(a.die.diameter, b.die.diameter);
-    EXPECT_EQ(a.die.depth, b.die.depth);
-    EXPECT_EQ(a.compression.minSeparation, b.compression.minSeparation);
-    EXPECT_EQ(a.compression.halfPeriod, b.compression.halfPeriod);
-    EXPECT_EQ(a.fill.keThreshold, b.fill.keThreshold);
-    EXPECT_EQ(a.output.forceScale, b.output.forceScale);
-    EXPECT_EQ(a.bonds.minForce, b.bonds.minForce);
-    EXPECT_EQ(a.bonds.coefficient, b.bonds.coefficient);
-    EXPECT_EQ(a.bonds.relaxation, b.bonds.relaxation);
-    EXPECT_EQ(a.bonds.reformLimit, b.bonds.reformLimit);
+    const std::string text = configToml(a);
+    EXPECT_EQ(text, configToml(b));
+    EXPECT_GT(std::count(text.begin(), text.end(), '\n'), 70) << "every key, one a line";
 }
 
 }  // namespace
@@ -68,8 +45,13 @@ TEST(Config, ResolvedConfigReproducesTheRun) {
     const RunConfig original = loadConfig(TABLETSIM_SOURCE_DIR "/examples/free/drop.toml");
     const std::string text = resolvedConfigToml(original, ResolvedValues{6e-7, 0.1, 8e-5});
     const RunConfig again = parseConfig(text, "resolved.toml");
-    expectSameRun(original, again);
-    EXPECT_EQ(again.time.maxStep, 6e-7);
+    // Every key as the run had it, the automatic ones as it resolved them.
+    RunConfig resolved = original;
+    resolved.time.rule.maxStep = 6e-7;
+    resolved.time.rule.stiffnessFactor = 0.1;
+    resolved.skin = 8e-5;
+    expectSameRun(resolved, again);
+    EXPECT_EQ(again.time.rule.maxStep, 6e-7);
     EXPECT_EQ(again.skin, 8e-5);
     ASSERT_EQ(again.free.particles.size(), original.free.particles.size());
     EXPECT_EQ(again.free.particles[0].position, original.free.particles[0].position);
@@ -81,8 +63,38 @@ TEST(Config, WallConstantsDefaultToThePellets) {
         "[materials.pellet]\nk = 500.0\nB = 0.5\n[materials.wall]\nB = 0.2\n", "t.toml");
     const MaterialConfig* wall = c.material("wall");
     ASSERT_NE(wall, nullptr);
-    EXPECT_EQ(wall->k, 500.0);  // inherited
-    EXPECT_EQ(wall->B, 0.2);    // given
+    EXPECT_EQ(wall->material.law.k, 500.0);           // inherited
+    EXPECT_EQ(wall->material.law.B, 0.2);             // given
+    EXPECT_EQ(wall->material.density, kWallDensity);  // its own
+}
+
+// docs/config.md is the key tables as configReference() writes them: a key added, renamed or given
+// another default, unit or range in the code and not in the docs fails here.
+TEST(Config, TheReferenceDocIsTheKeyTables) {
+    std::ifstream in(TABLETSIM_SOURCE_DIR "/docs/config.md");
+    std::stringstream doc;
+    doc << in.rdbuf();
+    EXPECT_EQ(doc.str(), configReference())
+        << "docs/config.md differs from the key tables: regenerate it with "
+           "`build/src/tabletsim config-reference > docs/config.md`";
+    for (const Key<ParticlesConfig>& key : particlesSection().keys)
+        EXPECT_NE(doc.str().find(std::string("| `") + key.name + "` |"), std::string::npos)
+            << key.name;
+}
+
+// A config written out reads back to every key's value, for each scenario's sections.
+TEST(Config, EveryKeyWrittenReadsBack) {
+    RunConfig c;
+    c.particles.count = 700;
+    c.bonds.law.coefficient = 2.5e5;
+    c.time.rule.growthLimit = 1.07;
+    c.output.voxelSize = 1.5e-4;
+    c.materials[1].material.law.k = 33.0;
+    const std::string text = configToml(c);
+    EXPECT_EQ(configToml(parseConfig(text, "written.toml")), text);
+    const RunConfig free = loadConfig(TABLETSIM_SOURCE_DIR "/examples/free/drop.toml");
+    EXPECT_EQ(configToml(parseConfig(configToml(free), "free.toml")), configToml(free));
+    EXPECT_NE(configToml(free).find("[[free.particle]]"), std::string::npos);
 }
 
 TEST(Config, UnknownKeyNamesLineAndKey) {

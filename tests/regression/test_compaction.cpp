@@ -28,13 +28,13 @@ RunConfig smallCase() {
     c.compression.minSeparation = 3.0e-3;
     c.compression.halfPeriod = 0.05;
     for (MaterialConfig& m : c.materials) {
-        m.k = 230.0;
-        m.a = 20000.0;
-        m.A = 0.002;
+        m.material.law.k = 230.0;
+        m.material.law.a = 20000.0;
+        m.material.law.A = 0.002;
     }
-    c.bonds.minForce = 0.015;
-    c.bonds.coefficient = 1e6;
-    c.bonds.relaxation = 0.5;
+    c.bonds.law.minForce = 0.015;
+    c.bonds.law.coefficient = 1e6;
+    c.bonds.law.relaxation = 0.5;
     c.output.seriesInterval = 1e-4;
     return c;
 }
@@ -148,7 +148,7 @@ TEST(Compaction, ResultsConvergeAsTheStiffnessFactorIsLowered) {
     filled.fill({});
     auto compressedWith = [&](double stiffnessFactor) {
         RunConfig c = smallCase();
-        c.time.stiffnessFactor = stiffnessFactor;
+        c.time.rule.stiffnessFactor = stiffnessFactor;
         return goldenQuantities(c, nullptr, &filled.state());
     };
     const double base = defaultStiffnessFactor(smallCase().unloading);

@@ -349,9 +349,9 @@ TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     c.die.diameter = 7e-3;
     c.compression.minSeparation = 4.4e-3;  // 111 % of the solid height
     c.compression.halfPeriod = 0.02;       // a fast cycle keeps the test short
-    c.bonds.minForce = 0.015;
-    c.bonds.coefficient = 3e4;  // weak bonds: some break as the tablet springs back
-    c.bonds.relaxation = 0.5;
+    c.bonds.law.minForce = 0.015;
+    c.bonds.law.coefficient = 3e4;  // weak bonds: some break as the tablet springs back
+    c.bonds.law.relaxation = 0.5;
     DieSimulation filler(c);
     filler.fill({});
     const State fill = filler.state();
