@@ -21,6 +21,7 @@ add_library(tabletsim_core STATIC
   scenario/die.cpp
   scenario/free_run.cpp
   scenario/calibration.cpp
+  scenario/parallel_runner.cpp
   analysis/bed_metrics.cpp
   analysis/fields.cpp
   analysis/compaction.cpp
@@ -61,6 +62,9 @@ if(TABLETSIM_WITH_IO)
     io/field_writer.cpp
     io/vdb_file.cpp
     io/checkpoint.cpp
+    io/summary.cpp
+    io/series_table.cpp
+    io/tables.cpp
   )
   target_include_directories(tabletsim_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(tabletsim_io
@@ -69,7 +73,8 @@ if(TABLETSIM_WITH_IO)
             OpenVDB::openvdb)
   target_compile_options(tabletsim_io PRIVATE ${TABLETSIM_WARNINGS})
 
-  add_executable(tabletsim app/main.cpp app/commands.cpp)
+  add_executable(tabletsim app/main.cpp app/commands.cpp app/run_command.cpp app/die_run.cpp
+    app/series_command.cpp app/calibrate_command.cpp app/progress_line.cpp app/stop_signal.cpp)
   target_link_libraries(tabletsim PRIVATE tabletsim_io CLI11::CLI11)
   # `tabletsim report` runs the repository's viz/report.py.
   target_compile_definitions(tabletsim PRIVATE TABLETSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "analysis/statistics.h"
+
 namespace tabletsim {
 
 double lensVolume(double r1, double r2, double d) {
@@ -127,6 +129,66 @@ CompactionWork compactionWork(const std::vector<double>& z, const std::vector<do
     w.net = w.loading - w.unloading;
     w.plasticity = w.loading > 0.0 ? w.net / w.loading : 0.0;
     return w;
+}
+
+namespace {
+
+/// The tablet's bonds: strength distribution, bonds per particle, re-formings, where bonding
+/// began (the first-formed 10 %, at their current midpoints).
+void analyzeBonds(const State& s, CompactionAnalysis& a) {
+    const BondStore& b = s.bonds;
+    std::vector<int> live = b.byKey();
+    std::vector<double> strengths;
+    for (int q : live) strengths.push_back(b.breakForce[q]);
+    const MeanSd st = meanSd(strengths);
+    a.bondStrengthMean = st.mean;
+    a.bondStrengthSd = st.sd;
+    a.bondsPerParticle =
+        s.particles.size() > 0 ? 2.0 * static_cast<double>(live.size()) / s.particles.size() : 0.0;
+    a.reformingsPerBondFormed =
+        b.formed > 0 ? static_cast<double>(b.reformed) / static_cast<double>(b.formed) : 0.0;
+    a.hasBonds = !live.empty();
+    if (live.empty()) return;
+    std::stable_sort(live.begin(), live.end(),
+                     [&](int x, int y) { return b.formTime[x] < b.formTime[y]; });
+    const std::size_t first = std::max<std::size_t>(1, live.size() / 10);
+    const std::vector<int> byId = indexById(s.particles);
+    double rSum = 0.0, hSum = 0.0;
+    for (std::size_t q = 0; q < first && q < live.size(); ++q) {
+        const Vec3 mid = 0.5 * (s.particles.position.col(byId[b.idA[live[q]]]) +
+                                s.particles.position.col(byId[b.idB[live[q]]]));
+        rSum += std::hypot(mid.x(), mid.y());
+        hSum += mid.z();
+    }
+    a.firstBondsMeanR = rSum / static_cast<double>(first);
+    a.firstBondsMeanH = hSum / static_cast<double>(first);
+}
+
+}  // namespace
+
+CompactionAnalysis analyzeCompaction(const CompactionRecord& r, const State& tablet) {
+    CompactionAnalysis a;
+    const double area = kPi * r.dieRadius * r.dieRadius;
+    std::vector<CompactionPoint> loading;
+    for (size_t k = 0; k < r.time.size(); ++k) {
+        a.relativeDensityMax = std::max(a.relativeDensityMax, r.relativeDensity[k]);
+        if (r.time[k] <= r.timeOfMaxForce)
+            loading.push_back({r.punchPosition[k], r.force[k] / area, r.relativeDensity[k]});
+    }
+    a.heckel = heckel(loading);
+    a.kawakita = kawakita(loading);
+    a.work = compactionWork(r.punchPosition, r.force);
+    a.transmission = r.maxUpperForce > 0 ? r.maxLowerForce / r.maxUpperForce : 0;
+    // Elastic recovery in the die: how far the tablet pushed the punch back before letting go.
+    a.released = r.releaseTime >= 0.0;
+    if (a.released) {
+        double zRelease = r.minSeparation;
+        for (size_t k = 0; k < r.time.size(); ++k)
+            if (r.time[k] <= r.releaseTime) zRelease = r.punchPosition[k];
+        a.elasticRecovery = (zRelease - r.minSeparation) / r.minSeparation;
+    }
+    analyzeBonds(tablet, a);
+    return a;
 }
 
 }  // namespace tabletsim

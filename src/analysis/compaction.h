@@ -68,4 +68,41 @@ struct CompactionWork {
 CompactionWork compactionWork(const std::vector<double>& punchPosition,
                               const std::vector<double>& force);
 
+/// A compaction cycle as its record gives it: the upper punch at each recorded instant
+/// (press-equivalent forces) and the cycle's landmarks.
+struct CompactionRecord {
+    std::vector<double> time;             ///< [s]
+    std::vector<double> punchPosition;    ///< upper punch above the lower punch [m]
+    std::vector<double> force;            ///< upper punch force, press-equivalent [N]
+    std::vector<double> relativeDensity;  ///< [-]
+    double timeOfMaxForce = 0.0;          ///< [s]
+    double releaseTime = -1.0;   ///< when the upper punch lost the tablet [s]; −1: it did not
+    double minSeparation = 0.0;  ///< h_min [m]
+    double maxUpperForce = 0.0;  ///< [N] (any scale: only ratios are taken)
+    double maxLowerForce = 0.0;  ///< [N], the same scale
+    double dieRadius = 0.0;      ///< [m]
+};
+
+/// What a pharmaceutical scientist reads off a cycle and its tablet (docs/model.md, "Compaction
+/// analysis"; the summary.json keys in docs/outputs.md).
+struct CompactionAnalysis {
+    double relativeDensityMax = 0.0;  ///< [-]
+    HeckelResult heckel;              ///< on the loading branch, pressure press-equivalent
+    KawakitaResult kawakita;
+    CompactionWork work;           ///< press-equivalent [J]
+    double transmission = 0.0;     ///< max lower / max upper punch force [-]
+    bool released = false;         ///< the upper punch let go of the tablet
+    double elasticRecovery = 0.0;  ///< in the die: (z at release − h_min) / h_min [-]
+    double bondStrengthMean = 0.0, bondStrengthSd = 0.0;  ///< over live bonds [N]
+    double bondsPerParticle = 0.0;                        ///< 2 × bonds / particles [-]
+    double reformingsPerBondFormed = 0.0;                 ///< [-]
+    bool hasBonds = false;
+    /// Where bonding began: the mean r and h of the first-formed 10 % of live bonds, at their
+    /// current midpoints [m].
+    double firstBondsMeanR = 0.0, firstBondsMeanH = 0.0;
+};
+
+/// The analyses of a cycle's record and of the tablet it left (its live bonds).
+CompactionAnalysis analyzeCompaction(const CompactionRecord& record, const State& tablet);
+
 }  // namespace tabletsim

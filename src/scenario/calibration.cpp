@@ -2,15 +2,13 @@
 // thickness.
 #include "scenario/calibration.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <mutex>
-#include <thread>
 
 #include "scenario/die.h"
+#include "scenario/parallel_runner.h"
 
 namespace tabletsim {
 
@@ -89,27 +87,13 @@ CalibrationResult calibrateContactLaw(
         for (double s : grid.expShare) jobs.push_back({a, s});
     CalibrationResult result;
     result.candidates.resize(jobs.size());
-    std::mutex lock;
-    size_t next = 0;
-    auto worker = [&] {
-        omp_set_num_threads(1);  // one candidate per core; results do not depend on threads
-        for (;;) {
-            size_t j;
-            {
-                std::lock_guard<std::mutex> g(lock);
-                if (next >= jobs.size()) return;
-                j = next++;
-            }
-            CalibrationCandidate cand =
-                tryLaw(base, fill, measured, jobs[j].a, jobs[j].share, grid.baseStiffness);
-            std::lock_guard<std::mutex> g(lock);
-            result.candidates[j] = cand;
-            if (onDone) onDone(cand);
-        }
-    };
-    std::vector<std::thread> threads;
-    for (int t = 0; t < std::max(1, parallel); ++t) threads.emplace_back(worker);
-    for (std::thread& t : threads) t.join();
+    std::mutex lock;  // (for onDone)
+    runInParallel(jobs.size(), parallel, [&](std::size_t j) {
+        result.candidates[j] =
+            tryLaw(base, fill, measured, jobs[j].a, jobs[j].share, grid.baseStiffness);
+        std::lock_guard<std::mutex> guard(lock);
+        if (onDone) onDone(result.candidates[j]);
+    });
     for (size_t j = 0; j < result.candidates.size(); ++j)
         if (result.best < 0 || result.candidates[j].logRms < result.candidates[result.best].logRms)
             result.best = static_cast<int>(j);

@@ -50,6 +50,23 @@ std::vector<double> drawDiameters(const ParticlesConfig& p, int count, Rng& rng)
     return d;
 }
 
+CompactionRecord compactionRecord(const CompressionReport& r, double forceScale, double dieRadius) {
+    CompactionRecord record;
+    for (const SeriesRow& row : r.series) {
+        record.time.push_back(row.time);
+        record.punchPosition.push_back(row.upperPunchZ);
+        record.force.push_back(row.upperForce / forceScale);
+        record.relativeDensity.push_back(row.relativeDensity);
+    }
+    record.timeOfMaxForce = r.timeOfMaxForce;
+    record.releaseTime = r.releaseTime;
+    record.minSeparation = r.minSeparation;
+    record.maxUpperForce = r.maxUpperForce;
+    record.maxLowerForce = r.maxLowerForce;
+    record.dieRadius = dieRadius;
+    return record;
+}
+
 DieSimulation::DieSimulation(const RunConfig& config, const EngineOptions& options)
     : mConfig(config), mWs(options), mRng(config.seed) {
     const double radius = dieRadius();

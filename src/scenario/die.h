@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "analysis/bed_metrics.h"
+#include "analysis/compaction.h"
 #include "core/rng.h"
 #include "engine/engine.h"
 #include "engine/options.h"
@@ -191,6 +192,11 @@ class DieSimulation {
     Workspace mWs;
     Rng mRng;
 };
+
+/// The cycle's record for the compaction analysis (analysis/compaction.h), forces press-equivalent
+/// (simulated / forceScale).
+CompactionRecord compactionRecord(const CompressionReport& report, double forceScale,
+                                  double dieRadius);
 
 /// Diameters drawn for `count` particles from the configured distribution (seeded) [m].
 std::vector<double> drawDiameters(const ParticlesConfig& p, int count, Rng& rng);

@@ -1,0 +1,115 @@
+// app/calibrate_command.cpp — `tabletsim calibrate`: Eq. 1's constants fitted to a press's max
+// force against thickness (calibration.json, calibration.csv).
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "app/commands.h"
+#include "app/progress_line.h"
+#include "core/errors.h"
+#include "io/config.h"
+#include "io/run_directory.h"
+#include "io/state_file.h"
+#include "io/tables.h"
+#include "scenario/calibration.h"
+#include "scenario/die.h"
+
+namespace tabletsim {
+
+namespace {
+
+/// Reads a press table: columns thickness_mm and max_force_kN, one tablet (or mean) per row.
+std::vector<PressPoint> readPressTable(const std::string& path) {
+    std::vector<PressPoint> points;
+    for (const TableRow& row : readNumericTable(path)) {
+        if (!row.count("thickness_mm") || !row.count("max_force_kN"))
+            throw ConfigError(path +
+                              ": needs columns thickness_mm and max_force_kN (e.g. "
+                              "examples/paper/table1_measured.csv)");
+        points.push_back({1e-3 * row.at("thickness_mm"), 1e3 * row.at("max_force_kN")});
+    }
+    if (points.size() < 2)
+        throw ConfigError(path +
+                          ": fewer than 2 measured tablets; the fit needs at least 2 thicknesses");
+    return points;
+}
+
+}  // namespace
+
+int calibrateCommand(const CalibrateOptions& o) {
+    RunConfig c = loadConfig(o.configPath);
+    const std::vector<PressPoint> measured = readPressTable(o.measuredPath);
+    CalibrationGrid grid;
+    auto takeGrid = [](const char* option, const std::vector<double>& given,
+                       std::vector<double>& into) {
+        for (double v : given)
+            if (!(v > 0.0) || !std::isfinite(v))
+                throw ConfigError(std::string("calibrate ") + option + ": " + std::to_string(v) +
+                                  " is not a positive number; give positive values separated by "
+                                  "commas, e.g. " +
+                                  option + " 20000,30000");
+        if (!given.empty()) into = given;
+    };
+    takeGrid("--a", o.gridA, grid.a);
+    takeGrid("--share", o.gridShare, grid.expShare);
+    const std::string dir = o.outDir.empty() ? "runs/" + c.name + "_calibration" : o.outDir;
+    prepareRunDirectory(dir, true);
+    ProgressLine progress(o.quiet);
+    State fill;
+    if (o.fromFill.empty()) {
+        DieSimulation sim(c);
+        sim.fill({}, std::ref(progress));
+        progress.done();
+        fill = sim.state();
+        writeStateFile(dir + "/fill_state.h5", fill, c.name);
+    } else {
+        fill = readStateFile(o.fromFill);
+    }
+    if (o.jobs < 0)
+        throw ConfigError("calibrate --jobs: " + std::to_string(o.jobs) +
+                          " is negative; give the number of trials to run at once (0 = one per "
+                          "core)");
+    const int parallel = o.jobs > 0 ? o.jobs : std::max(1, omp_get_num_procs());
+    std::ofstream csv(dir + "/calibration.csv");
+    csv << "a_per_m,exp_share,k_N_per_m,A_N,logrms";
+    for (const PressPoint& p : measured) csv << ",F_" << 1e3 * p.thickness << "mm_kN";
+    csv << ",wall_time_s\n";
+    auto report = [&](const CalibrationCandidate& cand) {
+        csv << cand.a << "," << cand.expShare << "," << cand.law.k << "," << cand.law.A << ","
+            << cand.logRms;
+        for (double f : cand.force) csv << "," << f / 1e3;
+        csv << "," << cand.wallTime << "\n";
+        csv.flush();
+        if (!o.quiet) {
+            std::fprintf(stderr,
+                         "a = %6.0f /m, share = %5.2f: k = %8.2f N/m, A = %.3e N, log-rms %.3f;",
+                         cand.a, cand.expShare, cand.law.k, cand.law.A, cand.logRms);
+            for (double f : cand.force) std::fprintf(stderr, " %.2f", f / 1e3);
+            std::fprintf(stderr, " kN (%.0f s)\n", cand.wallTime);
+        }
+    };
+    const CalibrationResult r = calibrateContactLaw(c, fill, measured, grid, parallel, report);
+    const CalibrationCandidate& best = r.candidates[r.best];
+    nlohmann::json j = {{"measured_thickness_m", nlohmann::json::array()},
+                        {"measured_force_N", nlohmann::json::array()},
+                        {"k", best.law.k},
+                        {"a", best.law.a},
+                        {"A", best.law.A},
+                        {"B", best.law.B},
+                        {"log_rms", best.logRms},
+                        {"simulated_force_N", best.force}};
+    for (const PressPoint& p : measured) {
+        j["measured_thickness_m"].push_back(p.thickness);
+        j["measured_force_N"].push_back(p.force);
+    }
+    writeFileAtomically(dir + "/calibration.json", j.dump(2) + "\n");
+    std::printf("best fit (log-rms %.3f): [materials.pellet] k = %.6g  a = %.6g  A = %.6g\n",
+                best.logRms, best.law.k, best.law.a, best.law.A);
+    std::printf("  %s/calibration.csv, calibration.json\n", std::filesystem::absolute(dir).c_str());
+    return kExitOk;
+}
+
+}  // namespace tabletsim

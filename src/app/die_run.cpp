@@ -1,0 +1,149 @@
+// app/die_run.cpp — a die run's phases and the files they leave in the run directory.
+#include "app/die_run.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include "app/stop_signal.h"
+#include "core/errors.h"
+#include "io/series_writer.h"
+#include "io/state_file.h"
+#include "io/summary.h"
+#include "io/tables.h"
+
+namespace tabletsim {
+
+namespace {
+
+/// The partial compaction report of a checkpoint, with the warnings its start gave.
+CompressionReport resumedReport(const Checkpoint& cp) {
+    CompressionReport r = cp.report;
+    r.warnings = cp.summary.value("compression_warnings", std::vector<std::string>{});
+    return r;
+}
+
+}  // namespace
+
+DieRun::DieRun(const RunConfig& config, std::string dir, ProgressLine& progress)
+    : mConfig(config), mDir(std::move(dir)), mProgress(progress), mSim(config) {
+    const OutputConfig& out = config.output;
+    if (out.frames) {
+        mVtk = std::make_unique<VtkFrameWriter>(mDir, config.name);
+        mSinks.push_back(mVtk.get());
+    }
+    if (out.fields) {
+        mFields = std::make_unique<FieldFrameWriter>(
+            mDir, config.name, FieldSettings{out.voxelSize, out.kernelWidth}, out.fieldInterval);
+        mSinks.push_back(mFields.get());
+    }
+}
+
+ResolvedValues DieRun::resolved() const {
+    const Model& m = mSim.model();
+    return {m.timeStep.maxStep, m.timeStep.stiffnessFactor, m.skin};
+}
+
+void DieRun::writeCheckpointNow(RunPhase phase) {
+    const auto start = std::chrono::steady_clock::now();
+    Checkpoint cp;
+    cp.phase = phase;
+    cp.configToml = resolvedConfigToml(mConfig, resolved());
+    cp.state = mSim.state();
+    cp.progress = mSim.compressionProgress();
+    cp.report = mSim.compressionReport();
+    cp.rng = mSim.rng().state();
+    cp.summary = mSummary;
+    cp.summary["compression_warnings"] = mSim.compressionReport().warnings;
+    if (mVtk) cp.outputs["vtk"] = mVtk->save();
+    if (mFields) cp.outputs["fields"] = mFields->save();
+    writeCheckpoint(mDir + "/checkpoint.h5", cp, mConfig.name);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    mProgress.note("checkpoint written (" + std::string(phaseName(phase)) +
+                   ", t = " + std::to_string(mSim.state().time) + " s, " +
+                   std::to_string(static_cast<int>(1e3 * seconds)) + " ms)");
+}
+
+void DieRun::warn(const std::vector<std::string>& warnings) {
+    for (const std::string& w : warnings) {
+        mWarnings.push_back(w);
+        std::fprintf(stderr, "warning: %s\n", w.c_str());
+    }
+}
+
+void DieRun::fillStage(const DieRunInputs& in) {
+    const FillReport fr = in.resume ? mSim.adoptFill(in.resume->state)
+                          : in.fill ? mSim.adoptFill(*in.fill)
+                                    : mSim.fill(mSinks, std::ref(mProgress));
+    mProgress.done();
+    if (!in.fill && !in.resume) writeStateFile(mDir + "/fill_state.h5", mSim.state(), mConfig.name);
+    warn(fr.warnings);
+    if (in.resume) return;
+    mSummary.update(fillSummary(fr));
+    mSummary["fill_warnings"] = fr.warnings;
+    writeCheckpointNow(RunPhase::kFilled);
+}
+
+void DieRun::compressStage(const Checkpoint* resume) {
+    SeriesWriter series(mDir, mConfig.output.forceScale, mConfig.name);
+    if (resume)
+        for (const SeriesRow& row : resume->report.series) series.add(row);
+    const SeriesFn onRow = [&](const SeriesRow& row) { series.add(row); };
+    const CompressionReport comp =
+        resume ? mSim.resumeCompression(resume->state, resume->progress, resumedReport(*resume),
+                                        mSinks, onRow, std::ref(mProgress))
+               : mSim.compress(mSinks, onRow, std::ref(mProgress));
+    mProgress.done();
+    warn(comp.warnings);
+    if (comp.interrupted)
+        throw Interrupted("stopped at t = " + std::to_string(mSim.state().time) +
+                          " s of the compaction (step " + std::to_string(mSim.state().steps) +
+                          "); checkpoint written to " + mDir +
+                          "/checkpoint.h5. Continue with: tabletsim resume " + mDir);
+    series.finish();
+    writeBrokenBonds(mDir + "/broken_bonds.csv", mSim.state().bonds.brokenLog);
+    mSummary.update(compressionSummary(comp, mConfig.output.forceScale));
+    mSummary.update(compactionAnalysisSummary(analyzeCompaction(
+        compactionRecord(comp, mConfig.output.forceScale, mSim.dieRadius()), mSim.state())));
+}
+
+nlohmann::json DieRun::run(const DieRunInputs& in) {
+    const Checkpoint* resume = in.resume;
+    if (resume) {
+        mSummary = resume->summary;
+        if (mVtk && resume->outputs.contains("vtk")) mVtk->restore(resume->outputs.at("vtk"));
+        if (mFields && resume->outputs.contains("fields"))
+            mFields->restore(resume->outputs.at("fields"));
+        mSim.rng().setState(resume->rng);
+    }
+    RunControl control;
+    control.stopRequested = &gStopRequested;
+    control.checkpointInterval = mConfig.output.checkpointInterval;
+    control.checkpoint = [this] { writeCheckpointNow(RunPhase::kCompressing); };
+    control.stopAfterStep = in.stopAfterStep;
+    mSim.setControl(control);
+
+    const bool resumeCycle = resume && resume->phase == RunPhase::kCompressing;
+    if (resumeCycle)
+        for (const auto& w : mSummary.value("fill_warnings", std::vector<std::string>{}))
+            mWarnings.push_back(w);
+    else
+        fillStage(in);
+    if (mConfig.compression.enabled) compressStage(resumeCycle ? resume : nullptr);
+    mSummary.erase("fill_warnings");
+    mSummary.erase("compression_warnings");
+    writeCheckpointNow(RunPhase::kDone);
+    mSummary["steps"] = mSim.state().steps;
+    mSummary["simulated_time_s"] = mSim.state().time;
+    if (mVtk) {
+        mSummary["vtk_frames"] = mVtk->framesWritten();
+        mSummary["vtk_writer_wall_time_s"] = mVtk->seconds();
+    }
+    if (mFields) {
+        mSummary["field_frames"] = mFields->framesWritten();
+        mSummary["field_writer_wall_time_s"] = mFields->seconds();
+    }
+    return mSummary;
+}
+
+}  // namespace tabletsim

@@ -1,0 +1,60 @@
+// app/die_run.h — one die run into its directory: the fill (or a saved fill, or a checkpoint), the
+// compaction, and every file they leave (frames, fields, series, fill_state.h5, checkpoint.h5).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "app/progress_line.h"
+#include "io/checkpoint.h"
+#include "io/config.h"
+#include "io/field_writer.h"
+#include "io/vtk_writer.h"
+#include "scenario/die.h"
+
+namespace tabletsim {
+
+/// What a die run needs besides its config and directory.
+struct DieRunInputs {
+    const State* fill = nullptr;         ///< a saved fill to compress (null: fill first)
+    const Checkpoint* resume = nullptr;  ///< a checkpoint to continue from (null: start)
+    std::int64_t stopAfterStep = -1;     ///< tests: stop as on SIGTERM at this step
+};
+
+/// A die run; run() returns its summary keys.
+class DieRun {
+  public:
+    DieRun(const RunConfig& config, std::string dir, ProgressLine& progress);
+
+    /// Fills (or adopts a saved fill, or continues from a checkpoint) and compresses; writes
+    /// fill_state.h5, checkpoint.h5 at each phase's end and every checkpoint interval,
+    /// series.csv/h5, broken_bonds.csv and frames. Throws Interrupted (after writing a
+    /// checkpoint) when a stop request ends the cycle early.
+    nlohmann::json run(const DieRunInputs& inputs);
+
+    /// Warnings of the fill and the compaction, also printed as they came.
+    const std::vector<std::string>& warnings() const { return mWarnings; }
+    /// The automatic values the run resolved (for config.resolved.toml).
+    ResolvedValues resolved() const;
+
+  private:
+    void writeCheckpointNow(RunPhase phase);
+    void fillStage(const DieRunInputs& inputs);
+    void compressStage(const Checkpoint* resume);
+    void warn(const std::vector<std::string>& warnings);
+
+    const RunConfig& mConfig;
+    std::string mDir;
+    ProgressLine& mProgress;
+    DieSimulation mSim;
+    std::unique_ptr<VtkFrameWriter> mVtk;
+    std::unique_ptr<FieldFrameWriter> mFields;
+    std::vector<FrameSink*> mSinks;
+    nlohmann::json mSummary = nlohmann::json::object();
+    std::vector<std::string> mWarnings;
+};
+
+}  // namespace tabletsim

@@ -1,0 +1,20 @@
+// app/stop_signal.h — SIGINT and SIGTERM turned into a stop request that the step loops read: they
+// finish their step, write a checkpoint and stop (exit 5).
+#pragma once
+
+#include <csignal>
+
+namespace tabletsim {
+
+/// Set by SIGINT/SIGTERM while a StopOnSignal lives.
+extern volatile std::sig_atomic_t gStopRequested;
+
+/// Installs the handlers for its lifetime (and clears the request).
+struct StopOnSignal {
+    StopOnSignal();
+    ~StopOnSignal();
+    StopOnSignal(const StopOnSignal&) = delete;
+    StopOnSignal& operator=(const StopOnSignal&) = delete;
+};
+
+}  // namespace tabletsim

@@ -1,0 +1,105 @@
+// io/series_table.cpp — series_table.csv and series_table.md from the tablets' summaries.
+#include "io/series_table.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "analysis/statistics.h"
+#include "io/run_directory.h"
+#include "io/tables.h"
+
+namespace tabletsim {
+
+namespace {
+
+std::string pm(double mean, double sd, int digits) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f ± %.*f", digits, mean, digits, sd);
+    return buf;
+}
+
+std::string thicknessMm(double h) {
+    char text[16];
+    std::snprintf(text, sizeof text, "%.2f", 1e3 * h);
+    return text;
+}
+
+/// The paper's and the press's values at a thickness, as the Markdown row's last five cells.
+std::string referenceCells(const std::vector<TableRow>& paper,
+                           const std::vector<TableRow>& measured, double h) {
+    std::ostringstream md;
+    if (const TableRow* p = rowAtThickness(paper, 1e3 * h))
+        md << pm(p->at("max_force_rel"), p->at("max_force_rel_sd"), 2) << " | "
+           << pm(p->at("bonds"), p->at("bonds_sd"), 0) << " | "
+           << pm(p->at("strength_rel"), p->at("strength_rel_sd"), 1) << " | ";
+    else
+        md << " | | | ";
+    if (const TableRow* m = rowAtThickness(measured, 1e3 * h))
+        md << pm(m->at("max_force_kN"), m->at("max_force_sd_kN"), 2) << " | "
+           << pm(m->at("strength_rel"), m->at("strength_rel_sd"), 1) << " |\n";
+    else
+        md << " | |\n";
+    return md.str();
+}
+
+}  // namespace
+
+std::string writeSeriesTable(const std::string& dir, const RunConfig& base,
+                             const std::vector<SeriesTablet>& tablets, double wallTime,
+                             int runsAtATime) {
+    std::vector<double> allStrength;
+    for (const SeriesTablet& t : tablets) allStrength.push_back(t.summary["S_t"].get<double>());
+    const std::vector<double> scaled = scaledToMean10(allStrength);
+    const std::vector<TableRow> paper = readNumericTable(base.series.paperTable);
+    const std::vector<TableRow> measured = readNumericTable(base.series.measuredTable);
+    std::ofstream csv(dir + "/series_table.csv");
+    csv << "thickness_mm,n,max_force_kN,max_force_sd_kN,bonds,bonds_sd,S_t_N,S_t_sd_N,S_t_rel,S_t_"
+           "rel_sd,heckel_yield_pressure_MPa,heckel_yield_pressure_sd_MPa,plasticity,"
+           "plasticity_sd\n";
+    std::ostringstream md;
+    md << "# " << base.name << ": " << base.series.seeds.size() << " packings × "
+       << base.series.thicknesses.size()
+       << " thicknesses\n\nMean ± sd over packings. Force: max upper punch force, press-equivalent "
+       << "(simulated / force_scale = " << base.output.forceScale
+       << "). S_t (rel.): scaled so the series mean is 10.\n\n"
+       << "| thickness mm | max F kN | bonds | S_t N | S_t (rel.) | paper max F | paper bonds | "
+          "paper S_t (rel.) | measured max F kN | measured strength (rel.) |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|\n";
+    std::vector<double> thicknesses = base.series.thicknesses;
+    std::sort(thicknesses.rbegin(), thicknesses.rend());
+    std::ostringstream analysis;  // compaction analysis per thickness (docs/model.md)
+    analysis << "\n| thickness mm | Heckel P_y MPa | plasticity |\n|---|---|---|\n";
+    for (double h : thicknesses) {
+        std::vector<double> force, bonds, strength, rel, yield, plasticity;
+        for (size_t j = 0; j < tablets.size(); ++j) {
+            if (tablets[j].thickness != h) continue;
+            const nlohmann::json& s = tablets[j].summary;
+            yield.push_back(s.value("heckel_yield_pressure_MPa", 0.0));
+            plasticity.push_back(s.value("plasticity", 0.0));
+            force.push_back(s["max_upper_force_press_kN"].get<double>());
+            bonds.push_back(s["bonds_final"].get<double>());
+            strength.push_back(s["S_t"].get<double>());
+            rel.push_back(scaled[j]);
+        }
+        const MeanSd f = meanSd(force), b = meanSd(bonds), st = meanSd(strength), sr = meanSd(rel);
+        const MeanSd py = meanSd(yield), pl = meanSd(plasticity);
+        csv << 1e3 * h << "," << f.n << "," << f.mean << "," << f.sd << "," << b.mean << "," << b.sd
+            << "," << st.mean << "," << st.sd << "," << sr.mean << "," << sr.sd << "," << py.mean
+            << "," << py.sd << "," << pl.mean << "," << pl.sd << "\n";
+        analysis << "| " << thicknessMm(h) << " | " << pm(py.mean, py.sd, 0) << " | "
+                 << pm(pl.mean, pl.sd, 3) << " |\n";
+        md << "| " << thicknessMm(h) << " | " << pm(f.mean, f.sd, 2) << " | " << pm(b.mean, b.sd, 0)
+           << " | " << pm(st.mean, st.sd, 4) << " | " << pm(sr.mean, sr.sd, 1) << " | "
+           << referenceCells(paper, measured, h);
+    }
+    md << analysis.str();
+    md << "\nWall time of the series: " << std::lround(wallTime) << " s with " << runsAtATime
+       << " runs at a time.\n";
+    writeFileAtomically(dir + "/series_table.md", md.str());
+    return md.str();
+}
+
+}  // namespace tabletsim

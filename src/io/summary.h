@@ -1,0 +1,26 @@
+// io/summary.h — summary.json's schema: the keys of a run's header, its fill, its compaction and
+// the compaction analysis (docs/outputs.md).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/compaction.h"
+#include "scenario/die.h"
+#include "scenario/run_config.h"
+
+namespace tabletsim {
+
+/// name, seed, threads, scenario, unloading.
+nlohmann::json runSummary(const RunConfig& config, int threads);
+
+/// The fill's keys: particles, bed height, packing fractions, coordination, its time and steps.
+nlohmann::json fillSummary(const FillReport& report);
+
+/// The compaction's keys: punch forces (simulated and press-equivalent), bonds, S_t, its time and
+/// steps.
+nlohmann::json compressionSummary(const CompressionReport& report, double forceScale);
+
+/// The compaction analysis' keys: Heckel, Kawakita, works, elastic recovery, transmission, bonds.
+nlohmann::json compactionAnalysisSummary(const CompactionAnalysis& analysis);
+
+}  // namespace tabletsim
