@@ -6,71 +6,50 @@
 // std::exp's bits (with TABLETSIM_KERNEL_VECTOR_EXP in lanes through glibcExp where it matches
 // libm, otherwise a plain loop calling std::exp as the scalar path does; none for a linear law,
 // A = 0), the collision for the touching pairs (vector lanes, branch-free).
-int contactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
+
+/// Each entry's particles i and j, copied by plain loads: the pair arrays are read in ascending
+/// order, which the processor's prefetcher follows (it does not follow gathers). With
+/// in.prefetchAhead: the cache lines that the pair that many places on will gather (its partner's
+/// position, velocity, spin, radius and mass) and, from half as far on, its history, asked for
+/// now; the partners' lines are the gathers that stall in a bed beyond the L3.
+void copyPairParticles(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
     const int* __restrict pairOf = in.pair;
     const int* __restrict first = in.arrays.first;
     const int* __restrict second = in.arrays.second;
-    const double* __restrict x = in.arrays.position;
-    const double* __restrict v = in.arrays.velocity;
-    const double* __restrict w = in.arrays.spin;
-    const double* __restrict radius = in.arrays.radius;
-    const double* __restrict mass = in.arrays.mass;
-    const double* __restrict history = in.arrays.history;
-    double* __restrict fx = out.fx.data();
-    double* __restrict fy = out.fy.data();
-    double* __restrict fz = out.fz.data();
-    double* __restrict ax = out.ax.data();
-    double* __restrict ay = out.ay.data();
-    double* __restrict az = out.az.data();
-    double* __restrict stiffnessOut = out.stiffness.data();
-    double* __restrict mEffOut = out.mEff.data();
-    double* __restrict loadingForceOut = out.loadingForce.data();
-    double* __restrict distOut = out.dist.data();
-    double* __restrict sepX = out.sepX.data();
-    double* __restrict sepY = out.sepY.data();
-    double* __restrict sepZ = out.sepZ.data();
-    double* __restrict touchingOut = out.touching.data();
-    int* __restrict touchingPair = out.touchingPair.data();
-    double* __restrict xi0Out = out.xi0.data();
-    double* __restrict xi1Out = out.xi1.data();
-    double* __restrict xi2Out = out.xi2.data();
-    double* __restrict maxOverlapOut = out.maxOverlap.data();
-    double* __restrict expAt = out.expAt.data();
-    double* __restrict expMax = out.expMax.data();
     int* __restrict iOf = out.firstOf.data();
     int* __restrict jOf = out.secondOf.data();
-    double* __restrict h0 = out.oldXi0.data();
-    double* __restrict h1 = out.oldXi1.data();
-    double* __restrict h2 = out.oldXi2.data();
-    double* __restrict h3 = out.oldMaxOverlap.data();
-    const ContactLaw law = in.law;
-    const double a = law.a, A = law.A, mu = in.friction, dt = in.dt;
-    // 0. Each entry's particles i and j, copied by plain loads: the pair arrays are read in
-    // ascending order, which the processor's prefetcher follows (it does not follow gathers).
     for (int e = 0; e < count; ++e) {
         const int c = pairOf[e];
         iOf[e] = first[c];
         jOf[e] = second[c];
     }
-    // With in.prefetchAhead: the cache lines that the pair that many places on will gather (its
-    // partner's position, velocity, spin, radius and mass) and, from half as far on, its history,
-    // asked for now. The partners' lines are the gathers that stall in a bed beyond the L3.
-    if (in.prefetchAhead > 0) {
-        const char* historyBytes = reinterpret_cast<const char*>(history);
-        for (int e = 0; e < count; ++e) {
-            const int c = pairOf[e] + in.prefetchAhead;
-            if (c >= in.arrays.pairs) continue;
-            const int j = second[c];
-            __builtin_prefetch(x + 3 * j);
-            __builtin_prefetch(v + 3 * j);
-            __builtin_prefetch(w + 3 * j);
-            __builtin_prefetch(radius + j);
-            __builtin_prefetch(mass + j);
-            __builtin_prefetch(historyBytes +
-                               32 * static_cast<std::size_t>(c - in.prefetchAhead / 2));
-        }
+    if (in.prefetchAhead <= 0) return;
+    const char* historyBytes = reinterpret_cast<const char*>(in.arrays.history);
+    for (int e = 0; e < count; ++e) {
+        const int c = pairOf[e] + in.prefetchAhead;
+        if (c >= in.arrays.pairs) continue;
+        const int j = second[c];
+        __builtin_prefetch(in.arrays.position + 3 * j);
+        __builtin_prefetch(in.arrays.velocity + 3 * j);
+        __builtin_prefetch(in.arrays.spin + 3 * j);
+        __builtin_prefetch(in.arrays.radius + j);
+        __builtin_prefetch(in.arrays.mass + j);
+        __builtin_prefetch(historyBytes + 32 * static_cast<std::size_t>(c - in.prefetchAhead / 2));
     }
-    // 1. Centre distance; a pair touches while 0 < |d| < S (coincident centres have no normal).
+}
+
+/// The centre distance of every entry, and whether it touches: 0 < |d| < S (coincident centres
+/// have no normal).
+void measurePairs(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
+    const double* __restrict x = in.arrays.position;
+    const double* __restrict radius = in.arrays.radius;
+    const int* __restrict iOf = out.firstOf.data();
+    const int* __restrict jOf = out.secondOf.data();
+    double* __restrict touchingOut = out.touching.data();
+    double* __restrict sepX = out.sepX.data();
+    double* __restrict sepY = out.sepY.data();
+    double* __restrict sepZ = out.sepZ.data();
+    double* __restrict distOut = out.dist.data();
     for (const EntryRange range : wholeVectors(0, count)) {
 #pragma omp simd
         for (int e = range.from; e < range.to; ++e) {
@@ -86,8 +65,26 @@ int contactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int cou
             distOut[e] = std::sqrt(dist2);
         }
     }
-    // The touching pairs moved to the front, in order, with their histories (read in ascending
-    // order as above): the next passes work on them alone, without gathers of the pair arrays.
+}
+
+/// The touching pairs moved to the front, in order, with their histories (read in ascending order
+/// as above): the next passes work on them alone, without gathers of the pair arrays. Returns how
+/// many touch.
+int gatherTouchingPairs(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
+    const int* __restrict pairOf = in.pair;
+    const double* __restrict history = in.arrays.history;
+    const double* __restrict touchingOut = out.touching.data();
+    int* __restrict touchingPair = out.touchingPair.data();
+    int* __restrict iOf = out.firstOf.data();
+    int* __restrict jOf = out.secondOf.data();
+    double* __restrict h0 = out.oldXi0.data();
+    double* __restrict h1 = out.oldXi1.data();
+    double* __restrict h2 = out.oldXi2.data();
+    double* __restrict h3 = out.oldMaxOverlap.data();
+    double* __restrict sepX = out.sepX.data();
+    double* __restrict sepY = out.sepY.data();
+    double* __restrict sepZ = out.sepZ.data();
+    double* __restrict distOut = out.dist.data();
     int touching = 0;
     for (int e = 0; e < count; ++e) {
         const int c = pairOf[e];
@@ -104,52 +101,93 @@ int contactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int cou
         distOut[touching] = distOut[e];
         touching += touchingOut[e] != 0.0;
     }
-    // 2. exp(a·δ) and exp(a·δ_max) (exponentialTerm): only where the pair touches, only for Eq. 1.
-    if (A != 0.0) {
-        bool inLanes = false;
+    return touching;
+}
+
+/// exp(a·δ) and exp(a·δ_max) (exponentialTerm) of the touching pairs, only for Eq. 1.
+void pairExponentials(const ContactKernelInput& in, ContactKernelOutput& out, int touching) {
+    const double* __restrict radius = in.arrays.radius;
+    const int* __restrict iOf = out.firstOf.data();
+    const int* __restrict jOf = out.secondOf.data();
+    const double* __restrict h3 = out.oldMaxOverlap.data();
+    const double* __restrict distOut = out.dist.data();
+    double* __restrict expAt = out.expAt.data();
+    double* __restrict expMax = out.expMax.data();
+    const double a = in.law.a;
+    if (in.law.A == 0.0) {
+        for (int e = 0; e < touching; ++e) expAt[e] = expMax[e] = 1.0;
+        return;
+    }
 #ifdef TABLETSIM_KERNEL_VECTOR_EXP
-        // glibcExp in vector lanes where it gives std::exp's bits (vectorExpMatchesLibm), unless
-        // an argument lies beyond its main path (never in a die: that is a·δ ≥ 512).
-        if (vectorExpMatchesLibm()) {
-            double beyond = 0.0;
-            for (const EntryRange range : wholeVectors(0, touching)) {
+    // glibcExp in vector lanes where it gives std::exp's bits (vectorExpMatchesLibm), unless an
+    // argument lies beyond its main path (never in a die: that is a·δ ≥ 512).
+    if (vectorExpMatchesLibm()) {
+        double beyond = 0.0;
+        for (const EntryRange range : wholeVectors(0, touching)) {
 #pragma omp simd reduction(max : beyond)
-                for (int e = range.from; e < range.to; ++e) {
-                    const double overlap = (radius[iOf[e]] + radius[jOf[e]]) - distOut[e];
-                    const double maxOverlap = h3[e];
-                    const double ex = glibcExp(a * overlap);
-                    expAt[e] = ex;
-                    expMax[e] = overlap >= maxOverlap ? ex : glibcExp(a * maxOverlap);
-                    const bool covered =
-                        glibcExpCovers(a * overlap) & glibcExpCovers(a * maxOverlap);
-                    beyond = covered ? beyond : 1.0;
-                }
-            }
-            inLanes = beyond == 0.0;
-        }
-#endif
-        if (!inLanes) {
-            for (int e = 0; e < touching; ++e) {
+            for (int e = range.from; e < range.to; ++e) {
                 const double overlap = (radius[iOf[e]] + radius[jOf[e]]) - distOut[e];
                 const double maxOverlap = h3[e];
-                expAt[e] = std::exp(a * overlap);
-                expMax[e] = overlap >= maxOverlap ? expAt[e] : std::exp(a * maxOverlap);
+                const double ex = glibcExp(a * overlap);
+                expAt[e] = ex;
+                expMax[e] = overlap >= maxOverlap ? ex : glibcExp(a * maxOverlap);
+                const bool covered = glibcExpCovers(a * overlap) & glibcExpCovers(a * maxOverlap);
+                beyond = covered ? beyond : 1.0;
             }
         }
-    } else {
-        for (int e = 0; e < touching; ++e) expAt[e] = expMax[e] = 1.0;
+        if (beyond == 0.0) return;
     }
-    // 3. Plastic normal force (Eq. 1 loading, the unloading line), friction, and the least
-    // m_eff/k_eff of the step limit (time_step.h, massPerStiffness).
+#endif
+    for (int e = 0; e < touching; ++e) {
+        const double overlap = (radius[iOf[e]] + radius[jOf[e]]) - distOut[e];
+        const double maxOverlap = h3[e];
+        expAt[e] = std::exp(a * overlap);
+        expMax[e] = overlap >= maxOverlap ? expAt[e] : std::exp(a * maxOverlap);
+    }
+}
+
+/// Plastic normal force (Eq. 1 loading, the unloading line) and friction of the touching pairs;
+/// returns their least m_eff/k_eff of the step limit (time_step.h, massPerStiffness).
+double collidePairs(const ContactKernelInput& in, ContactKernelOutput& out, int touching) {
+    const double* __restrict v = in.arrays.velocity;
+    const double* __restrict w = in.arrays.spin;
+    const double* __restrict radius = in.arrays.radius;
+    const double* __restrict mass = in.arrays.mass;
+    const int* __restrict iOf = out.firstOf.data();
+    const int* __restrict jOf = out.secondOf.data();
+    const double* __restrict sepX = out.sepX.data();
+    const double* __restrict sepY = out.sepY.data();
+    const double* __restrict sepZ = out.sepZ.data();
+    const double* __restrict distOut = out.dist.data();
+    const double* __restrict h0 = out.oldXi0.data();
+    const double* __restrict h1 = out.oldXi1.data();
+    const double* __restrict h2 = out.oldXi2.data();
+    const double* __restrict h3 = out.oldMaxOverlap.data();
+    const double* __restrict expAt = out.expAt.data();
+    const double* __restrict expMax = out.expMax.data();
+    double* __restrict fx = out.fx.data();
+    double* __restrict fy = out.fy.data();
+    double* __restrict fz = out.fz.data();
+    double* __restrict ax = out.ax.data();
+    double* __restrict ay = out.ay.data();
+    double* __restrict az = out.az.data();
+    double* __restrict stiffnessOut = out.stiffness.data();
+    double* __restrict mEffOut = out.mEff.data();
+    double* __restrict loadingForceOut = out.loadingForce.data();
+    double* __restrict xi0Out = out.xi0.data();
+    double* __restrict xi1Out = out.xi1.data();
+    double* __restrict xi2Out = out.xi2.data();
+    double* __restrict maxOverlapOut = out.maxOverlap.data();
+    const ContactLaw law = in.law;
+    const double mu = in.friction, dt = in.dt;
     double minMassPerStiffness = std::numeric_limits<double>::infinity();
     for (const EntryRange range : wholeVectors(0, touching)) {
 #pragma omp simd reduction(min : minMassPerStiffness)
         for (int e = range.from; e < range.to; ++e) {
             const int i = iOf[e], j = jOf[e];
-            const double dx = sepX[e], dy = sepY[e], dz = sepZ[e];
             const double ri = radius[i], rj = radius[j];
             const double r = distOut[e];
-            const double nx = dx / r, ny = dy / r, nz = dz / r;
+            const double nx = sepX[e] / r, ny = sepY[e] / r, nz = sepZ[e] / r;
             const Lane3 vRel = pairContactVelocity(v, w, i, j, ri, rj, nx, ny, nz);
             const double mi = mass[i], mj = mass[j];
             const double mEff = mi * mj / (mi + mj);
@@ -175,6 +213,14 @@ int contactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int cou
             minMassPerStiffness = q < minMassPerStiffness ? q : minMassPerStiffness;
         }
     }
-    out.minMassPerStiffness = minMassPerStiffness;
+    return minMassPerStiffness;
+}
+
+int contactPairs(const ContactKernelInput& in, ContactKernelOutput& out, int count) {
+    copyPairParticles(in, out, count);
+    measurePairs(in, out, count);
+    const int touching = gatherTouchingPairs(in, out, count);
+    pairExponentials(in, out, touching);
+    out.minMassPerStiffness = collidePairs(in, out, touching);
     return touching;
 }

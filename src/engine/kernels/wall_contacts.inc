@@ -7,39 +7,19 @@
 // TABLETSIM_KERNEL_VECTOR_EXP in lanes through glibcExp where it matches libm, otherwise libm's exp
 // in a plain loop as the scalar path calls it; none where the wall's law has A = 0), the collision
 // for the touching ones.
-int wallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, int end) {
+/// Overlap and normal of entries [begin, end) (n from the particle to the wall), stored at
+/// e − begin; status 0: the wall is disabled (history kept), 1: apart (history reset), 2: touching.
+void measureWallEntries(const WallKernelInput& in, WallKernelOutput& out, int begin, int end) {
     const int* __restrict particleOf = in.particle;
     const int* __restrict wallOf = in.wall;
     const WallLaneParams* __restrict walls = in.walls;
     const double* __restrict x = in.position;
-    const double* __restrict v = in.velocity;
-    const double* __restrict w = in.spin;
     const double* __restrict radius = in.radius;
-    const double* __restrict history = in.history;
     double* __restrict status = out.status.data();
-    int* __restrict touchingEntry = out.touchingEntry.data();
     double* __restrict nxOut = out.nx.data();
     double* __restrict nyOut = out.ny.data();
     double* __restrict nzOut = out.nz.data();
     double* __restrict overlapOut = out.overlap.data();
-    double* __restrict expAt = out.expAt.data();
-    double* __restrict expMax = out.expMax.data();
-    double* __restrict fx = out.fx.data();
-    double* __restrict fy = out.fy.data();
-    double* __restrict fz = out.fz.data();
-    double* __restrict ax = out.ax.data();
-    double* __restrict ay = out.ay.data();
-    double* __restrict az = out.az.data();
-    double* __restrict normalOut = out.normal.data();
-    double* __restrict stiffnessOut = out.stiffness.data();
-    double* __restrict xi0Out = out.xi0.data();
-    double* __restrict xi1Out = out.xi1.data();
-    double* __restrict xi2Out = out.xi2.data();
-    double* __restrict maxOverlapOut = out.maxOverlap.data();
-    const double dt = in.dt;
-    const int count = end - begin;
-    // 1. Overlap and normal (n from the particle to the wall); status 0: the wall is disabled
-    // (history kept), 1: apart (history reset), 2: touching. Entry e is stored at e − begin.
     for (const EntryRange range : wholeVectors(begin, end)) {
 #pragma omp simd
         for (int e = range.from; e < range.to; ++e) {
@@ -48,15 +28,24 @@ int wallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, in
                 walls[wl].plane != 0.0, walls[wl].px, walls[wl].py, walls[wl].pz, walls[wl].nx,
                 walls[wl].ny, walls[wl].nz, walls[wl].radius, walls[wl].zMin, walls[wl].zMax,
                 x[3 * i], x[3 * i + 1], x[3 * i + 2], radius[i]);
-            const double overlap = g.overlap;
             nxOut[e - begin] = g.nx;
             nyOut[e - begin] = g.ny;
             nzOut[e - begin] = g.nz;
-            overlapOut[e - begin] = overlap;
-            status[e - begin] = walls[wl].enabled == 0.0 ? 0.0 : (overlap <= 0.0 ? 1.0 : 2.0);
+            overlapOut[e - begin] = g.overlap;
+            status[e - begin] = walls[wl].enabled == 0.0 ? 0.0 : (g.overlap <= 0.0 ? 1.0 : 2.0);
         }
     }
-    // The touching entries moved to the front, in order: the next passes work on them alone.
+}
+
+/// The touching entries moved to the front, in order: the next passes work on them alone.
+/// Returns how many touch.
+int gatherTouchingEntries(WallKernelOutput& out, int begin, int count) {
+    const double* __restrict status = out.status.data();
+    int* __restrict touchingEntry = out.touchingEntry.data();
+    double* __restrict nxOut = out.nx.data();
+    double* __restrict nyOut = out.ny.data();
+    double* __restrict nzOut = out.nz.data();
+    double* __restrict overlapOut = out.overlap.data();
     int touching = 0;
     for (int k = 0; k < count; ++k) {
         touchingEntry[touching] = begin + k;
@@ -66,9 +55,20 @@ int wallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, in
         overlapOut[touching] = overlapOut[k];
         touching += status[k] == 2.0;
     }
-    // 2. exp(a·δ) and exp(a·δ_max) (exponentialTerm) with the wall's law, exp(a·δ_max) through
-    // the memo; exp(a·δ) in vector lanes through glibcExp where it gives std::exp's bits (as in
-    // the contact kernel).
+    return touching;
+}
+
+/// exp(a·δ) and exp(a·δ_max) (exponentialTerm) of the touching entries with their wall's law,
+/// exp(a·δ_max) through the memo; exp(a·δ) in vector lanes through glibcExp where it gives
+/// std::exp's bits (as in the contact kernel).
+void wallExponentials(const WallKernelInput& in, WallKernelOutput& out, int touching) {
+    const int* __restrict wallOf = in.wall;
+    const WallLaneParams* __restrict walls = in.walls;
+    const double* __restrict history = in.history;
+    const int* __restrict touchingEntry = out.touchingEntry.data();
+    const double* __restrict overlapOut = out.overlap.data();
+    double* __restrict expAt = out.expAt.data();
+    double* __restrict expMax = out.expMax.data();
     bool expInLanes = false;
 #ifdef TABLETSIM_KERNEL_VECTOR_EXP
     if (vectorExpMatchesLibm()) {
@@ -94,7 +94,37 @@ int wallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, in
                     : overlap >= maxOverlap ? expAt[t]
                                             : memoizedExp(wall.law.a * maxOverlap, in.expMemo, e);
     }
-    // 3. Plastic normal force and friction; the wall has infinite mass.
+}
+
+/// Plastic normal force and friction of the touching entries; the wall has infinite mass.
+void collideWithWalls(const WallKernelInput& in, WallKernelOutput& out, int touching) {
+    const int* __restrict particleOf = in.particle;
+    const int* __restrict wallOf = in.wall;
+    const WallLaneParams* __restrict walls = in.walls;
+    const double* __restrict v = in.velocity;
+    const double* __restrict w = in.spin;
+    const double* __restrict radius = in.radius;
+    const double* __restrict history = in.history;
+    const int* __restrict touchingEntry = out.touchingEntry.data();
+    const double* __restrict nxOut = out.nx.data();
+    const double* __restrict nyOut = out.ny.data();
+    const double* __restrict nzOut = out.nz.data();
+    const double* __restrict overlapOut = out.overlap.data();
+    const double* __restrict expAt = out.expAt.data();
+    const double* __restrict expMax = out.expMax.data();
+    double* __restrict fx = out.fx.data();
+    double* __restrict fy = out.fy.data();
+    double* __restrict fz = out.fz.data();
+    double* __restrict ax = out.ax.data();
+    double* __restrict ay = out.ay.data();
+    double* __restrict az = out.az.data();
+    double* __restrict normalOut = out.normal.data();
+    double* __restrict stiffnessOut = out.stiffness.data();
+    double* __restrict xi0Out = out.xi0.data();
+    double* __restrict xi1Out = out.xi1.data();
+    double* __restrict xi2Out = out.xi2.data();
+    double* __restrict maxOverlapOut = out.maxOverlap.data();
+    const double dt = in.dt;
     for (const EntryRange range : wholeVectors(0, touching)) {
 #pragma omp simd
         for (int t = range.from; t < range.to; ++t) {
@@ -124,5 +154,12 @@ int wallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, in
             maxOverlapOut[t] = lane.maxOverlap;
         }
     }
+}
+
+int wallContacts(const WallKernelInput& in, WallKernelOutput& out, int begin, int end) {
+    measureWallEntries(in, out, begin, end);
+    const int touching = gatherTouchingEntries(out, begin, end - begin);
+    wallExponentials(in, out, touching);
+    collideWithWalls(in, out, touching);
     return touching;
 }
