@@ -259,7 +259,7 @@ const std::vector<Key<FillConfig>> kFillKeys{
      "J",
      kPositive,
      "settled when the translational kinetic energy per particle stays below this …",
-     "kinetic energy per particle in J (default 1e-13)",
+     "kinetic energy per particle in J",
      field<FillConfig, &FillConfig::keThreshold>,
      {},
      dieScenario},
@@ -347,7 +347,7 @@ const std::vector<Key<BondConfig>> kBondKeys{
      "B_lim of Eq. 4 (paper: 1.05)", field<BondConfig, &BondConfig::law, &BondParams::reformLimit>},
     {"damping_ratio", "", kNonNegative,
      "plastic unloading only: viscous bond damping as a fraction of critical",
-     "fraction of critical damping (default 0.1)",
+     "a fraction of critical damping",
      field<BondConfig, &BondConfig::law, &BondParams::dampingRatio>},
 };
 
@@ -357,22 +357,22 @@ const std::vector<Key<TimeConfig>> kTimeKeys{
      "use 0 for the automatic bound", field<TimeConfig, &TimeConfig::rule, &TimeStepRule::maxStep>},
     {"stiffness_factor", "", closedRange(0.0, 1.0),
      "C_c; 0 = auto: 0.10 (`plastic`), 0.02 (`paper`)",
-     "use 0 for the default (0.10 plastic, 0.02 paper)",
+     "use 0 for the variant's own (0.10 plastic, 0.02 paper)",
      field<TimeConfig, &TimeConfig::rule, &TimeStepRule::stiffnessFactor>},
     {"velocity_factor", "", kPositive, "C_v", "typical 0.01–0.05",
      field<TimeConfig, &TimeConfig::rule, &TimeStepRule::velocityFactor>},
     {"growth_limit", "", atLeast(1.0), "largest growth of Δt from one step to the next",
-     "a step may grow by at most this factor (default 1.05)",
+     "a step may grow by at most this factor",
      field<TimeConfig, &TimeConfig::rule, &TimeStepRule::growthLimit>},
     {"max_overlap_fraction", "", kPositive,
      "divergence guard: a pair overlapping by more than this fraction of the smaller radius "
      "stops the run (exit 4; docs/model.md)",
-     "overlap / smaller radius that stops a run as diverged (default 1; the paper's 3.17 mm "
-     "tablet reaches 0.6)",
+     "overlap / smaller radius that stops a run as diverged (the paper's 3.17 mm tablet "
+     "reaches 0.6)",
      field<TimeConfig, &TimeConfig::maxOverlapFraction>},
     {"energy_jump", "", above(1.0),
      "divergence guard: kinetic-energy growth between two checks (100 steps) that stops the run",
-     "the kinetic-energy growth within 100 steps that stops a run as diverged (default 1e4)",
+     "the kinetic-energy growth within 100 steps that stops a run as diverged",
      field<TimeConfig, &TimeConfig::energyJump>},
 };
 

@@ -148,21 +148,24 @@ std::string fullKey(const std::string& prefix, const char* name);
 std::string messageNumber(double v);
 
 /// Range checks of every key of `section` in `target`, keys named after `prefix`: one problem per
-/// value out of its range ("key = value: expected …; fix").
+/// value out of its range ("key = value: expected …; fix; default …", the default read from
+/// `defaults`).
 template <class S>
-void checkRanges(const Section<S>& section, const std::string& prefix, S& target,
+void checkRanges(const Section<S>& section, const std::string& prefix, S& target, S& defaults,
                  const RunConfig& config, std::vector<ConfigProblem>& problems) {
     for (const Key<S>& key : section.keys) {
         if (key.checkedWhen && !key.checkedWhen(config)) continue;
         const std::string name = fullKey(prefix, key.name);
-        auto check = [&](double v) {
-            if (key.range.contains(v)) return true;
+        auto check = [&](double v, double fallback) {
+            if (key.range.contains(v)) return;
             problems.push_back({name, name + " = " + messageNumber(v) + ": expected " +
-                                          key.range.expected() + "; " + key.fix});
-            return false;
+                                          key.range.expected() + "; " + key.fix + "; default " +
+                                          messageNumber(fallback)});
         };
-        if (auto* number = std::get_if<double& (*)(S&)>(&key.value)) check((*number)(target));
-        if (auto* integer = std::get_if<int& (*)(S&)>(&key.value)) check((*integer)(target));
+        if (auto* number = std::get_if<double& (*)(S&)>(&key.value))
+            check((*number)(target), (*number)(defaults));
+        if (auto* integer = std::get_if<int& (*)(S&)>(&key.value))
+            check((*integer)(target), (*integer)(defaults));
     }
 }
 

@@ -44,14 +44,14 @@ void checkFree(const RunConfig& c, Problems& problems) {
     };
     for (size_t i = 0; i < c.free.particles.size(); ++i) {
         const std::string key = "free.particle[" + std::to_string(i) + "]";
-        FreeParticle particle = c.free.particles[i];
-        checkRanges(freeParticleSection(), key, particle, c, problems);
+        FreeParticle particle = c.free.particles[i], defaults;
+        checkRanges(freeParticleSection(), key, particle, defaults, c, problems);
         checkMaterialName(key + ".material", particle.material);
     }
     for (size_t i = 0; i < c.free.planes.size(); ++i) {
         const std::string key = "free.plane[" + std::to_string(i) + "]";
-        FreePlane plane = c.free.planes[i];
-        checkRanges(freePlaneSection(), key, plane, c, problems);
+        FreePlane plane = c.free.planes[i], defaults;
+        checkRanges(freePlaneSection(), key, plane, defaults, c, problems);
         const auto& n = plane.normal;
         if (!(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) > 0.0))
             fail(problems, key + ".normal",
@@ -136,11 +136,15 @@ std::vector<ConfigProblem> validate(const RunConfig& config) {
         fail(problems, "name",
              "name = \"" + c.name +
                  "\": expected a non-empty name without '/'; it names the run directory");
+    RunConfig defaults;
     forEachSection([&](const auto& section) {
-        checkRanges(section, section.name, section.of(c), c, problems);
+        checkRanges(section, section.name, section.of(c), section.of(defaults), c, problems);
     });
     for (MaterialConfig& m : c.materials) {
-        checkRanges(materialSection(), "materials." + m.name, m, c, problems);
+        // (a material's defaults are the default material's of that name, else the pellet's)
+        MaterialConfig fallback = defaults.materials.front();
+        if (const MaterialConfig* same = defaults.material(m.name)) fallback = *same;
+        checkRanges(materialSection(), "materials." + m.name, m, fallback, c, problems);
         checkMaterial(c, m, problems);
     }
     if (c.scenario == Scenario::kFree) {
