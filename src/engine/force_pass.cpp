@@ -336,7 +336,8 @@ void ForcePassThread::run() {
 
 void computeForces(const Model& model, const EngineOptions& options, bool storageInIdOrder,
                    double dt, double kick, Histories histories, State& s, ForcePassCache& cache) {
-    const ForcePlan plan = planOf(model, options, s, storageInIdOrder);
+    ForcePlan plan = planOf(model, options, s, storageInIdOrder);
+    plan.keepHistories = histories == Histories::kKeep;
     const int n = s.particles.size(), nPairs = s.pairs.size();
     ForcePassInputs in{model,
                        s,
@@ -353,23 +354,12 @@ void computeForces(const Model& model, const EngineOptions& options, bool storag
     // clears what a team left.
     const int slots = omp_get_max_threads();
     prepare(in, slots);
-    // A pass that keeps the histories works on them as any pass does and puts them back before
-    // the bond events (which set a broken bond's δ_max), so that both evaluate the same forces.
-    std::vector<ContactHistory> keptPairs, keptWalls;
-    if (histories == Histories::kKeep) {
-        keptPairs = s.pairs.history;
-        keptWalls = s.wallContacts.history;
-    }
     if (plan.team()) {
 #pragma omp parallel num_threads(plan.threads)
         ForcePassThread(in, omp_get_thread_num(), omp_get_num_threads()).run();
     } else {
         // (directly: an `omp parallel if (false)` still has libgomp build a one-thread team)
         ForcePassThread(in, 0, 1).run();
-    }
-    if (histories == Histories::kKeep) {
-        s.pairs.history = std::move(keptPairs);
-        s.wallContacts.history = std::move(keptWalls);
     }
     if (plan.exchangesCrossingPairs())
         for (const ForcePassCache::CrossingPairs& crossing : cache.crossingPerThread)

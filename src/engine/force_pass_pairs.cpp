@@ -209,6 +209,9 @@ bool ForcePassThread::blockMayCross(int c1) {
 /// pair order where it would have called the scalar contact.
 template <bool kCrossing>
 void ForcePassThread::pairBlock(int c0, int c1) {
+    const KeptHistories kept(mPlan.keepHistories, mPairs.history, c1 - c0, [&](int q) {
+        return kCrossing && mPairs.second[c0 + q] >= mCrossingFrom ? -1 : c0 + q;
+    });
     RowSums row;  // the scatter's sums for the row's particle
     PairBlock* block = nullptr;
     if (mPlan.pairKernels) {
@@ -419,6 +422,9 @@ void ForcePassThread::listCrossingPairs() {
 void ForcePassThread::evaluateCrossingBlock(int q0, int q1) {
     ForcePassCache::CrossingPairs& mine = mCache.crossingPerThread[mT];
     const PairList& pl = mPairs;
+    const int* crossing = mine.pairs.data() + q0;
+    const KeptHistories kept(mPlan.keepHistories, mPairs.history, q1 - q0,
+                             [crossing](int q) { return crossing[q]; });
     PairBlock* block = nullptr;
     if (mPlan.pairKernels) {
         block = &mCache.pairBlocksPerThread[mT];

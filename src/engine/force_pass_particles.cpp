@@ -43,6 +43,8 @@ void ForcePassThread::finishParticles(int i0, int i1) {
     const PairList& pl = mPairs;
     const WallContactList& wc = mState.wallContacts;
     const int k0 = wc.start[i0];
+    const KeptHistories kept(mPlan.keepHistories, mState.wallContacts.history, wc.start[i1] - k0,
+                             [k0](int q) { return k0 + q; });
     WallKernelOutput* walls = nullptr;
     int nextWallTouch = 0;
     if (mPlan.pairKernels) {

@@ -29,6 +29,10 @@ struct ForcePlan {
     bool scatter = false;
     bool pairKernels = false;    ///< the vector kernels evaluate the contacts (pairKernelsApply)
     bool motionKernels = false;  ///< the half-kick through its vector kernel
+    /// The contact histories keep their bits (Histories::kKeep): each block's are copied before
+    /// it is evaluated and put back once its results are taken, so the pass evaluates the forces
+    /// any pass would, holding one block's copy at a time.
+    bool keepHistories = false;
     bool team() const { return threads > 1; }
     /// A team's scatter: a pair whose partner lies in a later thread's segment is evaluated by
     /// that thread and handed over (the crossing pairs).
@@ -87,6 +91,35 @@ struct RowSums {
     p.torque.col(j) += torqueAxis;
     ++coordination[j];
 }
+
+/// While it lives, where `keep`, a copy of the histories of entries at(0 … count − 1) (those
+/// with at(q) < 0 left out: a team's crossing pairs, which another thread keeps), put back when it
+/// goes: one block of a pass that keeps the histories.
+class KeptHistories {
+  public:
+    template <class At>
+    KeptHistories(bool keep, std::vector<ContactHistory>& histories, int count, At at)
+        : mHistories(keep ? &histories : nullptr) {
+        if (!mHistories) return;
+        for (int q = 0; q < count; ++q) {
+            const int k = at(q);
+            if (k < 0) continue;
+            mIndex.push_back(k);
+            mCopy.push_back(histories[k]);
+        }
+    }
+    ~KeptHistories() {
+        if (!mHistories) return;
+        for (size_t q = 0; q < mIndex.size(); ++q) (*mHistories)[mIndex[q]] = mCopy[q];
+    }
+    KeptHistories(const KeptHistories&) = delete;
+    KeptHistories& operator=(const KeptHistories&) = delete;
+
+  private:
+    std::vector<ContactHistory>* mHistories;
+    std::vector<ContactHistory> mCopy;
+    std::vector<int> mIndex;
+};
 
 /// Thread t's share of a pass. run() does it all: its crossing pairs (a team's scatter), its pair
 /// blocks, its particles' finishing, and its contributions to the pass's minimum and maximum.

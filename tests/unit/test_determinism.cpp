@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
 
 #include "core/rng.h"
 #include "scenario/die.h"
@@ -535,4 +536,78 @@ TEST(Determinism, TheWallContactListChangesNothingAsThePunchMoves) {
         << "the moving punch should trigger rebuilds of its own";
     EXPECT_LT(verlet.wallEntries, verlet.wallPairs / 2)
         << "most particle–wall pairs are out of reach";
+}
+
+namespace {
+
+/// Every touching contact's history, keyed by what it joins (ids; a wall as −1 − its index),
+/// as the history's bytes: positions in the lists do not matter, the bits do.
+std::map<std::pair<ParticleId, ParticleId>, std::vector<double>> historiesById(const State& s) {
+    std::map<std::pair<ParticleId, ParticleId>, std::vector<double>> out;
+    const auto bytes = [](const ContactHistory& h) {
+        return std::vector<double>{h.tangential.x(), h.tangential.y(), h.tangential.z(),
+                                   h.maxOverlap};
+    };
+    // Rows by the ids they were built with: a reordering leaves the storage indices stale.
+    const PairList& pl = s.pairs;
+    for (int row = 0; row + 1 < static_cast<int>(pl.rowStart.size()); ++row)
+        for (int k = pl.rowStart[row]; k < pl.rowStart[row + 1]; ++k)
+            if (!pl.history[k].isZero())
+                out[{pl.rowOwnerId[row], pl.secondId[k]}] = bytes(pl.history[k]);
+    const std::vector<ParticleId>& id = s.particles.id;
+    const WallContactList& wc = s.wallContacts;
+    for (int i = 0; i + 1 < static_cast<int>(wc.start.size()); ++i)
+        for (int k = wc.start[i]; k < wc.start[i + 1]; ++k)
+            if (!wc.history[k].isZero()) out[{id[i], -1 - wc.wall[k]}] = bytes(wc.history[k]);
+    return out;
+}
+
+/// Pours, then (re)initializes the simulation at the poured state, on `threads` threads, with
+/// the storage shuffled first where `shuffled`; expects every history to keep its bits.
+void expectInitializeKeepsHistories(int threads, bool shuffled) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    DieSimulation sim(smallPour(5), teamOptions());
+    sim.startFill();
+    const Model model = sim.model();
+    for (int k = 0; k < kSteps; ++k) step(model, sim.state(), sim.workspace());
+    if (shuffled) {
+        std::vector<int> order(sim.state().particles.size());
+        for (size_t i = 0; i < order.size(); ++i)
+            order[i] = static_cast<int>((i * 389) % order.size());
+        reorderParticles(sim.state(), sim.workspace(), order);
+    }
+    const auto before = historiesById(sim.state());
+    initialize(model, sim.state(), sim.workspace());
+    const auto after = historiesById(sim.state());
+    omp_set_num_threads(saved);
+    int walls = 0, sliding = 0;
+    for (const auto& [joins, h] : before) {
+        walls += joins.second < 0;
+        sliding += h[0] != 0.0 || h[1] != 0.0 || h[2] != 0.0;
+    }
+    EXPECT_GT(before.size(), 300u) << "the pour should hold many touching contacts";
+    EXPECT_GT(walls, 20) << "and many touching a wall";
+    EXPECT_GT(sliding, 300) << "with tangential springs for the friction update to turn";
+    ASSERT_EQ(before.size(), after.size());
+    int changed = 0;
+    for (const auto& [joins, h] : before) {
+        const auto it = after.find(joins);
+        ASSERT_NE(it, after.end())
+            << "a contact lost its history: " << joins.first << "–" << joins.second;
+        changed += !bitwiseEqual(h, it->second);
+    }
+    EXPECT_EQ(changed, 0) << "contacts whose history initialize() changed (threads " << threads
+                          << (shuffled ? ", shuffled storage)" : ", storage in id order)");
+}
+
+}  // namespace
+
+// initialize() evaluates the forces at a state without stepping it (docs/engine.md): with Δt = 0
+// the friction update still turns ξ into the tangent plane and caps it, so each block's histories
+// are put back after it is evaluated — on one thread and on a team (whose crossing pairs another
+// thread keeps), with storage in id order and shuffled.
+TEST(Determinism, InitializeKeepsEveryContactHistory) {
+    for (int threads : {1, 2})
+        for (bool shuffled : {false, true}) expectInitializeKeepsHistories(threads, shuffled);
 }
