@@ -176,7 +176,7 @@ long peakRssKb() {
 }
 
 /// run: die cylinder, fixed lower punch at z = 0, upper punch from the bed top down by `travel`
-/// along MODEL.md §5's half cosine over the whole run (rest to rest); fixed Δt.
+/// along docs/model.md §5's half cosine over the whole run (rest to rest); fixed Δt.
 int runBed(const std::string& path, const std::string& lawName, long steps, double dt,
            double travel, int threads) {
     omp_set_num_threads(threads);

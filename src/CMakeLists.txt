@@ -48,7 +48,7 @@ if(TABLETSIM_WITH_IO)
   find_package(tomlplusplus REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
-  # OpenVDB 10 ships only a Find module (../shared/PLATFORM.md).
+  # OpenVDB 10 ships only a Find module, in its own folder.
   list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
   find_package(OpenVDB REQUIRED)
 

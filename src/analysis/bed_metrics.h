@@ -7,7 +7,7 @@
 
 namespace tabletsim {
 
-/// Bed geometry measures (definitions in docs/model.md "Die fill").
+/// Bed geometry measures (definitions in docs/model.md §5).
 struct BedMetrics {
     double fillHeight = 0.0;       ///< top of the highest particle above the lower punch [m]
     double packingFraction = 0.0;  ///< sphere volume / (die area × fill height) [-]

@@ -83,8 +83,8 @@ struct CompactionRecord {
     double dieRadius = 0.0;      ///< [m]
 };
 
-/// What a pharmaceutical scientist reads off a cycle and its tablet (docs/model.md, "Compaction
-/// analysis"; the summary.json keys in docs/outputs.md).
+/// What a pharmaceutical scientist reads off a cycle and its tablet (docs/model.md §9; the
+/// summary.json keys in docs/outputs.md).
 struct CompactionAnalysis {
     double relativeDensityMax = 0.0;  ///< [-]
     HeckelResult heckel;              ///< on the loading branch, pressure press-equivalent

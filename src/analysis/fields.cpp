@@ -1,5 +1,5 @@
 // analysis/fields.cpp — Gaussian coarse-graining of bonds and spheres onto a voxel grid, and the
-// axisymmetric (r, h) maps (MODEL.md §8).
+// axisymmetric (r, h) maps (docs/model.md §8).
 #include "analysis/fields.h"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // analysis/fields.h — coarse-grained bond-strength and solid-fraction fields on a voxel grid, and
-// their axisymmetric (r, h) maps (MODEL.md §8).
+// their axisymmetric (r, h) maps (docs/model.md §8).
 #pragma once
 
 #include <string>
@@ -23,7 +23,7 @@ struct VoxelGrid {
     double voxelVolume() const { return voxelSize * voxelSize * voxelSize; }
 };
 
-/// The four fields of MODEL.md §8 on one grid, each value the field at the voxel centre.
+/// The four fields of docs/model.md §8 on one grid, each value the field at the voxel centre.
 struct BondFields {
     VoxelGrid grid;
     double kernelWidth = 0.0;                 ///< full width at half maximum of the Gaussian W [m]

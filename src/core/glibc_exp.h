@@ -1,7 +1,7 @@
 // core/glibc_exp.h — glibc's exp (x86-64 glibc 2.28 on, the variant it runs on processors with
 // FMA and AVX2) written out so that vector lanes can run it: the same IEEE operations on the same
 // constants, so the same bits as std::exp where libm chose that variant. The kernels check that
-// against std::exp before they use it (vectorExpMatchesLibm in engine/pair_kernels.h).
+// against std::exp before they use it (vectorExpMatchesLibm in engine/kernels/kernels.h).
 #pragma once
 
 #include <array>

@@ -9,7 +9,7 @@
 
 namespace tabletsim {
 
-/// Where the run must stop, and how far it may go (docs/model.md "Divergence guards").
+/// Where the run must stop, and how far it may go (docs/model.md §10).
 struct GuardLimits {
     double maxOverlapFraction = 1.0;  ///< overlap / smaller radius above which a pair diverged [-]
     double energyJump = 1e4;          ///< kinetic energy growth between two checks [-]

@@ -70,7 +70,7 @@ std::string writeSeriesTable(const std::string& dir, const RunConfig& base,
        << "|---|---|---|---|---|---|---|---|---|---|\n";
     std::vector<double> thicknesses = base.series.thicknesses;
     std::sort(thicknesses.rbegin(), thicknesses.rend());
-    std::ostringstream analysis;  // compaction analysis per thickness (docs/model.md)
+    std::ostringstream analysis;  // compaction analysis per thickness (docs/model.md §9)
     analysis << "\n| thickness mm | Heckel P_y MPa | plasticity |\n|---|---|---|\n";
     for (double h : thicknesses) {
         std::vector<double> force, bonds, strength, rel, yield, plasticity;

@@ -366,7 +366,7 @@ const std::vector<Key<TimeConfig>> kTimeKeys{
      field<TimeConfig, &TimeConfig::rule, &TimeStepRule::growthLimit>},
     {"max_overlap_fraction", "", kPositive,
      "divergence guard: a pair overlapping by more than this fraction of the smaller radius "
-     "stops the run (exit 4; docs/model.md)",
+     "stops the run (exit 4; docs/model.md §10)",
      "overlap / smaller radius that stops a run as diverged (the paper's 3.17 mm tablet "
      "reaches 0.6)",
      field<TimeConfig, &TimeConfig::maxOverlapFraction>},

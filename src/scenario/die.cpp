@@ -228,7 +228,7 @@ FillReport DieSimulation::fill(const std::vector<FrameSink*>& sinks, const Progr
 
     if (pc.fillMode == FillMode::kVolume) {
         // The feed shoe: remove every particle that reaches above the die table, then let the rest
-        // settle again [choice, docs/model.md].
+        // settle again [choice, docs/model.md §5].
         std::vector<int> kept;
         for (int i = 0; i < mState.particles.size(); ++i)
             if (mState.particles.position(2, i) + mState.particles.radius[i] <= tableZ())
@@ -316,7 +316,7 @@ SeriesRow DieSimulation::row() const {
     r.dt = mState.dt;
     const EnergySummary e = kineticEnergy(mState, mWs);
     r.kineticEnergy = e.translational + e.rotational;
-    // Overlap-corrected (lenses and wall caps removed), so it stays below 1 (docs/model.md).
+    // Overlap-corrected (lenses and wall caps removed), so it stays below 1 (docs/model.md §9).
     const double R = dieRadius();
     if (walls[kUpperPunch].enabled && r.upperPunchZ > 0.0)
         r.relativeDensity =

@@ -114,8 +114,8 @@ class DieSimulation {
     /// table.
     FillReport fill(const std::vector<FrameSink*>& sinks, const ProgressFn& progress = {});
 
-    /// The compaction cycle (MODEL.md §5): the upper punch starts at the die table (just above a
-    /// bed that stands higher), moves sinusoidally to h_min at T_c and back; bonds form from its
+    /// The compaction cycle (docs/model.md §5): the upper punch starts at the die table (just above
+    /// a bed that stands higher), moves sinusoidally to h_min at T_c and back; bonds form from its
     /// start.
     CompressionReport compress(const std::vector<FrameSink*>& sinks, const SeriesFn& onRow = {},
                                const ProgressFn& progress = {});

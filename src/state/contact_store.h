@@ -11,8 +11,8 @@ namespace tabletsim {
 
 /// What a contact remembers between steps. Zero when the bodies do not touch.
 struct ContactHistory {
-    Vec3 tangential = Vec3::Zero();  ///< elastic tangential displacement ξ [m] (MODEL.md §3)
-    double maxOverlap = 0.0;         ///< δ_max of plastic unloading [m] (MODEL.md §2)
+    Vec3 tangential = Vec3::Zero();  ///< elastic tangential displacement ξ [m] (docs/model.md §3)
+    double maxOverlap = 0.0;         ///< δ_max of plastic unloading [m] (docs/model.md §2)
 
     /// True for the history of a contact that is not touching (nothing to remember).
     bool isZero() const { return maxOverlap == 0.0 && tangential.isZero(); }

@@ -10,7 +10,7 @@
 
 namespace tabletsim {
 
-/// Prescribed motion of a plane along its normal axis (MODEL.md §5).
+/// Prescribed motion of a plane along its normal axis (docs/model.md §5).
 struct WallMotion {
     enum class Kind { kFixed, kSinusoid } kind = Kind::kFixed;
     double start = 0.0;       ///< position at t0 [m] (height of the plane along z for punches)

@@ -138,11 +138,11 @@ TEST(Compaction, DISABLED_GoldenSpreadStudy) {
     }
 }
 
-// MODEL.md §6: forces, bond counts and the tablet's strength converge as C_c is lowered. One fill,
-// compressed with C_c = 0.05 and 0.025 (half and a quarter of the plastic default): every golden
-// quantity must agree within the golden tolerance, i.e. 3 sd of what round-off alone does to this
-// chaotic cycle. At the default C_c = 0.10 this fast case (5 × the paper's punch speed) is not
-// converged in one quantity: 11 % fewer bonds survive the unloading (docs/model.md).
+// docs/model.md §6: forces, bond counts and the tablet's strength converge as C_c is lowered. One
+// fill, compressed with C_c = 0.05 and 0.025 (half and a quarter of the plastic default): every
+// golden quantity must agree within the golden tolerance, i.e. 3 sd of what round-off alone does to
+// this chaotic cycle. At the default C_c = 0.10 this fast case (5 × the paper's punch speed) is not
+// converged in one quantity: 11 % fewer bonds survive the unloading (docs/model.md §6).
 TEST(Compaction, ResultsConvergeAsTheStiffnessFactorIsLowered) {
     DieSimulation filled(smallCase());
     filled.fill({});
@@ -164,8 +164,8 @@ TEST(Compaction, ResultsConvergeAsTheStiffnessFactorIsLowered) {
                 << quarter[q].values[e] << " (rtol " << half[q].rtol << ")";
 }
 
-// docs/model.md, Compaction cycle: after h_min the cycle ends once the upper punch has touched
-// nothing and the bed has been at rest (the fill's criterion, fill.ke_threshold) for
+// docs/model.md §5, the compaction cycle: after h_min the cycle ends once the upper punch has
+// touched nothing and the bed has been at rest (the fill's criterion, fill.ke_threshold) for
 // compression.stop_after_release, and that tablet is the one the whole up-stroke to 2·T_c leaves:
 // the same bonds, the same strength S_t. A bed that never counts as at rest (threshold 1e-300 J)
 // runs the whole stroke. (This fast case rests ~0.013 s after the release, so the default 0.02 s

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <vector>
 
 #include "engine/engine.h"
 
@@ -80,6 +81,21 @@ inline Collision collide(const Model& modelIn, double v0, bool withWall, double 
     out.restitution = vAfter / v0;
     out.energyRatio = kineticEnergy(s, ws).translational / ke0;
     return out;
+}
+
+/// The particles of a kernel test's batch (packed x, v, ω by particle) as the scalar path reads
+/// them: the pellet density, material 0, the batch's own masses.
+inline ParticleStore batchParticles(const std::vector<double>& x, const std::vector<double>& v,
+                                    const std::vector<double>& w, const std::vector<double>& radius,
+                                    const std::vector<double>& mass) {
+    ParticleStore p;
+    for (int k = 0; k < static_cast<int>(radius.size()); ++k) {
+        p.add(k, Vec3(&x[3 * k]), radius[k], kPelletDensity, 0);
+        p.velocity.col(k) = Vec3(&v[3 * k]);
+        p.angularVelocity.col(k) = Vec3(&w[3 * k]);
+        p.mass[k] = mass[k];
+    }
+    return p;
 }
 
 }  // namespace tabletsim::testing

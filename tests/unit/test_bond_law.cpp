@@ -1,5 +1,5 @@
-// tests/unit/test_bond_law.cpp — the bond model of MODEL.md §4 against its formulas, and a pair
-// pressed then pulled apart through the engine.
+// tests/unit/test_bond_law.cpp — the bond model of docs/model.md §4 against its formulas, and a
+// pair pressed then pulled apart through the engine.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -210,8 +210,8 @@ TEST(BondLaw, PairPressedThenPulledFormsReformsAndBreaksWhereExpected) {
     EXPECT_NEAR(pushApart, kLaw.force(overlap), 1e-9 * kLaw.force(overlap) + 1e-15);
 }
 
-// MODEL.md §6: a bonded pair's stiffness limits the time step, C_c·√(m_eff/k_eff) with k_eff the
-// bond law's, at every step from its forming distance through its rest distance into tension,
+// docs/model.md §6: a bonded pair's stiffness limits the time step, C_c·√(m_eff/k_eff) with k_eff
+// the bond law's, at every step from its forming distance through its rest distance into tension,
 // bit for bit as the rule's formula gives it (the bonded kernel takes this limit over its
 // entries).
 TEST(BondLaw, ABondedPairLimitsTheTimeStepByItsOwnStiffness) {

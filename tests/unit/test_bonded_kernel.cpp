@@ -67,14 +67,7 @@ struct Batch {
     }
     /// The batch's particles as the scalar path reads them.
     ParticleStore particles() const {
-        ParticleStore p;
-        for (int k = 0; k < static_cast<int>(radius.size()); ++k) {
-            p.add(k, Vec3(&x[3 * k]), radius[k], 1530.0, 0);
-            p.velocity.col(k) = Vec3(&v[3 * k]);
-            p.angularVelocity.col(k) = Vec3(&w[3 * k]);
-            p.mass[k] = mass[k];
-        }
-        return p;
+        return tabletsim::testing::batchParticles(x, v, w, radius, mass);
     }
 };
 

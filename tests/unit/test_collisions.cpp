@@ -21,9 +21,9 @@ ContactLaw linear(double B) {
 }
 }  // namespace
 
-// MODEL.md §2: a collision returns the fraction B of the work done on it, so e = √B whatever k, a,
-// A. Checked for B ∈ {0.1, 0.25, 0.5, 0.81}, both unloading variants, Eq. 1 at pellet scale and a
-// linear law, particle–particle and particle–wall, speeds 0.01–1 m/s, default time-step rule.
+// docs/model.md §2: a collision returns the fraction B of the work done on it, so e = √B whatever
+// k, a, A. Checked for B ∈ {0.1, 0.25, 0.5, 0.81}, both unloading variants, Eq. 1 at pellet scale
+// and a linear law, particle–particle and particle–wall, speeds 0.01–1 m/s, default time-step rule.
 TEST(Restitution, EqualsSqrtBWithin1e3) {
     for (Unloading u : {Unloading::kPaper, Unloading::kPlastic})
         for (double B : {0.1, 0.25, 0.5, 0.81})
@@ -65,8 +65,8 @@ TEST(Restitution, LinearPeakOverlapIsClosedForm) {
         }
 }
 
-// MODEL.md §6: results converge as C_c is lowered. The error of one impact depends on where the
-// steps fall at first touch, so each level takes the worst of 8 phases (initial gaps): that
+// docs/model.md §6: results converge as C_c is lowered. The error of one impact depends on where
+// the steps fall at first touch, so each level takes the worst of 8 phases (initial gaps): that
 // envelope shrinks at every halving of C_c (by ~C_c²) until it is below 5e-5, and the peak overlap
 // converges alike.
 TEST(Restitution, ConvergesAsStiffnessFactorIsLowered) {

@@ -313,7 +313,7 @@ TEST(Neighbors, ADueResortIsSkippedWhereStorageIsAlreadyLocal) {
     EXPECT_GT(s.pairs.size(), 1000);
 }
 
-// The neighbour kernel (engine/neighbor_kernel_body.inc) against the scalar test it replaced,
+// The neighbour kernel (engine/kernels/near_candidates.inc) against the scalar test,
 // in every variant this processor runs: runs of every length around the vector width (the last
 // one ending at the copies' end, where only the padding follows), ids above and below the
 // query's, and candidates on the edge of the range, an ulp inside and outside, where summing the

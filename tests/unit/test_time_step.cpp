@@ -1,4 +1,4 @@
-// tests/unit/test_time_step.cpp — the adaptive step rule's pieces (MODEL.md §6): the running
+// tests/unit/test_time_step.cpp — the adaptive step rule's pieces (docs/model.md §6): the running
 // minimum of m_eff/k_eff the engine keeps over a step's contacts.
 #include <gtest/gtest.h>
 
