@@ -17,9 +17,10 @@ option(TABLETSIM_WITH_IO "Build io/, the CLI and output tests (VTK, HDF5, toml++
 option(TABLETSIM_BUILD_TESTS "Build the test suite" ON)
 option(TABLETSIM_BUILD_BENCH "Build benchmarks in bench/" ON)
 option(TABLETSIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(TABLETSIM_WITH_MPI "Share series and calibrations among MPI ranks (when MPI is found)" ON)
 
 # No fused multiply-adds anywhere: every add and multiply rounds on its own, so results are the
-# same bits whatever the target's instruction set (core/exp.h, engine/*_kernel_body.inc).
+# same bits whatever the target's instruction set (core/exp.h, engine/kernels/).
 add_compile_options(-ffp-contract=off)
 
 set(TABLETSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -30,6 +31,9 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+if(TABLETSIM_WITH_IO AND TABLETSIM_WITH_MPI)
+  find_package(MPI COMPONENTS C)  # optional: without it, studies run on one machine's cores
+endif()
 
 add_subdirectory(src)
 if(TABLETSIM_BUILD_TESTS)

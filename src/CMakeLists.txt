@@ -74,8 +74,15 @@ if(TABLETSIM_WITH_IO)
   target_compile_options(tabletsim_io PRIVATE ${TABLETSIM_WARNINGS})
 
   add_executable(tabletsim app/main.cpp app/commands.cpp app/run_command.cpp app/die_run.cpp
-    app/series_command.cpp app/calibrate_command.cpp app/progress_line.cpp app/stop_signal.cpp)
+    app/series_command.cpp app/calibrate_command.cpp app/progress_line.cpp app/stop_signal.cpp
+    app/ranks.cpp)
   target_link_libraries(tabletsim PRIVATE tabletsim_io CLI11::CLI11)
+  # MPI, when found: `mpirun -n P tabletsim series|calibrate` shares a study's tablets among ranks.
+  if(TABLETSIM_WITH_MPI AND MPI_C_FOUND)
+    target_link_libraries(tabletsim PRIVATE MPI::MPI_C)
+    # (the C interface only: no deprecated C++ bindings to link)
+    target_compile_definitions(tabletsim PRIVATE TABLETSIM_WITH_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  endif()
   # `tabletsim report` runs the repository's viz/report.py.
   target_compile_definitions(tabletsim PRIVATE TABLETSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(tabletsim PRIVATE ${TABLETSIM_WARNINGS})

@@ -85,6 +85,16 @@ if(TARGET tabletsim)
     "$<TARGET_FILE:tabletsim> series ${CONFIGS}/tiny_series.toml --out ${CLI_OUT}/tiny_series --overwrite --quiet && grep -q '^| 1.90 | [0-9.]* ± ' ${CLI_OUT}/tiny_series/series_table.md && grep -q '^| 2.10 | [0-9.]* ± ' ${CLI_OUT}/tiny_series/series_table.md && test -f ${CLI_OUT}/tiny_series/seed2_h1.90mm/series.h5 && test -f ${CLI_OUT}/tiny_series/fill_seed1.h5 && test $(wc -l < ${CLI_OUT}/tiny_series/series_table.csv) -eq 3")
   set_tests_properties(cli.tiny_series PROPERTIES LABELS cli PROCESSORS 2)
 endif()
+# A series shared by MPI ranks: the one-process result byte for byte, also when stopped (SIGTERM
+# to mpirun, a rank killed) and resumed (docs/cluster.md).
+find_program(MPIRUN mpirun)
+if(TARGET tabletsim AND TABLETSIM_WITH_MPI AND MPI_C_FOUND AND MPIRUN)
+  foreach(mode ranks term kill calibrate)
+    add_test(NAME cli.series_mpi_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/series_mpi.sh
+      $<TARGET_FILE:tabletsim> ${CONFIGS}/resume_series.toml ${CLI_OUT}/series_mpi_${mode} ${mode})
+    set_tests_properties(cli.series_mpi_${mode} PROPERTIES LABELS cli PROCESSORS 2)
+  endforeach()
+endif()
 
 # Rendering and the ParaView plugin (viz/, paraview_states/): offscreen pvbatch under Xvfb, on one
 # small run made by the viz.run fixture. scripts/setup installs ParaView, Xvfb and ffmpeg.

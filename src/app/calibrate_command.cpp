@@ -2,13 +2,15 @@
 // force against thickness (calibration.json, calibration.csv).
 #include <omp.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 
 #include "app/commands.h"
 #include "app/progress_line.h"
+#include "app/ranks.h"
 #include "core/errors.h"
 #include "io/config.h"
 #include "io/run_directory.h"
@@ -39,7 +41,7 @@ std::vector<PressPoint> readPressTable(const std::string& path) {
 
 }  // namespace
 
-int calibrateCommand(const CalibrateOptions& o) {
+int calibrateCommand(const CalibrateOptions& o, const Ranks& ranks) {
     RunConfig c = loadConfig(o.configPath);
     const std::vector<PressPoint> measured = readPressTable(o.measuredPath);
     CalibrationGrid grid;
@@ -56,42 +58,48 @@ int calibrateCommand(const CalibrateOptions& o) {
     takeGrid("--a", o.gridA, grid.a);
     takeGrid("--share", o.gridShare, grid.expShare);
     const std::string dir = o.outDir.empty() ? "runs/" + c.name + "_calibration" : o.outDir;
-    prepareRunDirectory(dir, true);
-    ProgressLine progress(o.quiet);
-    State fill;
-    if (o.fromFill.empty()) {
-        DieSimulation sim(c);
-        sim.fill({}, std::ref(progress));
-        progress.done();
-        fill = sim.state();
-        writeStateFile(dir + "/fill_state.h5", fill, c.name);
-    } else {
-        fill = readStateFile(o.fromFill);
-    }
     if (o.jobs < 0)
         throw ConfigError("calibrate --jobs: " + std::to_string(o.jobs) +
                           " is negative; give the number of trials to run at once (0 = one per "
                           "core)");
-    const int parallel = o.jobs > 0 ? o.jobs : std::max(1, omp_get_num_procs());
-    std::ofstream csv(dir + "/calibration.csv");
+    if (o.threads < 1)
+        throw ConfigError("calibrate --threads: " + std::to_string(o.threads) +
+                          " is below 1; give the OpenMP threads per trial, e.g. --threads 1");
+    const auto start = std::chrono::steady_clock::now();
+    ProgressLine progress(o.quiet || ranks.rank() != 0);
+    ranks.onRankZero([&] {
+        prepareRunDirectory(dir, true);
+        if (!o.fromFill.empty()) return;
+        DieSimulation sim(c);
+        sim.fill({}, std::ref(progress));
+        progress.done();
+        writeStateFile(dir + "/fill_state.h5", sim.state(), c.name);
+    });
+    // Every rank reads the same file, so every trial starts from the same bits.
+    const State fill = readStateFile(o.fromFill.empty() ? dir + "/fill_state.h5" : o.fromFill);
+    const int parallel = o.jobs > 0 ? o.jobs : std::max(1, omp_get_num_procs() / o.threads);
+    auto say = [&](const CalibrationCandidate& cand) {
+        if (o.quiet) return;
+        std::fprintf(stderr,
+                     "a = %6.0f /m, share = %5.2f: k = %8.2f N/m, A = %.3e N, log-rms %.3f;",
+                     cand.a, cand.expShare, cand.law.k, cand.law.A, cand.logRms);
+        for (double f : cand.force) std::fprintf(stderr, " %.2f", f / 1e3);
+        std::fprintf(stderr, " kN (%.0f s)\n", cand.wallTime);
+    };
+    const CalibrationResult r =
+        calibrateContactLaw(c, fill, measured, grid, ranks.sharing(parallel, o.threads), say);
+    if (ranks.rank() != 0) return kExitOk;
+    std::ostringstream csv;
     csv << "a_per_m,exp_share,k_N_per_m,A_N,logrms";
     for (const PressPoint& p : measured) csv << ",F_" << 1e3 * p.thickness << "mm_kN";
     csv << ",wall_time_s\n";
-    auto report = [&](const CalibrationCandidate& cand) {
+    for (const CalibrationCandidate& cand : r.candidates) {
         csv << cand.a << "," << cand.expShare << "," << cand.law.k << "," << cand.law.A << ","
             << cand.logRms;
         for (double f : cand.force) csv << "," << f / 1e3;
         csv << "," << cand.wallTime << "\n";
-        csv.flush();
-        if (!o.quiet) {
-            std::fprintf(stderr,
-                         "a = %6.0f /m, share = %5.2f: k = %8.2f N/m, A = %.3e N, log-rms %.3f;",
-                         cand.a, cand.expShare, cand.law.k, cand.law.A, cand.logRms);
-            for (double f : cand.force) std::fprintf(stderr, " %.2f", f / 1e3);
-            std::fprintf(stderr, " kN (%.0f s)\n", cand.wallTime);
-        }
-    };
-    const CalibrationResult r = calibrateContactLaw(c, fill, measured, grid, parallel, report);
+    }
+    writeFileAtomically(dir + "/calibration.csv", csv.str());
     const CalibrationCandidate& best = r.candidates[r.best];
     nlohmann::json j = {{"measured_thickness_m", nlohmann::json::array()},
                         {"measured_force_N", nlohmann::json::array()},
@@ -101,6 +109,13 @@ int calibrateCommand(const CalibrateOptions& o) {
                         {"B", best.law.B},
                         {"log_rms", best.logRms},
                         {"simulated_force_N", best.force}};
+    std::vector<int> perRank(static_cast<std::size_t>(r.ranks), 0);
+    for (int rank : r.rankOf) ++perRank[static_cast<std::size_t>(rank)];
+    j["ranks"] = r.ranks;
+    j["tablets"] = r.candidates.size();
+    j["tablets_per_rank"] = perRank;
+    j["wall_time_s"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     for (const PressPoint& p : measured) {
         j["measured_thickness_m"].push_back(p.thickness);
         j["measured_force_N"].push_back(p.force);

@@ -7,6 +7,8 @@
 
 namespace tabletsim {
 
+class Ranks;
+
 struct RunOptions {
     std::string configPath;  ///< empty: the built-in default (the paper's tablet)
     std::string outDir;      ///< empty: runs/<name>/
@@ -15,6 +17,7 @@ struct RunOptions {
     int threads = -1;      ///< −1: from the config
     std::string fromFill;  ///< fill_state.h5 to start the compaction from (skips the fill)
     std::int64_t stopAfterStep = -1;  ///< tests: act as if SIGTERM arrived at this step
+    std::string resumeDir;            ///< series: continue the series in this directory
 };
 
 int runCommand(const RunOptions& options);
@@ -28,13 +31,15 @@ struct CalibrateOptions {
     std::string outDir;
     std::vector<double> gridA;      ///< exponential rates a to try [1/m]; empty: the default grid
     std::vector<double> gridShare;  ///< A·a/k shares to try [-]; empty: the default grid
-    int jobs = 0;                   ///< trials run at once; 0: one per core
+    int jobs = 0;     ///< trials run at once; 0: one per core (one per rank under MPI)
+    int threads = 1;  ///< OpenMP threads per trial
     bool quiet = false;
 };
-int calibrateCommand(const CalibrateOptions& options);
+int calibrateCommand(const CalibrateOptions& options, const Ranks& ranks);
 
-/// packings × thicknesses of the config's [series]; series_table.csv/md in the series directory.
-int seriesCommand(const RunOptions& options);
+/// packings × thicknesses of the config's [series], shared by the ranks; series_table.csv/md and
+/// series_summary.json in the series directory.
+int seriesCommand(const RunOptions& options, const Ranks& ranks);
 int checkCommand(const std::string& configPath);
 /// docs/config.md, made from the key tables (scenario/config_keys.h), on stdout.
 int configReferenceCommand();

@@ -2,8 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <functional>
+#include <memory>
 
 #include "app/commands.h"
+#include "app/ranks.h"
 #include "core/errors.h"
 #include "core/heap.h"
 
@@ -44,11 +46,20 @@ CLI::App* addResume(CLI::App& app, RunOptions& resume) {
 CLI::App* addSeries(CLI::App& app, RunOptions& ser) {
     CLI::App* cmd =
         app.add_subcommand("series", "packings × thicknesses, table like the paper's Table III");
-    cmd->add_option("config", ser.configPath, "TOML config with a [series] table")->required();
+    cmd->add_option("config", ser.configPath, "TOML config with a [series] table");
+    cmd->add_option("--resume", ser.resumeDir,
+                    "continue the series in DIR: finished tablets kept, the others run or "
+                    "continued from their checkpoints");
     cmd->add_option("--out", ser.outDir, "series directory (default: runs/<name>/)");
     cmd->add_flag("--overwrite", ser.overwrite,
                   "replace tabletsim's outputs in a non-empty directory");
+    cmd->add_option("--threads", ser.threads,
+                    "OpenMP threads per tablet (default 1; results do not depend on it)");
     cmd->add_flag("--quiet", ser.quiet, "no progress lines");
+    cmd->callback([cmd, &ser] {
+        if (ser.configPath.empty() && ser.resumeDir.empty())
+            throw CLI::ValidationError("series", "give a CONFIG, or --resume DIR to continue one");
+    });
     return cmd;
 }
 
@@ -67,33 +78,31 @@ CLI::App* addCalibrate(CLI::App& app, CalibrateOptions& cal) {
     cmd->add_option("--share", cal.gridShare,
                     "exponential shares A·a/k at first touch to try (default 0.3 3 30)")
         ->delimiter(',');
-    cmd->add_option("--jobs", cal.jobs, "trials run at once (default: one per core)");
+    cmd->add_option("--jobs", cal.jobs,
+                    "trials run at once (default: one per core; under mpirun one per rank)");
+    cmd->add_option("--threads", cal.threads, "OpenMP threads per trial (default 1)");
     cmd->add_flag("--quiet", cal.quiet, "no progress lines");
     return cmd;
 }
 
-/// Runs the command, mapping tabletsim's errors to exit codes (docs/cli.md).
-int exitCodeOf(const std::function<int()>& command) {
+/// Runs the command, mapping tabletsim's errors to exit codes (docs/cli.md); `report` false keeps
+/// the message back (MPI ranks other than 0, whose errors rank 0 prints).
+int exitCodeOf(const std::function<int()>& command, bool report) {
     try {
         return command();
-    } catch (const Diverged& e) {
-        std::fprintf(stderr, "\nerror: the run diverged: %s\n", e.what());
-        return kExitDiverged;
-    } catch (const Interrupted& e) {
-        std::fprintf(stderr, "\ninterrupted: %s\n", e.what());
-        return kExitInterrupted;
-    } catch (const ConfigError& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return kExitConfig;
-    } catch (const ModelError& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return kExitConfig;
-    } catch (const IoError& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return kExitIo;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "internal error: %s\n", e.what());
-        return kExitInternal;
+        const ExitCode code = exitCodeFor(e);
+        if (report) {
+            if (code == kExitDiverged)
+                std::fprintf(stderr, "\nerror: the run diverged: %s\n", e.what());
+            else if (code == kExitInterrupted)
+                std::fprintf(stderr, "\ninterrupted: %s\n", e.what());
+            else if (code == kExitInternal)
+                std::fprintf(stderr, "internal error: %s\n", e.what());
+            else
+                std::fprintf(stderr, "error: %s\n", e.what());
+        }
+        return code;
     }
 }
 
@@ -101,6 +110,13 @@ int exitCodeOf(const std::function<int()>& command) {
 
 int main(int argc, char** argv) {
     keepFreedBlocksInTheHeap();
+    std::unique_ptr<Ranks> ranks;
+    try {
+        ranks = std::make_unique<Ranks>(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return exitCodeFor(e);
+    }
     CLI::App app{"tabletsim — DEM simulation of pharmaceutical tablet compaction"};
     app.require_subcommand(1);
     RunOptions run, resume, ser;
@@ -126,14 +142,16 @@ int main(int argc, char** argv) {
         const int rc = app.exit(e);
         return rc == 0 ? kExitOk : kExitConfig;
     }
-    return exitCodeOf([&] {
-        if (*runCmd) return runCommand(run);
-        if (*resumeCmd) return resumeCommand(resume);
-        if (*reportCmd) return reportCommand(reportDir, measuredCurve);
-        if (*checkCmd) return checkCommand(checkPath);
-        if (*referenceCmd) return configReferenceCommand();
-        if (*calCmd) return calibrateCommand(cal);
-        if (*serCmd) return seriesCommand(ser);
-        return static_cast<int>(kExitInternal);
-    });
+    return exitCodeOf(
+        [&] {
+            if (*runCmd) return runCommand(run);
+            if (*resumeCmd) return resumeCommand(resume);
+            if (*reportCmd) return reportCommand(reportDir, measuredCurve);
+            if (*checkCmd) return checkCommand(checkPath);
+            if (*referenceCmd) return configReferenceCommand();
+            if (*calCmd) return calibrateCommand(cal, *ranks);
+            if (*serCmd) return seriesCommand(ser, *ranks);
+            return static_cast<int>(kExitInternal);
+        },
+        ranks->rank() == 0);
 }

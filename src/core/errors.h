@@ -57,4 +57,31 @@ enum ExitCode : int {
     kExitInterrupted = 5,
 };
 
+/// The exit code of an exception: the one place that maps error types to codes.
+inline ExitCode exitCodeFor(const std::exception& e) {
+    if (dynamic_cast<const Diverged*>(&e)) return kExitDiverged;
+    if (dynamic_cast<const Interrupted*>(&e)) return kExitInterrupted;
+    if (dynamic_cast<const ConfigError*>(&e) || dynamic_cast<const ModelError*>(&e))
+        return kExitConfig;
+    if (dynamic_cast<const IoError*>(&e)) return kExitIo;
+    return kExitInternal;
+}
+
+/// Throws an error of the type that exitCodeFor maps to `code` (an error passed between processes
+/// as its code and message).
+[[noreturn]] inline void throwWithExitCode(int code, const std::string& message) {
+    switch (code) {
+        case kExitDiverged:
+            throw Diverged(message);
+        case kExitInterrupted:
+            throw Interrupted(message);
+        case kExitConfig:
+            throw ConfigError(message);
+        case kExitIo:
+            throw IoError(message);
+        default:
+            throw std::runtime_error(message);
+    }
+}
+
 }  // namespace tabletsim

@@ -462,7 +462,7 @@ std::string resolvedConfigToml(const RunConfig& config, const ResolvedValues& r)
            configToml(c);
 }
 
-std::string configToml(const RunConfig& config) {
+std::string configToml(const RunConfig& config, bool withSeries) {
     RunConfig c = config;  // (the tables' fields give mutable access)
     std::ostringstream o;
     writeKeys(o, topLevelSection(), c);
@@ -477,7 +477,8 @@ std::string configToml(const RunConfig& config) {
     forEachSection([&](const auto& section) {
         const std::string name = section.name;
         // (a series' table describes a study, not a run; free-scenario keys only where they run)
-        if (name.empty() || name == "series" || (name == "free" && c.scenario != Scenario::kFree))
+        if (name.empty() || (name == "series" && !withSeries) ||
+            (name == "free" && c.scenario != Scenario::kFree))
             return;
         o << "\n[" << name << "]\n";
         writeKeys(o, section, section.of(c));

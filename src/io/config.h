@@ -35,7 +35,8 @@ struct ResolvedValues {
 std::string resolvedConfigToml(const RunConfig& config, const ResolvedValues& resolved);
 
 /// TOML text of every key of the config as it is (automatic values as 0), in the order of
-/// docs/config.md: two configs that run the same give the same text.
-std::string configToml(const RunConfig& config);
+/// docs/config.md: two configs that run the same give the same text. `withSeries` adds the
+/// [series] table, which describes a study rather than one run.
+std::string configToml(const RunConfig& config, bool withSeries = false);
 
 }  // namespace tabletsim

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "core/errors.h"
 
@@ -25,6 +26,16 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
     fs::rename(tmp, path, ec);
     if (ec)
         throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
+}
+
+std::string readTextFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw IoError(path +
+                      ": cannot open it for reading; check that it exists and its permissions");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) throw IoError(path + ": read failed");
+    return text;
 }
 
 void prepareRunDirectory(const std::string& dir, bool overwrite) {

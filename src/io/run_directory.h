@@ -10,6 +10,9 @@ namespace tabletsim {
 /// file that looks complete. Throws IoError.
 void writeFileAtomically(const std::string& path, const std::string& text);
 
+/// The whole of a text file (IoError when it cannot be read).
+std::string readTextFile(const std::string& path);
+
 /// Creates the run directory. A non-empty directory is refused (IoError naming it and the fix)
 /// unless overwrite is set, in which case only tabletsim's own outputs in it are replaced.
 void prepareRunDirectory(const std::string& dir, bool overwrite);

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <mutex>
+#include <string>
 
 #include "scenario/die.h"
 #include "scenario/parallel_runner.h"
@@ -73,27 +75,54 @@ CalibrationCandidate tryLaw(const RunConfig& base, const State& fill,
     return cand;
 }
 
+/// A candidate as bytes and back (every double bit for bit), to cross from the rank that tried it.
+std::string encode(const CalibrationCandidate& c) {
+    std::vector<double> v{c.a,     c.expShare, c.scale,  c.law.k,   c.law.a,
+                          c.law.A, c.law.B,    c.logRms, c.wallTime};
+    v.insert(v.end(), c.force.begin(), c.force.end());
+    return {reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double)};
+}
+
+CalibrationCandidate decode(const std::string& bytes) {
+    std::vector<double> v(bytes.size() / sizeof(double));
+    std::memcpy(v.data(), bytes.data(), v.size() * sizeof(double));
+    CalibrationCandidate c;
+    c.a = v[0];
+    c.expShare = v[1];
+    c.scale = v[2];
+    c.law = ContactLaw{v[3], v[4], v[5], v[6]};
+    c.logRms = v[7];
+    c.wallTime = v[8];
+    c.force.assign(v.begin() + 9, v.end());
+    return c;
+}
+
 }  // namespace
 
 CalibrationResult calibrateContactLaw(
     const RunConfig& base, const State& fill, const std::vector<PressPoint>& measured,
-    const CalibrationGrid& grid, int parallel,
-    const std::function<void(const CalibrationCandidate&)>& onDone) {
+    const CalibrationGrid& grid, const JobSharing& share,
+    const std::function<void(const CalibrationCandidate&)>& onTried) {
     struct Job {
         double a, share;
     };
     std::vector<Job> jobs;
     for (double a : grid.a)
         for (double s : grid.expShare) jobs.push_back({a, s});
-    CalibrationResult result;
-    result.candidates.resize(jobs.size());
-    std::mutex lock;  // (for onDone)
-    runInParallel(jobs.size(), parallel, [&](std::size_t j) {
-        result.candidates[j] =
+    std::mutex lock;  // (for onTried)
+    const JobResults done = share(jobs.size(), [&](std::size_t j) {
+        const CalibrationCandidate cand =
             tryLaw(base, fill, measured, jobs[j].a, jobs[j].share, grid.baseStiffness);
-        std::lock_guard<std::mutex> guard(lock);
-        if (onDone) onDone(result.candidates[j]);
+        if (onTried) {
+            std::lock_guard<std::mutex> guard(lock);
+            onTried(cand);
+        }
+        return encode(cand);
     });
+    CalibrationResult result;
+    result.ranks = done.ranks;
+    result.rankOf = done.rank;
+    for (const std::string& bytes : done.output) result.candidates.push_back(decode(bytes));
     for (size_t j = 0; j < result.candidates.size(); ++j)
         if (result.best < 0 || result.candidates[j].logRms < result.candidates[result.best].logRms)
             result.best = static_cast<int>(j);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/engine.h"
+#include "scenario/parallel_runner.h"
 #include "scenario/run_config.h"
 
 namespace tabletsim {
@@ -29,8 +30,10 @@ struct CalibrationCandidate {
 };
 
 struct CalibrationResult {
-    std::vector<CalibrationCandidate> candidates;  ///< in the order tried
+    std::vector<CalibrationCandidate> candidates;  ///< in grid order (a outer, share inner)
     int best = -1;
+    int ranks = 1;            ///< MPI ranks that shared the trials
+    std::vector<int> rankOf;  ///< the rank that ran each candidate
 };
 
 /// Grid of the two shape parameters; the magnitude is fitted in closed form.
@@ -44,11 +47,12 @@ struct CalibrationGrid {
 /// For each (a, share) of the grid: compress the given fill to the smallest measured thickness
 /// (loading only) with k0, A0 = share·k0/a; read the upper punch force as the punch passes each
 /// thickness; fit λ minimising Σ ln²(λ·F_i / M_i) (quasi-static forces scale with λ when k and A
-/// scale together; gravity is < 0.05 % of them). Runs `parallel` candidates at once.
+/// scale together; gravity is < 0.05 % of them). The trials are shared by `share`; onTried sees
+/// each candidate as it is tried, in the process that tried it.
 CalibrationResult calibrateContactLaw(
     const RunConfig& base, const State& fill, const std::vector<PressPoint>& measured,
-    const CalibrationGrid& grid, int parallel,
-    const std::function<void(const CalibrationCandidate&)>& onDone = {});
+    const CalibrationGrid& grid, const JobSharing& share,
+    const std::function<void(const CalibrationCandidate&)>& onTried = {});
 
 /// Force at punch position z from a loading curve (positions decreasing), linearly interpolated
 /// [N].

@@ -7,16 +7,16 @@
 #include <exception>
 #include <mutex>
 #include <thread>
-#include <vector>
 
 namespace tabletsim {
 
-void runInParallel(std::size_t count, int workers, const std::function<void(std::size_t)>& job) {
+void runInParallel(std::size_t count, int workers, const std::function<void(std::size_t)>& job,
+                   int threadsPerJob) {
     std::mutex lock;
     std::size_t next = 0;
     std::exception_ptr failure;
     auto work = [&] {
-        omp_set_num_threads(1);
+        omp_set_num_threads(std::max(1, threadsPerJob));
         for (;;) {
             std::size_t j;
             {
@@ -36,6 +36,18 @@ void runInParallel(std::size_t count, int workers, const std::function<void(std:
     for (int w = 0; w < std::max(1, workers); ++w) threads.emplace_back(work);
     for (std::thread& t : threads) t.join();
     if (failure) std::rethrow_exception(failure);
+}
+
+JobSharing shareAmongThreads(int workers, int threadsPerJob) {
+    return [workers, threadsPerJob](std::size_t count,
+                                    const std::function<std::string(std::size_t)>& job) {
+        JobResults r;
+        r.output.resize(count);
+        r.rank.assign(count, 0);
+        runInParallel(
+            count, workers, [&](std::size_t j) { r.output[j] = job(j); }, threadsPerJob);
+        return r;
+    };
 }
 
 }  // namespace tabletsim
