@@ -60,6 +60,8 @@ if(TARGET tabletsim)
   cli_test(bad_syntax 2 "bad_syntax.toml: line 1" check ${CONFIGS}/bad_syntax.toml)
   cli_test(missing_file 2 "no_such_file.csv\": cannot open the file" check ${CONFIGS}/missing_diameter_file.toml)
   cli_test(missing_config 2 "cannot open the config file" check ${CONFIGS}/does_not_exist.toml)
+  cli_test(threads_too_many 2 "--threads 99999: expected a whole number from 1 to" run ${PROJECT_SOURCE_DIR}/examples/free/drop.toml --threads 99999 --out ${CLI_OUT}/threads --quiet)
+  cli_test(threads_negative 2 "--threads -1: expected a whole number from 1 to" series ${CONFIGS}/tiny_series.toml --threads -1 --out ${CLI_OUT}/threads --quiet)
   cli_test(check_ok 0 "OK (die scenario, plastic unloading)" check ${PROJECT_SOURCE_DIR}/examples/paper/tablet.toml)
   # A non-empty output directory is never written into without --overwrite.
   add_test(NAME cli.nonempty_out_dir COMMAND bash -c

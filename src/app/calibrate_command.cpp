@@ -62,9 +62,6 @@ int calibrateCommand(const CalibrateOptions& o, const Ranks& ranks) {
         throw ConfigError("calibrate --jobs: " + std::to_string(o.jobs) +
                           " is negative; give the number of trials to run at once (0 = one per "
                           "core)");
-    if (o.threads < 1)
-        throw ConfigError("calibrate --threads: " + std::to_string(o.threads) +
-                          " is below 1; give the OpenMP threads per trial, e.g. --threads 1");
     const auto start = std::chrono::steady_clock::now();
     ProgressLine progress(o.quiet || ranks.rank() != 0);
     ranks.onRankZero([&] {

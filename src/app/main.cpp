@@ -1,8 +1,12 @@
 // app/main.cpp — tabletsim command line: parse arguments, run a command, map errors to exit codes.
+#include <omp.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <string>
 
 #include "app/commands.h"
 #include "app/ranks.h"
@@ -13,10 +17,34 @@ namespace {
 
 using namespace tabletsim;
 
+/// --threads N: a whole number from 1 to 4 × the cores (a larger team only waits for itself; a
+/// huge one would not even start).
+CLI::Validator threadCount() {
+    const int cores = std::max(1, omp_get_num_procs());
+    const int most = 4 * cores;
+    return CLI::Validator(
+        [cores, most](std::string& given) -> std::string {
+            std::size_t used = 0;
+            long value = 0;
+            try {
+                value = std::stol(given, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used == given.size() && value >= 1 && value <= most) return {};
+            return "--threads " + given + ": expected a whole number from 1 to " +
+                   std::to_string(most) + " (4 × this machine's " + std::to_string(cores) +
+                   " cores); results do not depend on it, so e.g. --threads " +
+                   std::to_string(cores);
+        },
+        "1.." + std::to_string(most));
+}
+
 /// The options every run-like command shares: --quiet, --threads and the tests' stop step.
 void addRunOptions(CLI::App* cmd, RunOptions& o) {
     cmd->add_flag("--quiet", o.quiet, "no progress line");
-    cmd->add_option("--threads", o.threads, "OpenMP threads (results do not depend on it)");
+    cmd->add_option("--threads", o.threads, "OpenMP threads (results do not depend on it)")
+        ->check(threadCount());
     cmd->add_option("--stop-after-step", o.stopAfterStep,
                     "testing: stop as on SIGTERM when the step counter reaches N")
         ->group("");
@@ -54,7 +82,8 @@ CLI::App* addSeries(CLI::App& app, RunOptions& ser) {
     cmd->add_flag("--overwrite", ser.overwrite,
                   "replace tabletsim's outputs in a non-empty directory");
     cmd->add_option("--threads", ser.threads,
-                    "OpenMP threads per tablet (default 1; results do not depend on it)");
+                    "OpenMP threads per tablet (default 1; results do not depend on it)")
+        ->check(threadCount());
     cmd->add_flag("--quiet", ser.quiet, "no progress lines");
     cmd->callback([cmd, &ser] {
         if (ser.configPath.empty() && ser.resumeDir.empty())
@@ -80,7 +109,8 @@ CLI::App* addCalibrate(CLI::App& app, CalibrateOptions& cal) {
         ->delimiter(',');
     cmd->add_option("--jobs", cal.jobs,
                     "trials run at once (default: one per core; under mpirun one per rank)");
-    cmd->add_option("--threads", cal.threads, "OpenMP threads per trial (default 1)");
+    cmd->add_option("--threads", cal.threads, "OpenMP threads per trial (default 1)")
+        ->check(threadCount());
     cmd->add_flag("--quiet", cal.quiet, "no progress lines");
     return cmd;
 }
