@@ -91,9 +91,14 @@ endif()
 # to mpirun, a rank killed) and resumed (docs/cluster.md).
 find_program(MPIRUN mpirun)
 if(TARGET tabletsim AND TABLETSIM_WITH_MPI AND MPI_C_FOUND AND MPIRUN)
-  foreach(mode ranks term kill calibrate)
+  # (stopping needs tablets longer than mpirun takes to pass a SIGTERM on)
+  foreach(mode_config ranks:resume_series term:resume_series_long kill:resume_series_long
+          calibrate:resume_series)
+    string(REPLACE ":" ";" pair ${mode_config})
+    list(GET pair 0 mode)
+    list(GET pair 1 config)
     add_test(NAME cli.series_mpi_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/series_mpi.sh
-      $<TARGET_FILE:tabletsim> ${CONFIGS}/resume_series.toml ${CLI_OUT}/series_mpi_${mode} ${mode})
+      $<TARGET_FILE:tabletsim> ${CONFIGS}/${config}.toml ${CLI_OUT}/series_mpi_${mode} ${mode})
     set_tests_properties(cli.series_mpi_${mode} PROPERTIES LABELS cli PROCESSORS 2)
   endforeach()
 endif()

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "core/errors.h"
 
@@ -63,13 +64,28 @@ namespace {
 constexpr int kTagRequest = 1;  // rank → 0: the last job's result (if any), asking for the next
 constexpr int kTagJob = 2;      // 0 → rank: the next job, or −1 for none
 
-/// Waits for a request without the busy polling of MPI's blocking calls, which would take a core
-/// from the jobs running beside it.
+/// Sleeps between polls, from 1 ms up to 16 ms while nothing comes: a handed-out job waits a few
+/// milliseconds at most, and a waiting rank costs ~0.1 % of a core instead of the whole core
+/// that MPI's busy-polling blocking calls would take from the tablets beside it.
+class Backoff {
+  public:
+    void sleep() {
+        std::this_thread::sleep_for(std::chrono::milliseconds(mMs));
+        mMs = std::min(mMs * 2, 16);
+    }
+    void reset() { mMs = 1; }
+
+  private:
+    int mMs = 1;
+};
+
+/// Waits for a request without busy polling.
 void waitIdly(MPI_Request& request) {
+    Backoff backoff;
     for (int done = 0;;) {
         MPI_Test(&request, &done, MPI_STATUS_IGNORE);
         if (done) return;
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        backoff.sleep();
     }
 }
 
@@ -182,14 +198,16 @@ std::string handOut(std::size_t count, int ranks, int threadsPerJob,
         }
         localDone = true;
     });
+    Backoff backoff;
     for (int asking = ranks - 1; asking > 0 || !localDone;) {
         int arrived = 0;
         MPI_Status status;
         MPI_Iprobe(MPI_ANY_SOURCE, kTagRequest, MPI_COMM_WORLD, &arrived, &status);
         if (!arrived) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            backoff.sleep();
             continue;
         }
+        backoff.reset();
         int size = 0;
         MPI_Get_count(&status, MPI_BYTE, &size);
         std::string message(static_cast<std::size_t>(size), '\0');
@@ -240,7 +258,13 @@ Ranks::Ranks(int& argc, char**& argv) {
 }
 
 Ranks::~Ranks() {
-    if (mInitialized) MPI_Finalize();
+    if (!mInitialized) return;
+    // Every rank leaves together: a launcher ends the whole job as soon as one rank exits with an
+    // error code, which would cut off rank 0 before it has printed that error.
+    MPI_Request request;
+    MPI_Ibarrier(MPI_COMM_WORLD, &request);
+    waitIdly(request);
+    MPI_Finalize();
 }
 
 JobSharing Ranks::sharing(int localWorkers, int threadsPerJob) const {

@@ -15,6 +15,7 @@ namespace tabletsim {
 class Ranks {
   public:
     Ranks(int& argc, char**& argv);
+    /// Waits for every rank, then finalizes MPI.
     ~Ranks();
     Ranks(const Ranks&) = delete;
     Ranks& operator=(const Ranks&) = delete;
