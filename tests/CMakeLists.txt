@@ -101,6 +101,11 @@ if(TARGET tabletsim AND TABLETSIM_WITH_MPI AND MPI_C_FOUND AND MPIRUN)
       $<TARGET_FILE:tabletsim> ${CONFIGS}/${config}.toml ${CLI_OUT}/series_mpi_${mode} ${mode})
     set_tests_properties(cli.series_mpi_${mode} PROPERTIES LABELS cli PROCESSORS 2)
   endforeach()
+  # One run on several ranks is refused, not run P times into one directory.
+  add_test(NAME cli.mpi_run_refused COMMAND env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    ${EXPECT} 2 "only series and calibrate share their work among ranks" -- ${MPIRUN} --oversubscribe -n 2
+    $<TARGET_FILE:tabletsim> run ${PROJECT_SOURCE_DIR}/examples/free/drop.toml --out ${CLI_OUT}/mpi_run --quiet)
+  set_tests_properties(cli.mpi_run_refused PROPERTIES LABELS cli PROCESSORS 2)
 endif()
 
 # Rendering and the ParaView plugin (viz/, paraview_states/): offscreen pvbatch under Xvfb, on one

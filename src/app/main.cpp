@@ -174,6 +174,11 @@ int main(int argc, char** argv) {
     }
     return exitCodeOf(
         [&] {
+            if (ranks->size() > 1 && !*calCmd && !*serCmd)
+                throw ConfigError("started on " + std::to_string(ranks->size()) +
+                                  " MPI ranks, but only series and calibrate share their work "
+                                  "among ranks: every rank would run this same command into the "
+                                  "same place; run it without mpirun (or with -n 1)");
             if (*runCmd) return runCommand(run);
             if (*resumeCmd) return resumeCommand(resume);
             if (*reportCmd) return reportCommand(reportDir, measuredCurve);
