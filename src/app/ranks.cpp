@@ -285,6 +285,7 @@ JobSharing Ranks::sharing(int localWorkers, int threadsPerJob) const {
         at += failureSize;
         JobResults results;
         results.ranks = ranks;
+        results.atOnce = ranks;  // one job per rank
         for (std::size_t j = 0; j < count; ++j) {
             results.rank.push_back(take<std::int32_t>(all, at));
             const auto size = static_cast<std::size_t>(take<std::int64_t>(all, at));

@@ -22,8 +22,6 @@ class Ranks {
 
     int rank() const { return mRank; }
     int size() const { return mSize; }
-    /// Started by an MPI launcher (even as its only rank): each rank then runs one job at a time.
-    bool launched() const { return mLaunched; }
 
     /// Jobs shared by the ranks: rank 0 hands the next one to each rank that asks (and runs jobs
     /// itself between answering), each rank runs one at a time on `threadsPerJob` OpenMP threads;
@@ -39,7 +37,7 @@ class Ranks {
   private:
     int mRank = 0;
     int mSize = 1;
-    bool mLaunched = false;
+    bool mLaunched = false;  ///< started by an MPI launcher (even as its only rank)
     bool mInitialized = false;
 };
 

@@ -79,12 +79,14 @@ std::string pressTablet(const RunConfig& base, const std::string& dir, std::uint
         say(buf);
     }
     if (!resume) prepareRunDirectory(runDir, true);
-    const State fill = readStateFile(fillPath(dir, seed));
+    // (a checkpoint holds the state itself: the fill is read only for a tablet that starts)
+    const std::unique_ptr<State> fill =
+        resume ? nullptr : std::make_unique<State>(readStateFile(fillPath(dir, seed)));
     ProgressLine quiet(true);
     DieRun run(c, runDir, quiet);
     nlohmann::json summary = {
         {"name", c.name}, {"seed", c.seed}, {"threads", omp_get_max_threads()}};
-    summary.update(run.run({&fill, resume.get(), -1}));
+    summary.update(run.run({fill.get(), resume.get(), -1}));
     summary["warnings"] = run.warnings();
     writeFileAtomically(runDir + "/config.resolved.toml", resolvedConfigToml(c, run.resolved()));
     writeSummary(runDir, summary);
@@ -98,6 +100,10 @@ std::string pressTablet(const RunConfig& base, const std::string& dir, std::uint
 }
 
 /// The series' config: the one given, or (resuming) the copy the series keeps in its directory.
+std::string seriesConfigPath(const RunOptions& o) {
+    return o.resumeDir.empty() ? o.configPath : o.resumeDir + "/" + kSeriesConfigFile;
+}
+
 RunConfig seriesConfig(const RunOptions& o) {
     if (o.resumeDir.empty()) return loadConfig(o.configPath);
     if (!o.configPath.empty())
@@ -105,7 +111,7 @@ RunConfig seriesConfig(const RunOptions& o) {
                           o.resumeDir +
                           " given; a resumed series runs with the config in its directory, so "
                           "give only --resume DIR");
-    const std::string kept = o.resumeDir + "/" + kSeriesConfigFile;
+    const std::string kept = seriesConfigPath(o);
     if (!std::filesystem::exists(kept))
         throw ConfigError("series --resume " + o.resumeDir + ": no " + kSeriesConfigFile +
                           " there; is it a directory written by tabletsim series?");
@@ -117,7 +123,7 @@ RunConfig seriesConfig(const RunOptions& o) {
 int seriesCommand(const RunOptions& o, const Ranks& ranks) {
     const RunConfig base = seriesConfig(o);
     if (base.series.seeds.empty() || base.series.thicknesses.empty())
-        throw ConfigError(o.configPath +
+        throw ConfigError(seriesConfigPath(o) +
                           ": [series] needs seeds = [...] and thicknesses = [...]; see "
                           "examples/paper/series.toml");
     const bool resuming = !o.resumeDir.empty();
@@ -180,9 +186,8 @@ int seriesCommand(const RunOptions& o, const Ranks& ranks) {
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const int atATime = ranks.size() > 1 || ranks.launched() ? ranks.size() : localWorkers;
     ranks.onRankZero([&] {
-        const std::string md = writeSeriesTable(dir, base, tablets, wall, atATime);
+        const std::string md = writeSeriesTable(dir, base, tablets, wall, done.atOnce);
         writeFileAtomically(dir + "/series_summary.json",
                             nlohmann::json{{"ranks", done.ranks},
                                            {"resumed", resuming},

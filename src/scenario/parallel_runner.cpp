@@ -44,6 +44,7 @@ JobSharing shareAmongThreads(int workers, int threadsPerJob) {
         JobResults r;
         r.output.resize(count);
         r.rank.assign(count, 0);
+        r.atOnce = std::max(1, workers);
         runInParallel(
             count, workers, [&](std::size_t j) { r.output[j] = job(j); }, threadsPerJob);
         return r;

@@ -22,6 +22,7 @@ struct JobResults {
     std::vector<std::string> output;  ///< each job's result, as bytes
     std::vector<int> rank;            ///< the MPI rank that ran each job (0 on one process)
     int ranks = 1;                    ///< how many ranks shared the jobs
+    int atOnce = 1;                   ///< how many jobs ran at the same time
 };
 
 /// A way to run a study's independent jobs, each returning its result as bytes (so that it can
