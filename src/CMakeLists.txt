@@ -56,6 +56,8 @@ if(TABLETSIM_WITH_IO)
     io/config.cpp
     io/vtk_writer.cpp
     io/run_directory.cpp
+    io/output_file.cpp
+    io/h5_memory_file.cpp
     io/csv.cpp
     io/series_writer.cpp
     io/state_file.cpp

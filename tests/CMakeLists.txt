@@ -71,8 +71,9 @@ endif()
 
 if(TARGET tabletsim_io)
   find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+  find_package(HDF5 REQUIRED COMPONENTS C)
   add_executable(io_tests io/test_config_and_frames.cpp io/test_state_file.cpp io/test_die_outputs.cpp)
-  target_link_libraries(io_tests PRIVATE tabletsim_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML GTest::gtest_main)
+  target_link_libraries(io_tests PRIVATE tabletsim_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML hdf5::hdf5 GTest::gtest_main)
   target_include_directories(io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(io_tests PRIVATE TABLETSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(io_tests PROPERTIES LABELS "unit;io" DISCOVERY_TIMEOUT 60)
@@ -159,6 +160,28 @@ if(TARGET tabletsim)
     "rm -rf ${CLI_OUT}/done && $<TARGET_FILE:tabletsim> run ${CONFIGS}/tiny_series.toml --out ${CLI_OUT}/done --quiet && ${EXPECT} 0 'already finished' -- $<TARGET_FILE:tabletsim> resume ${CLI_OUT}/done")
   cli_test(resume_not_a_run 2 "neither checkpoint.h5 nor config.resolved.toml" resume ${CONFIGS})
   set_tests_properties(cli.truncated_checkpoint cli.resume_finished_run PROPERTIES LABELS cli)
+endif()
+
+# A full disk (a small tmpfs in a private mount namespace) mid-compression: exit 3 naming the
+# file, nothing half-written under a final name, and `resume` finishes once there is space; once
+# with frames (a frame is the write that fails) and once without (a checkpoint is).
+if(TARGET tabletsim)
+  foreach(case_size disk_full_case:1600k disk_full_no_frames:300k)
+    string(REPLACE ":" ";" pair ${case_size})
+    list(GET pair 0 case)
+    list(GET pair 1 size)
+    add_test(NAME cli.${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/disk_full.sh
+      $<TARGET_FILE:tabletsim> ${CONFIGS}/${case}.toml ${CLI_OUT}/${case} ${size})
+    set_tests_properties(cli.${case} PROPERTIES LABELS cli SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+
+# The run directory: --overwrite removes only the files its manifest lists, one writer at a time
+# (a lock naming the holder's pid), names and --out paths resolved before use.
+if(TARGET tabletsim)
+  add_test(NAME cli.run_directory COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh
+    $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/run_directory)
+  set_tests_properties(cli.run_directory PROPERTIES LABELS cli)
 endif()
 
 # Guards and setup checks (docs/cli.md): a diverging run stops with exit 4 and keeps its frames;

@@ -57,15 +57,19 @@ int calibrateCommand(const CalibrateOptions& o, const Ranks& ranks) {
     };
     takeGrid("--a", o.gridA, grid.a);
     takeGrid("--share", o.gridShare, grid.expShare);
-    const std::string dir = o.outDir.empty() ? "runs/" + c.name + "_calibration" : o.outDir;
+    const std::string dir = o.outDir.empty()
+                                ? resolveRunDirectory("runs/" + c.name + "_calibration", "name")
+                                : resolveRunDirectory(o.outDir, "--out");
     if (o.jobs < 0)
         throw ConfigError("calibrate --jobs: " + std::to_string(o.jobs) +
                           " is negative; give the number of trials to run at once (0 = one per "
                           "core)");
     const auto start = std::chrono::steady_clock::now();
     ProgressLine progress(o.quiet || ranks.rank() != 0);
+    std::unique_ptr<RunDirectory> outDir;
     ranks.onRankZero([&] {
-        prepareRunDirectory(dir, true);
+        // (the calibration's directory is always remade: its files are the last calibration's)
+        outDir = std::make_unique<RunDirectory>(dir, DirectoryUse::kOverwrite);
         if (!o.fromFill.empty()) return;
         DieSimulation sim(c);
         sim.fill({}, std::ref(progress));

@@ -57,6 +57,7 @@ void DieRun::writeCheckpointNow(RunPhase phase) {
     if (mVtk) cp.outputs["vtk"] = mVtk->save();
     if (mFields) cp.outputs["fields"] = mFields->save();
     writeCheckpoint(mDir + "/checkpoint.h5", cp, mConfig.name);
+    mCheckpointTime = mSim.state().time;
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     mProgress.note("checkpoint written (" + std::string(phaseName(phase)) +
@@ -108,7 +109,24 @@ void DieRun::compressStage(const Checkpoint* resume) {
 }
 
 nlohmann::json DieRun::run(const DieRunInputs& in) {
+    try {
+        return runStages(in);
+    } catch (const IoError& e) {
+        // A failed write (a full disk, most often) leaves the last checkpoint as it was.
+        if (mCheckpointTime < 0.0)
+            throw IoError(std::string(e.what()) +
+                          ". No checkpoint yet: once there is space, run the case again with: "
+                          "tabletsim resume " +
+                          mDir);
+        throw IoError(
+            std::string(e.what()) + ". The checkpoint at t = " + std::to_string(mCheckpointTime) +
+            " s is intact: once there is space, " + "continue with: tabletsim resume " + mDir);
+    }
+}
+
+nlohmann::json DieRun::runStages(const DieRunInputs& in) {
     const Checkpoint* resume = in.resume;
+    if (resume) mCheckpointTime = resume->state.time;
     if (resume) {
         mSummary = resume->summary;
         if (mVtk && resume->outputs.contains("vtk")) mVtk->restore(resume->outputs.at("vtk"));

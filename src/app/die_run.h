@@ -32,7 +32,8 @@ class DieRun {
     /// Fills (or adopts a saved fill, or continues from a checkpoint) and compresses; writes
     /// fill_state.h5, checkpoint.h5 at each phase's end and every checkpoint interval,
     /// series.csv/h5, broken_bonds.csv and frames. Throws Interrupted (after writing a
-    /// checkpoint) when a stop request ends the cycle early.
+    /// checkpoint) when a stop request ends the cycle early, and IoError naming the file and the
+    /// checkpoint to resume from when a write fails.
     nlohmann::json run(const DieRunInputs& inputs);
 
     /// Warnings of the fill and the compaction, also printed as they came.
@@ -41,6 +42,7 @@ class DieRun {
     ResolvedValues resolved() const;
 
   private:
+    nlohmann::json runStages(const DieRunInputs& inputs);
     void writeCheckpointNow(RunPhase phase);
     void fillStage(const DieRunInputs& inputs);
     void compressStage(const Checkpoint* resume);
@@ -55,6 +57,7 @@ class DieRun {
     std::vector<FrameSink*> mSinks;
     nlohmann::json mSummary = nlohmann::json::object();
     std::vector<std::string> mWarnings;
+    double mCheckpointTime = -1.0;  ///< simulated time of the last checkpoint written [s]
 };
 
 }  // namespace tabletsim

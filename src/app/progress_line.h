@@ -11,6 +11,10 @@ namespace tabletsim {
 class ProgressLine {
   public:
     explicit ProgressLine(bool quiet);
+    /// Ends the line, so that an error printed after the run stops starts a line of its own.
+    ~ProgressLine() { done(); }
+    ProgressLine(const ProgressLine&) = delete;
+    ProgressLine& operator=(const ProgressLine&) = delete;
     /// Called by a phase's step loop: its name, simulated time [s], end time [s], steps so far.
     void operator()(const std::string& phase, double t, double tEnd, std::int64_t steps);
     /// Ends the line (a newline once something was drawn).

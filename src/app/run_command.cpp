@@ -104,13 +104,14 @@ int executeRun(RunConfig c, const std::string& dir, const RunOptions& o, const C
 
 int runCommand(const RunOptions& o) {
     const RunConfig c = loadOrDefault(o.configPath);
-    const std::string dir = o.outDir.empty() ? "runs/" + c.name : o.outDir;
-    prepareRunDirectory(dir, o.overwrite);
+    const std::string dir = o.outDir.empty() ? resolveRunDirectory("runs/" + c.name, "name")
+                                             : resolveRunDirectory(o.outDir, "--out");
+    const RunDirectory runDir(dir, o.overwrite ? DirectoryUse::kOverwrite : DirectoryUse::kNew);
     return executeRun(c, dir, o, nullptr);
 }
 
 int resumeCommand(const RunOptions& o) {
-    const std::string& dir = o.outDir;
+    const std::string dir = resolveRunDirectory(o.outDir, "resume");
     const std::string checkpointPath = dir + "/checkpoint.h5";
     if (!std::filesystem::exists(checkpointPath)) {
         // Stopped during the fill (no checkpoint yet): the fill is deterministic, so rerun it.
@@ -124,9 +125,10 @@ int resumeCommand(const RunOptions& o) {
                      "running the case again from its config\n",
                      dir.c_str());
         const RunConfig c = loadConfig(configPath);
-        prepareRunDirectory(dir, true);
+        const RunDirectory runDir(dir, DirectoryUse::kOverwrite);
         return executeRun(c, dir, o, nullptr);
     }
+    const RunDirectory runDir(dir, DirectoryUse::kContinue);
     const Checkpoint cp = readCheckpoint(checkpointPath);
     if (cp.phase == RunPhase::kDone) {
         std::printf(

@@ -78,7 +78,8 @@ std::string pressTablet(const RunConfig& base, const std::string& dir, std::uint
                       resume->state.time);
         say(buf);
     }
-    if (!resume) prepareRunDirectory(runDir, true);
+    const RunDirectory tabletDir(runDir,
+                                 resume ? DirectoryUse::kContinue : DirectoryUse::kOverwrite);
     // (a checkpoint holds the state itself: the fill is read only for a tablet that starts)
     const std::unique_ptr<State> fill =
         resume ? nullptr : std::make_unique<State>(readStateFile(fillPath(dir, seed)));
@@ -127,15 +128,22 @@ int seriesCommand(const RunOptions& o, const Ranks& ranks) {
                           ": [series] needs seeds = [...] and thicknesses = [...]; see "
                           "examples/paper/series.toml");
     const bool resuming = !o.resumeDir.empty();
-    const std::string dir =
-        resuming ? o.resumeDir : (o.outDir.empty() ? "runs/" + base.name : o.outDir);
+    const std::string dir = resuming           ? resolveRunDirectory(o.resumeDir, "--resume")
+                            : o.outDir.empty() ? resolveRunDirectory("runs/" + base.name, "name")
+                                               : resolveRunDirectory(o.outDir, "--out");
+    const DirectoryUse use = resuming      ? DirectoryUse::kContinue
+                             : o.overwrite ? DirectoryUse::kOverwrite
+                                           : DirectoryUse::kNew;
+    std::unique_ptr<RunDirectory> seriesDir;
     ranks.onRankZero([&] {
+        seriesDir = std::make_unique<RunDirectory>(dir, use);
         if (resuming) return;
-        prepareRunDirectory(dir, o.overwrite);
         writeFileAtomically(dir + "/" + kSeriesConfigFile,
                             "# The series as it runs; tabletsim series --resume reads it.\n" +
                                 configToml(base, true));
     });
+    // Rank 0 holds the lock; the other ranks add the fills they write to its manifest.
+    if (!seriesDir) seriesDir = std::make_unique<RunDirectory>(dir, DirectoryUse::kJoin);
     const auto start = std::chrono::steady_clock::now();
     const int threadsPerTablet = std::max(1, o.threads);
     const int localWorkers = std::max(1, omp_get_num_procs() / threadsPerTablet);

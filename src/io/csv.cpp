@@ -2,16 +2,11 @@
 #include "io/csv.h"
 
 #include <cstdio>
-#include <filesystem>
-
-#include "core/errors.h"
 
 namespace tabletsim {
 
-TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path)
-    : mPath(path), mTmpPath(path + ".tmp"), mOut(mTmpPath) {
-    if (!mOut) throw IoError(path + ": cannot write; check permissions");
-    mOut << "t,id,x,y,z,vx,vy,vz,wx,wy,wz\n";
+TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path) : mOut(path) {
+    mOut.append("t,id,x,y,z,vx,vy,vz,wx,wy,wz\n");
 }
 
 void TrajectoryCsvWriter::write(const Frame& frame) {
@@ -25,16 +20,12 @@ void TrajectoryCsvWriter::write(const Frame& frame) {
                       frame.state.time, p.id[i], p.position(0, i), p.position(1, i),
                       p.position(2, i), p.velocity(0, i), p.velocity(1, i), p.velocity(2, i),
                       p.angularVelocity(0, i), p.angularVelocity(1, i), p.angularVelocity(2, i));
-        mOut << line;
+        mOut.append(line);
     }
 }
 
 void TrajectoryCsvWriter::finish() {
-    mOut.close();
-    std::error_code ec;
-    std::filesystem::rename(mTmpPath, mPath, ec);
-    if (ec)
-        throw IoError(mPath + ": cannot move the finished file into place (" + ec.message() + ")");
+    mOut.commit();
 }
 
 }  // namespace tabletsim

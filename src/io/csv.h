@@ -1,9 +1,9 @@
 // io/csv.h — trajectories of the free scenario as CSV (one row per particle per output instant).
 #pragma once
 
-#include <fstream>
 #include <string>
 
+#include "io/output_file.h"
 #include "scenario/frame.h"
 
 namespace tabletsim {
@@ -16,8 +16,7 @@ class TrajectoryCsvWriter : public FrameSink {
     void finish() override;
 
   private:
-    std::string mPath, mTmpPath;
-    std::ofstream mOut;
+    StreamedFile mOut;
 };
 
 }  // namespace tabletsim

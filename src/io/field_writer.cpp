@@ -16,7 +16,7 @@
 #include <sstream>
 
 #include "core/errors.h"
-#include "io/run_directory.h"
+#include "io/output_file.h"
 #include "io/vdb_file.h"
 #include "io/vtk_xml.h"
 #include "scenario/die.h"

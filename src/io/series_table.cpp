@@ -4,11 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 
 #include "analysis/statistics.h"
-#include "io/run_directory.h"
+#include "io/output_file.h"
 #include "io/tables.h"
 
 namespace tabletsim {
@@ -55,7 +54,7 @@ std::string writeSeriesTable(const std::string& dir, const RunConfig& base,
     const std::vector<double> scaled = scaledToMean10(allStrength);
     const std::vector<TableRow> paper = readNumericTable(base.series.paperTable);
     const std::vector<TableRow> measured = readNumericTable(base.series.measuredTable);
-    std::ofstream csv(dir + "/series_table.csv");
+    std::ostringstream csv;
     csv << "thickness_mm,n,max_force_kN,max_force_sd_kN,bonds,bonds_sd,S_t_N,S_t_sd_N,S_t_rel,S_t_"
            "rel_sd,heckel_yield_pressure_MPa,heckel_yield_pressure_sd_MPa,plasticity,"
            "plasticity_sd\n";
@@ -98,6 +97,7 @@ std::string writeSeriesTable(const std::string& dir, const RunConfig& base,
     md << analysis.str();
     md << "\nWall time of the series: " << std::lround(wallTime) << " s with " << runsAtATime
        << " runs at a time.\n";
+    writeFileAtomically(dir + "/series_table.csv", csv.str());
     writeFileAtomically(dir + "/series_table.md", md.str());
     return md.str();
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "core/errors.h"
+#include "io/h5_memory_file.h"
 
 namespace tabletsim {
 
@@ -51,41 +52,43 @@ const std::vector<Column>& columns() {
 
 SeriesWriter::SeriesWriter(const std::string& dir, double forceScale, const std::string& runName)
     : mDir(dir), mRunName(runName), mForceScale(forceScale), mCsv(dir + "/series.csv") {
-    if (!mCsv) throw IoError(dir + "/series.csv: cannot write; check permissions and disk space");
-    bool first = true;
+    std::string header;
     for (const Column& c : columns()) {
-        mCsv << (first ? "" : ",") << c.name;
-        first = false;
+        if (!header.empty()) header += ',';
+        header += c.name;
     }
-    mCsv << "\n";
+    mCsv.append(header + "\n");
+    mCsv.flush();
 }
 
 void SeriesWriter::add(const SeriesRow& row) {
+    std::string line;
     char buf[64];
-    bool first = true;
     for (const Column& c : columns()) {
         std::snprintf(buf, sizeof buf, "%.10g", c.get(row, mForceScale));
-        mCsv << (first ? "" : ",") << buf;
-        first = false;
+        if (!line.empty()) line += ',';
+        line += buf;
     }
-    mCsv << "\n";
+    mCsv.append(line + "\n");
     mCsv.flush();
     mRows.push_back(row);
 }
 
 void SeriesWriter::finish() {
-    const std::string path = mDir + "/series.h5", tmp = path + ".tmp";
-    const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (file < 0)
-        throw IoError(path + ": HDF5 cannot create the file; check permissions and disk space");
+    mCsv.commit();
+    const std::string path = mDir + "/series.h5";
+    H5MemoryFile memory(path);
+    const hid_t file = memory.id();
     const hsize_t n = mRows.size();
     std::vector<double> values(n);
     bool ok = true;
     for (const Column& c : columns()) {
         for (hsize_t k = 0; k < n; ++k) values[k] = c.get(mRows[k], mForceScale);
         const hid_t space = H5Screate_simple(1, &n, nullptr);
+        const hid_t layout = checksummedLayout(n, 1);
         const hid_t set =
-            H5Dcreate2(file, c.name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+            H5Dcreate2(file, c.name, H5T_IEEE_F64LE, space, H5P_DEFAULT, layout, H5P_DEFAULT);
+        H5Pclose(layout);
         ok = ok && set >= 0 &&
              H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0;
         // Unit as a string attribute on each column.
@@ -116,12 +119,8 @@ void SeriesWriter::finish() {
         H5Aclose(fattr);
         H5Sclose(dspace);
     }
-    ok = H5Fclose(file) >= 0 && ok;
-    if (!ok) throw IoError(path + ": HDF5 write failed; check disk space");
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec)
-        throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
+    if (!ok) throw IoError(path + ": HDF5 could not make the file in memory");
+    memory.save();
 }
 
 std::vector<std::pair<std::string, std::vector<double>>> readSeriesH5(const std::string& path) {

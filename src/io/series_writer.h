@@ -1,27 +1,28 @@
 // io/series_writer.h — the compaction time series as series.csv (streamed) and series.h5.
 #pragma once
 
-#include <fstream>
 #include <string>
 #include <vector>
 
+#include "io/output_file.h"
 #include "scenario/die.h"
 
 namespace tabletsim {
 
-/// Streams rows to series.csv (flushed per row, so an interrupted run keeps what it had) and
-/// writes series.h5 at the end. Columns in docs/outputs.md; forces both in N and press kN.
+/// Streams rows to series.csv.partial (flushed per row, so a reader follows the run and an
+/// interrupted run keeps what it had), renamed to series.csv at the end, and writes series.h5 at
+/// the end. Columns in docs/outputs.md; forces both in N and press kN.
 class SeriesWriter {
   public:
     SeriesWriter(const std::string& runDirectory, double forceScale, const std::string& runName);
     void add(const SeriesRow& row);
-    /// Writes series.h5 from the rows added, atomically. Throws IoError.
+    /// Completes series.csv and writes series.h5 from the rows added. Throws IoError.
     void finish();
 
   private:
     std::string mDir, mRunName;
     double mForceScale;
-    std::ofstream mCsv;
+    StreamedFile mCsv;
     std::vector<SeriesRow> mRows;
 };
 

@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "core/errors.h"
+#include "io/h5_memory_file.h"
 
 namespace tabletsim {
 
@@ -19,9 +20,11 @@ constexpr int kFormatVersion = 2;  // 2: bonds/broken_log, extra/
 /// Minimal RAII + helpers over the HDF5 C API for 1-D/2-D datasets of doubles and integers.
 class H5File {
   public:
-    H5File(hid_t id, std::string path) : mId(id), mPath(std::move(path)) {}
+    /// A file to read (closed by this object), or one to write that `owner` closes.
+    H5File(hid_t id, std::string path, bool owns = true)
+        : mId(id), mPath(std::move(path)), mOwns(owns) {}
     ~H5File() {
-        if (mId >= 0) H5Fclose(mId);
+        if (mOwns && mId >= 0) H5Fclose(mId);
     }
     H5File(const H5File&) = delete;
     H5File& operator=(const H5File&) = delete;
@@ -32,16 +35,15 @@ class H5File {
                hid_t memType) {
         const hsize_t dims[2] = {rows, cols};
         const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
-        const hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-        H5Pset_create_intermediate_group(lcpl, 1);
-        const hid_t set = H5Dcreate2(mId, name, fileType, space, lcpl, H5P_DEFAULT, H5P_DEFAULT);
-        H5Pclose(lcpl);
-        const bool ok = set >= 0 && (rows * cols == 0 || H5Dwrite(set, memType, H5S_ALL, H5S_ALL,
-                                                                  H5P_DEFAULT, data) >= 0);
-        if (set >= 0) H5Dclose(set);
+        createParentGroups(mId, name);
+        const hid_t layout = checksummedLayout(rows, cols);
+        const hid_t set = H5Dcreate2(mId, name, fileType, space, H5P_DEFAULT, layout, H5P_DEFAULT);
+        H5Pclose(layout);
+        bool ok = set >= 0 && (rows * cols == 0 ||
+                               H5Dwrite(set, memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
+        if (set >= 0) ok = H5Dclose(set) >= 0 && ok;
         H5Sclose(space);
-        if (!ok)
-            throw IoError(mPath + ": HDF5 could not write dataset " + name + "; check disk space");
+        if (!ok) throw IoError(mPath + ": HDF5 could not make dataset " + name + " in memory");
     }
     void writeDoubles(const char* name, const double* d, hsize_t rows, hsize_t cols = 1) {
         write(name, d, rows, cols, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
@@ -79,7 +81,9 @@ class H5File {
                         H5Dread(set, memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) >= 0;
         H5Dclose(set);
         if (!ok)
-            throw IoError(mPath + ": dataset " + name + " cannot be read; the file is damaged");
+            throw IoError(mPath + ": dataset " + name +
+                          " cannot be read (its checksum does not match: the file was changed or "
+                          "damaged); rerun the case, or resume from an intact copy");
         return out;
     }
     std::vector<double> doubles(const char* name, hsize_t n) const {
@@ -106,6 +110,7 @@ class H5File {
     }
     hid_t mId;
     std::string mPath;
+    bool mOwns;
 };
 
 }  // namespace
@@ -358,6 +363,7 @@ void readClock(const H5File& f, const std::vector<std::int64_t>& counters, State
     s.steps = counters[0];
     s.neighborBuilds = counters[1];
     const std::vector<double> clock = f.doubles("clock/time", 3);
+    f.ints("run_name", f.rows("run_name"));  // (not needed to continue; read for its checksum)
     s.time = clock[0];
     s.dt = clock[1];
     s.maxSpeed = clock[2];
@@ -367,11 +373,9 @@ void readClock(const H5File& f, const std::vector<std::int64_t>& counters, State
 
 void writeStateFile(const std::string& path, const State& s, const std::string& runName,
                     const StateFileExtras* extras) {
-    const std::string tmp = path + ".tmp";
+    H5MemoryFile file(path);
     {
-        H5File f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), path);
-        if (f.id() < 0)
-            throw IoError(path + ": HDF5 cannot create the file; check permissions and disk space");
+        H5File f(file.id(), path, /*owns=*/false);
         std::vector<int> order;
         for (int i : indexById(s.particles))
             if (i >= 0) order.push_back(i);
@@ -387,10 +391,7 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
                 f.writeText(("extra/" + name).c_str(), text);
         }
     }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec)
-        throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
+    file.save();
 }
 
 State readStateFile(const std::string& path, StateFileExtras* extras) {

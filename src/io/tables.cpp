@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/errors.h"
-#include "io/run_directory.h"
+#include "io/output_file.h"
 
 namespace tabletsim {
 

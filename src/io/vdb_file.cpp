@@ -1,6 +1,7 @@
 // io/vdb_file.cpp — coarse-grained fields to and from OpenVDB files.
 #include "io/vdb_file.h"
 
+#include <openvdb/io/Archive.h>
 #include <openvdb/openvdb.h>
 
 #include <cmath>
@@ -9,12 +10,25 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 
 #include "core/errors.h"
+#include "io/output_file.h"
 
 namespace tabletsim {
 
 namespace {
+
+/// The bytes openvdb::io::File would write, made in memory (an Archive written to a seekable
+/// stream, as File::write does to its file), so the file is written out whole and checked.
+class MemoryArchive : public openvdb::io::Archive {
+  public:
+    std::string bytes(const openvdb::GridPtrVec& grids, const openvdb::MetaMap& meta) const {
+        std::ostringstream out(std::ios_base::out | std::ios_base::binary);
+        Archive::write(out, grids, /*seekable=*/true, meta);
+        return std::move(out).str();
+    }
+};
 
 void initializeOnce() {
     static std::once_flag flag;
@@ -126,19 +140,13 @@ void writeFieldsVdb(const std::string& path, const BondFields& f, const FieldFil
     meta.insertMeta("voxel_size_m", openvdb::DoubleMetadata(h));
     meta.insertMeta("writer", openvdb::StringMetadata("tabletsim"));
 
-    const std::string tmp = path + ".tmp";
+    std::string bytes;
     try {
-        openvdb::io::File file(tmp);
-        file.write(grids, meta);
-        file.close();
+        bytes = MemoryArchive().bytes(grids, meta);
     } catch (const openvdb::Exception& e) {
-        throw IoError(path + ": OpenVDB could not write the file (" + e.what() +
-                      "); check free disk space and permissions");
+        throw IoError(path + ": OpenVDB could not make the file in memory (" + e.what() + ")");
     }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec)
-        throw IoError(path + ": cannot move the finished file into place (" + ec.message() + ")");
+    writeFileAtomically(path, bytes);
 }
 
 VdbFileSummary readFieldsVdb(const std::string& path) {

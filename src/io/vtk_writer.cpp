@@ -22,7 +22,7 @@
 #include <iomanip>
 
 #include "core/errors.h"
-#include "io/run_directory.h"
+#include "io/output_file.h"
 #include "io/vtk_xml.h"
 
 namespace tabletsim {

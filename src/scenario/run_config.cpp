@@ -2,6 +2,7 @@
 // conditions between keys, every problem at once.
 #include "scenario/run_config.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/vec.h"
@@ -10,6 +11,8 @@
 namespace tabletsim {
 
 namespace {
+
+constexpr std::size_t kMaxNameLength = 200;
 
 using Problems = std::vector<ConfigProblem>;
 
@@ -132,10 +135,21 @@ void checkSolidHeight(const RunConfig& c, Problems& problems) {
 std::vector<ConfigProblem> validate(const RunConfig& config) {
     Problems problems;
     RunConfig c = config;  // (the tables' fields give mutable access)
-    if (c.name.empty() || c.name.find('/') != std::string::npos)
+    // The name is the run directory's under runs/: one plain path component of a length every
+    // file system takes (a series adds "_seed<S>_h<h>mm" to it).
+    const bool plain = !c.name.empty() && c.name != "." && c.name != ".." &&
+                       std::none_of(c.name.begin(), c.name.end(), [](char ch) {
+                           return ch == '/' || static_cast<unsigned char>(ch) < 0x20;
+                       });
+    if (!plain || c.name.size() > kMaxNameLength)
         fail(problems, "name",
-             "name = \"" + c.name +
-                 "\": expected a non-empty name without '/'; it names the run directory");
+             "name = \"" + (c.name.size() > 60 ? c.name.substr(0, 60) + "…" : c.name) + "\"" +
+                 (c.name.size() > kMaxNameLength
+                      ? " has " + std::to_string(c.name.size()) + " characters"
+                      : "") +
+                 ": expected a plain name of 1 to " + std::to_string(kMaxNameLength) +
+                 " characters without '/' or control characters, not \".\" or \"..\"; it names "
+                 "the run directory runs/<name>, e.g. name = \"tablet_317\"");
     RunConfig defaults;
     forEachSection([&](const auto& section) {
         checkRanges(section, section.name, section.of(c), section.of(defaults), c, problems);

@@ -1,10 +1,13 @@
 // tests/io/test_state_file.cpp — fill_state.h5 round trip (bitwise continuation), damaged files,
 // series.h5.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
 
 #include "analysis/statistics.h"
 #include "core/errors.h"
@@ -93,6 +96,100 @@ TEST(StateFile, TruncatedOrForeignFilesAreReportedNeverHalfLoaded) {
     EXPECT_THROW(readStateFile(path.string()), IoError);
     fs::remove(path);
     EXPECT_THROW(readStateFile(path.string()), IoError);  // missing
+}
+
+namespace {
+
+/// Where each dataset's data lie in an HDF5 file: name → (byte offset, bytes), for the datasets
+/// stored as one chunk; `unchecked` collects the non-empty datasets stored any other way or
+/// without a Fletcher-32 filter.
+std::map<std::string, std::pair<haddr_t, hsize_t>> dataChunks(const std::string& path,
+                                                              std::vector<std::string>& unchecked) {
+    struct Visit {
+        std::map<std::string, std::pair<haddr_t, hsize_t>> chunks;
+        std::vector<std::string>* unchecked;
+    } visit{{}, &unchecked};
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    H5Ovisit(
+        file, H5_INDEX_NAME, H5_ITER_NATIVE,
+        [](hid_t root, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+            if (info->type != H5O_TYPE_DATASET) return 0;
+            auto& v = *static_cast<Visit*>(data);
+            const hid_t set = H5Dopen2(root, name, H5P_DEFAULT);
+            const hid_t space = H5Dget_space(set);
+            const hid_t dcpl = H5Dget_create_plist(set);
+            const bool empty = H5Sget_simple_extent_npoints(space) == 0;
+            bool fletcher = false;
+            for (int k = 0; k < H5Pget_nfilters(dcpl); ++k) {
+                unsigned flags = 0;
+                size_t nValues = 0;
+                fletcher = fletcher ||
+                           H5Pget_filter2(dcpl, static_cast<unsigned>(k), &flags, &nValues, nullptr,
+                                          0, nullptr, nullptr) == H5Z_FILTER_FLETCHER32;
+            }
+            hsize_t offset[2] = {0, 0}, size = 0;
+            haddr_t addr = 0;
+            unsigned mask = 0;
+            if (!empty && fletcher && H5Pget_layout(dcpl) == H5D_CHUNKED &&
+                H5Dget_chunk_info(set, space, 0, offset, &mask, &addr, &size) >= 0)
+                v.chunks[name] = {addr, size};
+            else if (!empty)
+                v.unchecked->push_back(name);
+            H5Pclose(dcpl);
+            H5Sclose(space);
+            H5Dclose(set);
+            return 0;
+        },
+        &visit);
+    H5Fclose(file);
+    return visit.chunks;
+}
+
+}  // namespace
+
+// Every dataset of a state file (a checkpoint is one, with extras) carries a checksum: one byte
+// changed inside any dataset's data makes the read fail, naming that dataset, never a state
+// loaded with the changed value.
+TEST(StateFile, AChangedByteInAnyDatasetIsReportedByItsChecksum) {
+    const fs::path path = fs::temp_directory_path() / "tabletsim_state_checksums.h5";
+    const fs::path damaged = fs::temp_directory_path() / "tabletsim_state_damaged.h5";
+    DieSimulation sim(smallCase());
+    sim.fill({});
+    sim.compress({});
+    State state = sim.state();
+    ASSERT_GT(state.bonds.aliveCount(), 0);
+    state.bonds.brokenLog.push_back({0.01, 3, 7, Vec3(1e-3, 2e-3, 3e-3), 0.2});  // (none here)
+    StateFileExtras extras;
+    extras.doubles["progress"] = {1.0, 2.0, 3.0};
+    extras.texts["config"] = "name = \"x\"\n";
+    writeStateFile(path.string(), state, "t", &extras);
+    std::vector<std::string> unchecked;
+    const auto chunks = dataChunks(path.string(), unchecked);
+    EXPECT_TRUE(unchecked.empty()) << unchecked.size() << " datasets without a checksum, e.g. "
+                                   << (unchecked.empty() ? "" : unchecked.front());
+    for (const char* name :
+         {"particles/position", "bonds/data", "bonds/broken_log", "pairs/history", "walls/history",
+          "clock/counters", "extra/progress", "extra/config"})
+        EXPECT_EQ(chunks.count(name), 1u) << name;
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const auto& [name, where] : chunks) {
+        std::string copy = bytes;
+        copy[where.first + where.second / 2] ^= 0x10;
+        std::ofstream(damaged, std::ios::binary | std::ios::trunc) << copy;
+        StateFileExtras back;
+        back.doubles["progress"];
+        back.texts["config"];
+        try {
+            readStateFile(damaged.string(), &back);
+            ADD_FAILURE() << "a changed byte in " << name << " was read without an error";
+        } catch (const IoError& e) {
+            EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+        }
+    }
+    fs::remove(path);
+    fs::remove(damaged);
 }
 
 TEST(SeriesFile, H5ColumnsMatchTheRowsWritten) {

@@ -1,0 +1,63 @@
+// io/h5_memory_file.cpp — an HDF5 file built in memory and written out whole, as every output is.
+#include "io/h5_memory_file.h"
+
+#include <algorithm>
+#include <vector>
+
+#include "core/errors.h"
+#include "io/output_file.h"
+
+namespace tabletsim {
+
+H5MemoryFile::H5MemoryFile(std::string path) : mPath(std::move(path)) {
+    const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_fapl_core(fapl, 1 << 20, /*backing_store=*/0);
+    const hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    H5Pset_obj_track_times(fcpl, 0);
+    H5Pset_istore_k(fcpl, 1);  // (each dataset is one chunk: the smallest chunk index)
+    mId = H5Fcreate(mPath.c_str(), H5F_ACC_TRUNC, fcpl, fapl);
+    H5Pclose(fcpl);
+    H5Pclose(fapl);
+    if (mId < 0) throw IoError(mPath + ": HDF5 cannot make the file in memory");
+}
+
+H5MemoryFile::~H5MemoryFile() {
+    if (mId >= 0) H5Fclose(mId);
+}
+
+void H5MemoryFile::save() {
+    const bool flushed = H5Fflush(mId, H5F_SCOPE_GLOBAL) >= 0;
+    const ssize_t size = flushed ? H5Fget_file_image(mId, nullptr, 0) : -1;
+    std::vector<char> image(size > 0 ? static_cast<std::size_t>(size) : 0);
+    const bool copied = size > 0 && H5Fget_file_image(mId, image.data(), image.size()) == size;
+    const bool closed = H5Fclose(mId) >= 0;
+    mId = -1;
+    if (!copied || !closed) throw IoError(mPath + ": HDF5 could not complete the file in memory");
+    writeFileAtomically(mPath, std::string_view(image.data(), image.size()));
+}
+
+hid_t checksummedLayout(hsize_t rows, hsize_t cols) {
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_obj_track_times(dcpl, 0);
+    if (rows == 0 || cols == 0) return dcpl;
+    const hsize_t chunk[2] = {std::min<hsize_t>(rows, hsize_t{1} << 20), cols};
+    H5Pset_chunk(dcpl, cols == 1 ? 1 : 2, chunk);
+    H5Pset_fletcher32(dcpl);
+    return dcpl;
+}
+
+void createParentGroups(hid_t file, const std::string& path) {
+    for (std::size_t slash = path.find('/'); slash != std::string::npos;
+         slash = path.find('/', slash + 1)) {
+        const std::string group = path.substr(0, slash);
+        if (H5Lexists(file, group.c_str(), H5P_DEFAULT) > 0) continue;
+        const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+        H5Pset_obj_track_times(gcpl, 0);
+        const hid_t g = H5Gcreate2(file, group.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
+        H5Pclose(gcpl);
+        if (g < 0) throw IoError("HDF5 could not make group " + group + " in memory");
+        H5Gclose(g);
+    }
+}
+
+}  // namespace tabletsim
