@@ -75,7 +75,7 @@ if(TABLETSIM_WITH_IO)
             OpenVDB::openvdb)
   target_compile_options(tabletsim_io PRIVATE ${TABLETSIM_WARNINGS})
 
-  add_executable(tabletsim app/main.cpp app/commands.cpp app/run_command.cpp app/die_run.cpp
+  add_executable(tabletsim app/main.cpp app/commands.cpp app/run_command.cpp app/die_run.cpp app/free_case.cpp
     app/series_command.cpp app/calibrate_command.cpp app/progress_line.cpp app/stop_signal.cpp
     app/ranks.cpp)
   target_link_libraries(tabletsim PRIVATE tabletsim_io CLI11::CLI11)

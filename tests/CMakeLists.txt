@@ -184,11 +184,19 @@ if(TARGET tabletsim)
   set_tests_properties(cli.run_directory PROPERTIES LABELS cli)
 endif()
 
+# The free scenario: stop and resume (SIGTERM, SIGHUP), setup checks, the output budget, the
+# divergence guards (docs/cli.md).
+if(TARGET tabletsim)
+  add_test(NAME cli.free_scenario COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/free_scenario.sh
+    $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/free_scenario)
+  set_tests_properties(cli.free_scenario PROPERTIES LABELS cli)
+endif()
+
 # Guards and setup checks (docs/cli.md): a diverging run stops with exit 4 and keeps its frames;
 # compression far below the bed's solid height is refused, near it only warned about.
 if(TARGET tabletsim)
   add_test(NAME cli.diverged_run_stops COMMAND bash -c
-    "${EXPECT} 4 'error: the run diverged: particles' -- $<TARGET_FILE:tabletsim> run ${CONFIGS}/diverges.toml --out ${CLI_OUT}/diverges --overwrite --quiet && grep -q 'overlap by' <($<TARGET_FILE:tabletsim> run ${CONFIGS}/diverges.toml --out ${CLI_OUT}/diverges --overwrite --quiet 2>&1) && test -s ${CLI_OUT}/diverges/particles.pvd && test ! -e ${CLI_OUT}/diverges/summary.json")
+    "${EXPECT} 4 'error: the run diverged: particles' -- $<TARGET_FILE:tabletsim> run ${CONFIGS}/diverges.toml --out ${CLI_OUT}/diverges --overwrite --quiet && grep -q 'overlap by' <($<TARGET_FILE:tabletsim> run ${CONFIGS}/diverges.toml --out ${CLI_OUT}/diverges --overwrite --quiet 2>&1) && test -s ${CLI_OUT}/diverges/particles.pvd && grep -q '\"status\": \"diverged\"' ${CLI_OUT}/diverges/summary.json && grep -q '\"error\": \"particles' ${CLI_OUT}/diverges/summary.json")
   cli_test(below_solid_height 2 "compression.min_separation = 0.002 m is 61.3497 % of the bed's expected solid height" check ${CONFIGS}/below_solid_height.toml)
   cli_test(near_solid_height_warns 0 "warning: compression: h_min = 1.5 mm is" run ${CONFIGS}/near_solid_height.toml --out ${CLI_OUT}/near_solid --overwrite --quiet)
   set_tests_properties(cli.diverged_run_stops PROPERTIES LABELS cli)

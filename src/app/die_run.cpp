@@ -43,6 +43,11 @@ ResolvedValues DieRun::resolved() const {
     return {m.timeStep.maxStep, m.timeStep.stiffnessFactor, m.skin};
 }
 
+double DieRun::wallTime() const {
+    return mWallBefore +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - mStart).count();
+}
+
 void DieRun::writeCheckpointNow(RunPhase phase) {
     const auto start = std::chrono::steady_clock::now();
     Checkpoint cp;
@@ -54,6 +59,7 @@ void DieRun::writeCheckpointNow(RunPhase phase) {
     cp.rng = mSim.rng().state();
     cp.summary = mSummary;
     cp.summary["compression_warnings"] = mSim.compressionReport().warnings;
+    cp.summary["wall_time_s"] = wallTime();
     if (mVtk) cp.outputs["vtk"] = mVtk->save();
     if (mFields) cp.outputs["fields"] = mFields->save();
     writeCheckpoint(mDir + "/checkpoint.h5", cp, mConfig.name);
@@ -81,6 +87,7 @@ void DieRun::fillStage(const DieRunInputs& in) {
     warn(fr.warnings);
     if (in.resume) return;
     mSummary.update(fillSummary(fr));
+    mSummary["fill_from"] = in.fillFrom;
     mSummary["fill_warnings"] = fr.warnings;
     writeCheckpointNow(RunPhase::kFilled);
 }
@@ -129,6 +136,8 @@ nlohmann::json DieRun::runStages(const DieRunInputs& in) {
     if (resume) mCheckpointTime = resume->state.time;
     if (resume) {
         mSummary = resume->summary;
+        mWallBefore = mSummary.value("wall_time_s", 0.0);
+        mSummary.erase("wall_time_s");
         if (mVtk && resume->outputs.contains("vtk")) mVtk->restore(resume->outputs.at("vtk"));
         if (mFields && resume->outputs.contains("fields"))
             mFields->restore(resume->outputs.at("fields"));

@@ -2,6 +2,7 @@
 // compaction, and every file they leave (frames, fields, series, fill_state.h5, checkpoint.h5).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -22,6 +23,7 @@ struct DieRunInputs {
     const State* fill = nullptr;         ///< a saved fill to compress (null: fill first)
     const Checkpoint* resume = nullptr;  ///< a checkpoint to continue from (null: start)
     std::int64_t stopAfterStep = -1;     ///< tests: stop as on SIGTERM at this step
+    std::string fillFrom;                ///< the saved fill's path, for summary.json (or empty)
 };
 
 /// A die run; run() returns its summary keys.
@@ -40,8 +42,11 @@ class DieRun {
     const std::vector<std::string>& warnings() const { return mWarnings; }
     /// The automatic values the run resolved (for config.resolved.toml).
     ResolvedValues resolved() const;
+    /// The run's wall time before the checkpoint it resumed (0 for a fresh run) [s].
+    double wallTimeBefore() const { return mWallBefore; }
 
   private:
+    double wallTime() const;  ///< so far, the parts before a resumed checkpoint included [s]
     nlohmann::json runStages(const DieRunInputs& inputs);
     void writeCheckpointNow(RunPhase phase);
     void fillStage(const DieRunInputs& inputs);
@@ -58,6 +63,8 @@ class DieRun {
     nlohmann::json mSummary = nlohmann::json::object();
     std::vector<std::string> mWarnings;
     double mCheckpointTime = -1.0;  ///< simulated time of the last checkpoint written [s]
+    double mWallBefore = 0.0;       ///< wall time of the run before the checkpoint it resumed [s]
+    std::chrono::steady_clock::time_point mStart = std::chrono::steady_clock::now();
 };
 
 }  // namespace tabletsim

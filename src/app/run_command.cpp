@@ -8,13 +8,12 @@
 
 #include "app/commands.h"
 #include "app/die_run.h"
+#include "app/free_case.h"
 #include "app/stop_signal.h"
 #include "core/errors.h"
-#include "io/csv.h"
 #include "io/run_directory.h"
 #include "io/state_file.h"
 #include "io/summary.h"
-#include "scenario/free_run.h"
 
 namespace tabletsim {
 
@@ -28,26 +27,6 @@ RunConfig loadOrDefault(const std::string& path) {
         return c;
     }
     return loadConfig(path);
-}
-
-/// The free scenario into dir: trajectories.csv and, every output interval, VTK frames.
-nlohmann::json runFreeCase(const RunConfig& c, const std::string& dir, ResolvedValues& resolved) {
-    State state = buildFreeState(c);
-    Workspace ws;
-    TrajectoryCsvWriter trajectories(dir + "/trajectories.csv");
-    std::unique_ptr<VtkFrameWriter> vtk;
-    std::unique_ptr<IntervalSink> vtkEvery;
-    std::vector<FrameSink*> sinks{&trajectories};
-    if (c.output.frames && c.output.interval > 0.0) {
-        vtk = std::make_unique<VtkFrameWriter>(dir, c.name);
-        vtkEvery = std::make_unique<IntervalSink>(*vtk, c.output.interval);
-        sinks.push_back(vtkEvery.get());
-    }
-    const FreeRunResult r = runFree(c, state, ws, sinks);
-    resolved = {r.model.timeStep.maxStep, r.model.timeStep.stiffnessFactor, r.model.skin};
-    return {{"n_particles", state.particles.size()},
-            {"steps", r.steps},
-            {"simulated_time_s", r.simulatedTime}};
 }
 
 void printFinished(const RunConfig& c, const std::string& dir, const nlohmann::json& summary) {
@@ -76,22 +55,36 @@ int executeRun(RunConfig c, const std::string& dir, const RunOptions& o, const C
     nlohmann::json summary = runSummary(c, omp_get_max_threads());
     ResolvedValues resolved;
     std::vector<std::string> warnings;
+    double wallBefore = 0.0;  // the wall time before a resumed checkpoint [s]
     // The config first, so an interrupted fill can be rerun by `tabletsim resume`.
     if (!resume) writeFileAtomically(dir + "/config.resolved.toml", resolvedConfigToml(c, {}));
-    if (c.scenario == Scenario::kFree) {
-        summary.update(runFreeCase(c, dir, resolved));
-    } else {
-        const std::unique_ptr<State> fill =
-            o.fromFill.empty() ? nullptr : std::make_unique<State>(readStateFile(o.fromFill));
-        DieRun run(c, dir, progress);
-        summary.update(run.run({fill.get(), resume, o.stopAfterStep}));
-        warnings = run.warnings();
-        resolved = run.resolved();
-        if (!resume) summary["fill_from"] = o.fromFill;
+    try {
+        if (c.scenario == Scenario::kFree) {
+            summary.update(runFreeCase(c, dir, resume, o.stopAfterStep, progress, resolved));
+        } else {
+            const std::unique_ptr<State> fill =
+                o.fromFill.empty() ? nullptr : std::make_unique<State>(readStateFile(o.fromFill));
+            DieRun run(c, dir, progress);
+            summary.update(run.run({fill.get(), resume, o.stopAfterStep, o.fromFill}));
+            warnings = run.warnings();
+            resolved = run.resolved();
+            wallBefore = run.wallTimeBefore();
+        }
+    } catch (const Diverged& e) {
+        // The record of a run that diverged says so (a stopped or failed run has none: it is
+        // to be resumed).
+        summary["status"] = "diverged";
+        summary["error"] = e.what();
+        summary["wall_time_s"] =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+        writeSummary(dir, summary);
+        throw;
     }
+    summary["status"] = "finished";
     summary["dt_max_s"] = resolved.maxStep;
     summary["stiffness_factor"] = resolved.stiffnessFactor;
     summary["wall_time_s"] =
+        wallBefore +
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
     summary["warnings"] = warnings;
     writeFileAtomically(dir + "/config.resolved.toml", resolvedConfigToml(c, resolved));

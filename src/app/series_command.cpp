@@ -89,6 +89,7 @@ std::string pressTablet(const RunConfig& base, const std::string& dir, std::uint
         {"name", c.name}, {"seed", c.seed}, {"threads", omp_get_max_threads()}};
     summary.update(run.run({fill.get(), resume.get(), -1}));
     summary["warnings"] = run.warnings();
+    summary["status"] = "finished";
     writeFileAtomically(runDir + "/config.resolved.toml", resolvedConfigToml(c, run.resolved()));
     writeSummary(runDir, summary);
     char buf[200];

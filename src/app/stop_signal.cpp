@@ -1,6 +1,8 @@
 // app/stop_signal.cpp — the stop request's signal handlers.
 #include "app/stop_signal.h"
 
+#include <initializer_list>
+
 namespace tabletsim {
 
 volatile std::sig_atomic_t gStopRequested = 0;
@@ -13,13 +15,12 @@ extern "C" void requestStop(int) {
 
 StopOnSignal::StopOnSignal() {
     gStopRequested = 0;
-    std::signal(SIGINT, requestStop);
-    std::signal(SIGTERM, requestStop);
+    // (SIGHUP: the terminal of an interactive run closed, or a batch system's warning)
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, requestStop);
 }
 
 StopOnSignal::~StopOnSignal() {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);
 }
 
 }  // namespace tabletsim

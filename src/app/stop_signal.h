@@ -1,12 +1,12 @@
-// app/stop_signal.h — SIGINT and SIGTERM turned into a stop request that the step loops read: they
-// finish their step, write a checkpoint and stop (exit 5).
+// app/stop_signal.h — SIGINT, SIGTERM and SIGHUP turned into a stop request that the step loops
+// read: they finish their step, write a checkpoint and stop (exit 5).
 #pragma once
 
 #include <csignal>
 
 namespace tabletsim {
 
-/// Set by SIGINT/SIGTERM while a StopOnSignal lives.
+/// Set by SIGINT/SIGTERM/SIGHUP while a StopOnSignal lives.
 extern volatile std::sig_atomic_t gStopRequested;
 
 /// Installs the handlers for its lifetime (and clears the request).

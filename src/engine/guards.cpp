@@ -3,10 +3,15 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace tabletsim {
 
 namespace {
+
+const char* kStepHint =
+    "likely cause: a time step too large for the stiffness (lower time.stiffness_factor or "
+    "time.max_step) or contact constants far stiffer than the rest of the config";
 
 std::string num(double v) {
     char s[32];
@@ -14,9 +19,20 @@ std::string num(double v) {
     return s;
 }
 
-const char* kStepHint =
-    "likely cause: a time step too large for the stiffness (lower time.stiffness_factor or "
-    "time.max_step) or contact constants far stiffer than the rest of the config";
+/// A limit as the user gave it: the shortest text that reads back as the same double.
+std::string exact(double v) {
+    char s[32];
+    for (int digits = 1; digits <= 17; ++digits) {
+        std::snprintf(s, sizeof s, "%.*g", digits, v);
+        if (std::strtod(s, nullptr) == v) break;
+    }
+    return s;
+}
+
+Divergence diverged(std::string quantity, ParticleId particle, std::string description) {
+    std::string message = description + "; " + kStepHint;
+    return Divergence{std::move(quantity), particle, std::move(description), std::move(message)};
+}
 
 }  // namespace
 
@@ -28,10 +44,9 @@ std::optional<Divergence> findDivergence(const State& s, const GuardLimits& limi
         const bool finite = p.position.col(i).allFinite() && p.velocity.col(i).allFinite() &&
                             p.angularVelocity.col(i).allFinite() && p.force.col(i).allFinite();
         if (!finite)
-            return Divergence{"non-finite state", p.id[i],
-                              "particle " + std::to_string(p.id[i]) +
-                                  " has a non-finite position, velocity or force" + at + "; " +
-                                  kStepHint};
+            return diverged("non-finite state", p.id[i],
+                            "particle " + std::to_string(p.id[i]) +
+                                " has a non-finite position, velocity or force" + at);
     }
     const PairList& pl = s.pairs;
     for (int c = 0; c < pl.size(); ++c) {
@@ -41,11 +56,11 @@ std::optional<Divergence> findDivergence(const State& s, const GuardLimits& limi
             p.radius[i] + p.radius[j] - (p.position.col(i) - p.position.col(j)).norm();
         const double smaller = std::min(p.radius[i], p.radius[j]);
         if (overlap > limits.maxOverlapFraction * smaller)
-            return Divergence{"overlap", p.id[i],
-                              "particles " + std::to_string(p.id[i]) + " and " +
-                                  std::to_string(p.id[j]) + " overlap by " +
-                                  num(overlap / smaller) + " of the smaller radius" + at +
-                                  " (limit " + num(limits.maxOverlapFraction) + "); " + kStepHint};
+            return diverged("overlap", p.id[i],
+                            "particles " + std::to_string(p.id[i]) + " and " +
+                                std::to_string(p.id[j]) + " overlap by " + num(overlap / smaller) +
+                                " of the smaller radius" + at + " (limit " +
+                                exact(limits.maxOverlapFraction) + ")");
     }
     for (const Wall& w : s.walls) {
         if (!w.enabled) continue;
@@ -59,19 +74,18 @@ std::optional<Divergence> findDivergence(const State& s, const GuardLimits& limi
                 through = (d - d.dot(w.normal) * w.normal).norm() > w.radius;
             }
             if (through)
-                return Divergence{"outside the die", p.id[i],
-                                  "particle " + std::to_string(p.id[i]) + " passed through the " +
-                                      w.name + " (centre at " + num(1e3 * x.x()) + ", " +
-                                      num(1e3 * x.y()) + ", " + num(1e3 * x.z()) + " mm)" + at +
-                                      "; " + kStepHint};
+                return diverged("outside the die", p.id[i],
+                                "particle " + std::to_string(p.id[i]) + " passed through the " +
+                                    w.name + " (centre at " + num(1e3 * x.x()) + ", " +
+                                    num(1e3 * x.y()) + ", " + num(1e3 * x.z()) + " mm)" + at);
         }
     }
     if (previousEnergy >= 0.0 && energy > limits.energyFloor &&
         energy > limits.energyJump * std::max(previousEnergy, limits.energyFloor))
-        return Divergence{"kinetic energy", -1,
-                          "the kinetic energy jumped from " + num(previousEnergy) + " J to " +
-                              num(energy) + " J" + at + " (more than ×" + num(limits.energyJump) +
-                              " between two checks); " + kStepHint};
+        return diverged("kinetic energy", -1,
+                        "the kinetic energy jumped from " + num(previousEnergy) + " J to " +
+                            num(energy) + " J" + at + " (more than ×" + exact(limits.energyJump) +
+                            " between two checks)");
     return std::nullopt;
 }
 

@@ -20,7 +20,8 @@ struct GuardLimits {
 struct Divergence {
     std::string quantity;  ///< "non-finite position", "overlap", "outside the die", …
     ParticleId particle = -1;
-    std::string message;  ///< complete sentence with the numbers and a fix
+    std::string description;  ///< what is wrong, with the numbers and the instant
+    std::string message;      ///< the description and its likely cause in a run (the time step)
 };
 
 /// Checks a state after a step. previousEnergy: translational + rotational kinetic energy at the

@@ -60,6 +60,8 @@ const char* phaseName(RunPhase p) {
             return "compressing";
         case RunPhase::kDone:
             return "done";
+        case RunPhase::kRunning:
+            return "running";
     }
     return "?";
 }
@@ -114,14 +116,19 @@ Checkpoint readCheckpoint(const std::string& path) {
     c.state = readStateFile(path, &x);
     auto need = [&](const char* name, std::size_t n) -> const std::vector<double>& {
         const std::vector<double>& v = x.doubles.at(name);
-        if (v.size() < n || (std::string(name) == "series" && v.size() % kSeriesColumns != 0))
+        const bool rows = std::string(name) == "series";
+        if (v.size() < n || (rows && v.size() % kSeriesColumns != 0))
             throw IoError(path + ": checkpoint dataset extra/" + name + " has " +
-                          std::to_string(v.size()) + " values, expected " + std::to_string(n) +
+                          std::to_string(v.size()) + " values, expected " +
+                          (rows ? "a multiple of " + std::to_string(kSeriesColumns)
+                                : "at least " + std::to_string(n)) +
                           "; the file is damaged or from another tabletsim version");
         return v;
     };
     const double phase = need("phase", 1)[0];
-    if (phase < 0 || phase > 2) throw IoError(path + ": checkpoint phase " + std::to_string(phase));
+    if (!(phase == 0 || phase == 1 || phase == 2 || phase == 3))
+        throw IoError(path + ": checkpoint phase " + std::to_string(phase) +
+                      ", expected 0 to 3; the file is damaged or from another tabletsim version");
     c.phase = static_cast<RunPhase>(static_cast<int>(phase));
     const std::vector<double>& g = need("progress", 9);
     c.progress = {g[0], g[1],        g[2], static_cast<std::int64_t>(g[3]), g[4], g[5],

@@ -11,8 +11,9 @@
 
 namespace tabletsim {
 
-/// Where a die run stands when it is checkpointed.
-enum class RunPhase { kFilled, kCompressing, kDone };
+/// Where a run stands when it is checkpointed: a die run after its fill, in its compaction or
+/// done; a free run on its way (kRunning) or done.
+enum class RunPhase { kFilled, kCompressing, kDone, kRunning };
 
 /// One checkpoint: the state file of State (fill_state.h5 layout) plus the run's position in it.
 struct Checkpoint {

@@ -238,8 +238,29 @@ class Reader {
     Problems& mProblems;
 };
 
+/// Diameter files beyond this size are refused before reading: a hundred million pellets (the
+/// largest count allowed) take about 1.5 GB as text, and /dev/zero or a pipe would never end.
+constexpr std::uintmax_t kMaxDiameterFileBytes = std::uintmax_t{2} << 30;
+
 std::vector<double> readDiameterFile(const std::string& path, Problems& problems) {
     std::vector<double> out;
+    std::error_code ec;
+    const bool regular = std::filesystem::is_regular_file(path, ec);
+    if (std::filesystem::exists(path, ec) && !regular) {
+        problems.push_back({"particles.diameter_file",
+                            "particles.diameter_file = \"" + path +
+                                "\": not a regular file (a directory, device or pipe); give a CSV "
+                                "with one diameter in metres per row"});
+        return out;
+    }
+    if (regular && std::filesystem::file_size(path, ec) > kMaxDiameterFileBytes) {
+        problems.push_back({"particles.diameter_file",
+                            "particles.diameter_file = \"" + path +
+                                "\": " + std::to_string(std::filesystem::file_size(path, ec)) +
+                                " bytes, more than the 2 GiB a diameter list can need; check "
+                                "the path"});
+        return out;
+    }
     std::ifstream in(path);
     if (!in) {
         problems.push_back({"particles.diameter_file",
@@ -355,6 +376,18 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
                     section.of(c));
     });
     readFree(reader.subtable(root, "free", "free"), c, reader);
+    // A section of the other scenario would be ignored: say so rather than run without it.
+    const bool free = c.scenario == Scenario::kFree;
+    for (const auto& [name, node] : root) {
+        const std::string section(name.str());
+        if (!node.is_table() || sectionApplies(section, c.scenario)) continue;
+        problems.push_back({section, "line " + std::to_string(node.source().begin.line) + ": [" +
+                                         section + "] belongs to the " + (free ? "die" : "free") +
+                                         " scenario, and this config has scenario = \"" +
+                                         (free ? "free" : "die") +
+                                         "\"; remove the section, or set scenario = \"" +
+                                         (free ? "die" : "free") + "\""});
+    }
     ParticlesConfig& particles = c.particles;
     if (particles.distribution == SizeDistribution::kFile) {
         if (particles.diameterFile.empty())
@@ -371,6 +404,11 @@ RunConfig parseConfig(const std::string& text, const std::string& sourceName) {
 }
 
 RunConfig loadConfig(const std::string& path) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw ConfigError(path +
+                          ": a directory, not a config file; give a .toml file (a run "
+                          "directory's config is its config.resolved.toml)");
     std::ifstream in(path);
     if (!in) throw ConfigError(path + ": cannot open the config file; check the path");
     std::stringstream buffer;
@@ -476,9 +514,8 @@ std::string configToml(const RunConfig& config, bool withSeries) {
     }
     forEachSection([&](const auto& section) {
         const std::string name = section.name;
-        // (a series' table describes a study, not a run; free-scenario keys only where they run)
-        if (name.empty() || (name == "series" && !withSeries) ||
-            (name == "free" && c.scenario != Scenario::kFree))
+        // (a series' table describes a study, not a run; each scenario's keys only where they run)
+        if (name.empty() || (name == "series" && !withSeries) || !sectionApplies(name, c.scenario))
             return;
         o << "\n[" << name << "]\n";
         writeKeys(o, section, section.of(c));

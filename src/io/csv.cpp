@@ -5,8 +5,14 @@
 
 namespace tabletsim {
 
-TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path) : mOut(path) {
-    mOut.append("t,id,x,y,z,vx,vy,vz,wx,wy,wz\n");
+TrajectoryCsvWriter::TrajectoryCsvWriter(const std::string& path, long long keptBytes)
+    : mOut(path, keptBytes) {
+    if (keptBytes < 0) mOut.append("t,id,x,y,z,vx,vy,vz,wx,wy,wz\n");
+}
+
+long long TrajectoryCsvWriter::flushedSize() {
+    mOut.flush();
+    return mOut.size();
 }
 
 void TrajectoryCsvWriter::write(const Frame& frame) {

@@ -11,9 +11,12 @@ namespace tabletsim {
 /// Columns: t, id, x, y, z, vx, vy, vz, wx, wy, wz (SI units). Rows in id order.
 class TrajectoryCsvWriter : public FrameSink {
   public:
-    explicit TrajectoryCsvWriter(const std::string& path);
+    /// A new file; or, with keptBytes ≥ 0, the partial file of a checkpointed run continued.
+    explicit TrajectoryCsvWriter(const std::string& path, long long keptBytes = -1);
     void write(const Frame& frame) override;
     void finish() override;
+    /// Hands the rows so far to the system and returns the file's size (for a checkpoint).
+    long long flushedSize();
 
   private:
     StreamedFile mOut;

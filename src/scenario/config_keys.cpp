@@ -454,6 +454,15 @@ const std::vector<Key<FreeConfig>> kFreeKeys{
      field<FreeConfig, &FreeConfig::trajectoryInterval>,
      {},
      freeScenario},
+    {"max_output_mb",
+     "MB",
+     kPositive,
+     "the most `trajectories.csv` and the frames may take (estimated before the run); a run "
+     "that would write more is refused",
+     "raise free.max_output_mb or free.trajectory_interval",
+     field<FreeConfig, &FreeConfig::maxOutputMegabytes>,
+     {},
+     freeScenario},
 };
 
 const std::vector<Key<FreeParticle>> kFreeParticleKeys{
@@ -669,6 +678,13 @@ std::string configReference() {
     FreePlane plane;
     documentSection(o, freePlaneSection(), plane);
     return o.str();
+}
+
+bool sectionApplies(const std::string& section, Scenario s) {
+    if (section == "free") return s == Scenario::kFree;
+    for (const char* die : {"particles", "die", "fill", "compression", "series"})
+        if (section == die) return s == Scenario::kDie;
+    return true;
 }
 
 }  // namespace tabletsim

@@ -172,4 +172,9 @@ void checkRanges(const Section<S>& section, const std::string& prefix, S& target
 /// docs/config.md: every section's keys with their defaults, units, ranges and meanings.
 std::string configReference();
 
+/// Whether a config section ("particles", "free", …) belongs to a run of scenario s: the die's
+/// sections (particles, die, fill, compression, series) to die runs, [free] to free runs, the
+/// rest to both.
+bool sectionApplies(const std::string& section, Scenario s);
+
 }  // namespace tabletsim

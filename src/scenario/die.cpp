@@ -275,9 +275,19 @@ FillReport DieSimulation::adoptFill(State state) {
         state.walls[w].radius = mState.walls[w].radius;
     }
     state.walls[kUpperPunch].enabled = false;
+    // A state that is already broken must be blamed on the file, not on the time step.
+    if (const auto d = findDivergence(state, {mConfig.time.maxOverlapFraction}, 0.0, -1.0))
+        throw ConfigError("fill state: " + d->description +
+                          ", as read, before any step: it is not a bed this run can continue "
+                          "(damaged, edited, or made with another config); use a fill_state.h5 "
+                          "or checkpoint.h5 written by tabletsim for this config");
     mState = std::move(state);
     resolveModels();
+    // Adopting a state is not a step of the run: its neighbour build is not counted, so a
+    // resumed run's counter is the uninterrupted one's.
+    const std::int64_t builds = mState.neighborBuilds;
     initialize(fillModel(), mState, mWs);
+    mState.neighborBuilds = builds;
     FillReport report;
     report.bed = measureBed(mState, mWs.forces.coordination, 0.0, dieRadius());
     report.particles = report.generated = mState.particles.size();

@@ -14,6 +14,7 @@
 #include "engine/options.h"
 #include "scenario/frame.h"
 #include "scenario/run_config.h"
+#include "scenario/run_control.h"
 
 namespace tabletsim {
 
@@ -82,22 +83,8 @@ struct CompressionProgress {
     double wallTimeBefore = 0.0;  ///< wall time spent before a resume [s]
 };
 
-/// How a caller steers a long phase from outside: a stop request (set by a signal handler) and
-/// periodic checkpoints. `checkpoint` is called every `checkpointInterval` seconds of wall time,
-/// and once more when a stop request ends the phase early.
-struct RunControl {
-    const volatile std::sig_atomic_t* stopRequested = nullptr;
-    double checkpointInterval = 0.0;  ///< [s of wall time]; 0 = never periodically
-    std::function<void()> checkpoint;
-    std::int64_t stopAfterStep = -1;  ///< tests: request a stop at this State::steps (−1 = never)
-};
-
 /// Receives each series row as it is recorded (streaming writers).
 using SeriesFn = std::function<void(const SeriesRow&)>;
-
-/// Progress callback: phase, simulated time, end time (for the ETA), steps so far.
-using ProgressFn =
-    std::function<void(const std::string& phase, double t, double tEnd, std::int64_t steps)>;
 
 /// Walls of the die scenario, in State::walls order.
 enum DieWall : int { kDieWall = 0, kLowerPunch = 1, kUpperPunch = 2 };

@@ -43,6 +43,9 @@ class IntervalSink : public FrameSink {
         while (mNext <= t) mNext += mInterval;
     }
     void finish() override { mTarget.finish(); }
+    /// The next periodic frame's time [s] (a checkpoint keeps it).
+    double next() const { return mNext; }
+    void setNext(double next) { mNext = next; }
 
   private:
     FrameSink& mTarget;

@@ -3,15 +3,41 @@
 #include "scenario/free_run.h"
 
 #include <chrono>
+#include <cmath>
 
+#include "core/errors.h"
+#include "engine/guards.h"
 #include "scenario/build.h"
 
 namespace tabletsim {
 
 namespace {
+
 Vec3 vec(const std::array<double, 3>& a) {
     return Vec3(a[0], a[1], a[2]);
 }
+
+/// The first output time after t: counted up in steps of interval from next, or, where that
+/// would take more than a thousand steps (an interval tiny against the time step), computed on
+/// the grid k · interval.
+double nextOutputAfter(double t, double next, double interval) {
+    if ((t - next) / interval < 1e3) {
+        while (next <= t) next += interval;
+        return next;
+    }
+    next = interval * (std::floor(t / interval) + 1.0);
+    return next > t ? next : std::nextafter(t, INFINITY);
+}
+
+constexpr int kGuardInterval = 100;  // steps between divergence checks, as in the die
+
+GuardLimits freeGuardLimits(const RunConfig& c, const State& s) {
+    double mass = 0.0;
+    for (double m : s.particles.mass) mass += m;
+    // No jump is reported below the energy of every particle moving at 10 cm/s (as in the die).
+    return {c.time.maxOverlapFraction, c.time.energyJump, 0.5 * mass * 0.1 * 0.1};
+}
+
 }  // namespace
 
 State buildFreeState(const RunConfig& c) {
@@ -38,38 +64,96 @@ State buildFreeState(const RunConfig& c) {
     return s;
 }
 
-FreeRunResult runFree(const RunConfig& c, State& s, Workspace& ws,
-                      const std::vector<FrameSink*>& sinks) {
-    const auto start = std::chrono::steady_clock::now();
-    FreeRunResult r{resolveModel(buildModel(c), s.particles, s.walls)};
-    const Model& model = r.model;
+Model freeRunModel(const RunConfig& c, const State& s) {
+    return resolveModel(buildModel(c), s.particles, s.walls);
+}
+
+FreeRunResult runFree(const Model& model, const RunConfig& c, State& s, Workspace& ws,
+                      const std::vector<FrameSink*>& sinks, FreeRunProgress& g,
+                      const RunControl& control, const ProgressFn& onProgress) {
+    using Clock = std::chrono::steady_clock;
+    const auto start = Clock::now();
+    auto lastCheckpoint = start;
+    FreeRunResult r;
+    const GuardLimits limits = freeGuardLimits(c, s);
+    if (g.started) {
+        // A continued state is checked before any step: if it is broken, the file is to blame.
+        if (const auto d = findDivergence(s, limits, 0.0, -1.0))
+            throw ConfigError("checkpoint: " + d->description +
+                              ", as read, before any step: the file is damaged or edited; rerun "
+                              "the case");
+    }
+    // (continuing is not a step of the run: its neighbour build is not counted)
+    const std::int64_t builds = s.neighborBuilds;
     initialize(model, s, ws);
+    if (g.started) s.neighborBuilds = builds;
     const std::string phase = "free";
     auto emit = [&](const std::string& event) {
         const Frame frame{s, ws.forces.coordination, phase, event};
         for (FrameSink* sink : sinks) sink->write(frame);
     };
-    emit("start");
-    double nextOutput = c.free.trajectoryInterval;
+    const double interval = c.free.trajectoryInterval;
+    if (!g.started) {
+        emit("start");
+        g.started = true;
+        g.nextOutput = interval;
+    }
     const double tEnd = c.free.duration;
+    double guardEnergy = -1.0;
     while (s.time < tEnd) {
+        if ((control.stopRequested && *control.stopRequested) || s.steps == control.stopAfterStep) {
+            if (control.checkpoint) control.checkpoint();
+            r.interrupted = true;
+            break;
+        }
+        if (control.checkpoint && control.checkpointInterval > 0.0 &&
+            std::chrono::duration<double>(Clock::now() - lastCheckpoint).count() >=
+                control.checkpointInterval) {
+            control.checkpoint();
+            lastCheckpoint = Clock::now();
+        }
         // Land exactly on the end time.
         if (s.time + s.dt > tEnd) s.dt = tEnd - s.time;
         step(model, s, ws);
+        if (s.steps % kGuardInterval == 0) {
+            const EnergySummary e = kineticEnergy(s, ws);
+            const double energy = e.translational + e.rotational;
+            if (const auto d = findDivergence(s, limits, energy, guardEnergy))
+                throw Diverged(d->message);
+            guardEnergy = energy;
+        }
+        if (onProgress) onProgress("free", s.time, tEnd, s.steps);
         if (s.time >= tEnd) break;
-        if (c.free.trajectoryInterval <= 0.0) {
+        if (interval <= 0.0) {
             emit("");
-        } else if (s.time >= nextOutput) {
+        } else if (s.time >= g.nextOutput) {
             emit("");
-            while (nextOutput <= s.time) nextOutput += c.free.trajectoryInterval;
+            g.nextOutput = nextOutputAfter(s.time, g.nextOutput, interval);
         }
     }
-    emit("end");
-    for (FrameSink* sink : sinks) sink->finish();
+    if (!r.interrupted) {
+        emit("end");
+        for (FrameSink* sink : sinks) sink->finish();
+    }
     r.steps = s.steps;
     r.simulatedTime = s.time;
-    r.wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.wallTime = std::chrono::duration<double>(Clock::now() - start).count();
     return r;
+}
+
+double expectedFreeOutputBytes(const RunConfig& c, double dt) {
+    // A trajectory row is 11 numbers of up to 24 characters; a frame ~150 bytes per particle.
+    constexpr double kRowBytes = 11 * 24, kFrameBytesPerParticle = 150;
+    const double n = static_cast<double>(c.free.particles.size());
+    const double steps = c.free.duration / dt;
+    const double rows = c.free.trajectoryInterval > 0.0
+                            ? std::min(steps, c.free.duration / c.free.trajectoryInterval)
+                            : steps;
+    double bytes = (rows + 2) * n * kRowBytes;
+    if (c.output.frames && c.output.interval > 0.0)
+        bytes +=
+            (std::min(steps, c.free.duration / c.output.interval) + 2) * n * kFrameBytesPerParticle;
+    return bytes;
 }
 
 }  // namespace tabletsim

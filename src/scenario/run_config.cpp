@@ -7,6 +7,7 @@
 
 #include "core/vec.h"
 #include "scenario/config_keys.h"
+#include "scenario/free_run.h"
 
 namespace tabletsim {
 
@@ -61,6 +62,100 @@ void checkFree(const RunConfig& c, Problems& problems) {
                  key + ".normal = [0, 0, 0]: expected a non-zero vector towards the particles");
         checkMaterialName(key + ".material", plane.material);
     }
+}
+
+std::string mm(double metres) {
+    return messageNumber(1e3 * metres) + " mm";
+}
+
+/// Where the free scenario's particles start: finite, in front of every plane, apart from each
+/// other, slow enough for the time step; and what it will write, against free.max_output_mb. A
+/// start overlap is elastic energy the first steps release (0.77 of the radius launches a pellet
+/// at ~900 m/s): at most 5 % of the radius, or time.max_overlap_fraction if that is smaller.
+void checkFreePlacement(const RunConfig& c, Problems& problems) {
+    const std::vector<FreeParticle>& ps = c.free.particles;
+    constexpr double kMaxStartOverlap = 0.05;
+    const double fraction = std::min(kMaxStartOverlap, c.time.maxOverlapFraction);
+    auto finite = [](const std::array<double, 3>& v) {
+        return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+    };
+    auto vec = [](const std::array<double, 3>& v) { return Vec3(v[0], v[1], v[2]); };
+    bool placed = true;
+    for (size_t i = 0; i < ps.size(); ++i) {
+        const std::string key = "free.particle[" + std::to_string(i) + "]";
+        for (const auto& [name, v] : {std::pair{"position", ps[i].position},
+                                      {"velocity", ps[i].velocity},
+                                      {"angular_velocity", ps[i].angularVelocity}})
+            if (!finite(v)) {
+                fail(problems, key + "." + name,
+                     key + "." + name + " = [" + messageNumber(v[0]) + ", " + messageNumber(v[1]) +
+                         ", " + messageNumber(v[2]) + "]: expected finite numbers");
+                placed = false;
+            }
+    }
+    for (size_t j = 0; j < c.free.planes.size(); ++j)
+        if (!finite(c.free.planes[j].point) || !finite(c.free.planes[j].normal)) {
+            fail(problems, "free.plane[" + std::to_string(j) + "]",
+                 "free.plane[" + std::to_string(j) + "]: point and normal must be finite numbers");
+            placed = false;
+        }
+    if (!placed) return;
+    for (size_t i = 0; i < ps.size(); ++i) {
+        const std::string key = "free.particle[" + std::to_string(i) + "]";
+        const Vec3 x = vec(ps[i].position);
+        const double r = ps[i].radius;
+        for (size_t j = 0; j < c.free.planes.size(); ++j) {
+            const FreePlane& pl = c.free.planes[j];
+            const double d = (x - vec(pl.point)).dot(vec(pl.normal).normalized());
+            const std::string plane = "free.plane[" + std::to_string(j) + "]";
+            if (d < 0.0)
+                fail(problems, key + ".position",
+                     key + ".position: the centre lies " + mm(-d) + " behind " + plane +
+                         " (the side its normal points away from); place it at least its radius (" +
+                         mm(r) + ") in front");
+            else if (r - d > fraction * r)
+                fail(problems, key + ".position",
+                     key + ".position: the centre is " + mm(d) + " from " + plane +
+                         ", an overlap of " + messageNumber((r - d) / r) +
+                         " of its radius (at most " + messageNumber(fraction) +
+                         " at the start); place it at least its radius (" + mm(r) + ") in front");
+        }
+        for (size_t k = 0; k < i; ++k) {
+            const double gap = (x - vec(ps[k].position)).norm();
+            const double overlap = r + ps[k].radius - gap;
+            const double smaller = std::min(r, ps[k].radius);
+            if (overlap > fraction * smaller)
+                fail(problems, key + ".position",
+                     key + " and free.particle[" + std::to_string(k) + "] overlap by " +
+                         messageNumber(overlap / smaller) + " of the smaller radius (centres " +
+                         mm(gap) + " apart; at most " + messageNumber(fraction) +
+                         " at the start); move them apart");
+        }
+    }
+    if (!problems.empty()) return;
+    // The time step the run would take, and how far the fastest particle moves in one.
+    const Model model = freeRunModel(c, buildFreeState(c));
+    const double dt = model.timeStep.maxStep;
+    constexpr double kMaxTravelPerStep = 0.1;  // of the radius: a contact takes tens of steps
+    for (size_t i = 0; i < ps.size(); ++i) {
+        const double speed = vec(ps[i].velocity).norm();
+        if (speed * dt > kMaxTravelPerStep * ps[i].radius)
+            fail(problems, "free.particle[" + std::to_string(i) + "].velocity",
+                 "free.particle[" + std::to_string(i) + "].velocity: " + messageNumber(speed) +
+                     " m/s moves it " + messageNumber(speed * dt / ps[i].radius) +
+                     " of its radius in one time step (" + messageNumber(dt) + " s); at most " +
+                     messageNumber(kMaxTravelPerStep * ps[i].radius / dt) +
+                     " m/s at this time step: lower the speed, or time.max_step");
+    }
+    const double megabytes = expectedFreeOutputBytes(c, dt) / 1e6;
+    if (megabytes > c.free.maxOutputMegabytes)
+        fail(problems, "free.trajectory_interval",
+             "free.trajectory_interval = " + messageNumber(c.free.trajectoryInterval) +
+                 " s would write about " + messageNumber(megabytes) + " MB (" +
+                 (c.free.trajectoryInterval > 0.0 ? "" : "every step, ") + "time step " +
+                 messageNumber(dt) +
+                 " s), above free.max_output_mb = " + messageNumber(c.free.maxOutputMegabytes) +
+                 "; raise the interval, or free.max_output_mb if you mean it");
 }
 
 /// The die scenario's conditions between keys.
@@ -163,6 +258,7 @@ std::vector<ConfigProblem> validate(const RunConfig& config) {
     }
     if (c.scenario == Scenario::kFree) {
         checkFree(c, problems);
+        if (problems.empty()) checkFreePlacement(c, problems);
         return problems;
     }
     checkDie(c, problems);

@@ -108,8 +108,9 @@ struct FreePlane {
 };
 
 struct FreeConfig {
-    double duration = 0.01;           ///< simulated time [s]
-    double trajectoryInterval = 0.0;  ///< rows of trajectories.csv [s]; 0 = every step
+    double duration = 0.01;              ///< simulated time [s]
+    double trajectoryInterval = 0.0;     ///< rows of trajectories.csv [s]; 0 = every step
+    double maxOutputMegabytes = 1000.0;  ///< refused above: trajectories + frames, estimated [MB]
     std::vector<FreeParticle> particles;
     std::vector<FreePlane> planes;
 };

@@ -37,7 +37,10 @@ done
 for d in particles bonds walls fields; do
     [ "$(ls "$work/whole/$d" | wc -l)" = "$(ls "$work/cut/$d" | wc -l)" ] || { echo "FAIL: $d/ holds a different number of files"; status=1; }
 done
-strip() { grep -v -E 'wall_time|"threads"|fill_from' "$1"; }
+strip() { grep -v -E 'wall_time|"threads"' "$1"; }
 diff <(strip "$work/whole/summary.json") <(strip "$work/cut/summary.json") || { echo "FAIL: summary differs"; status=1; }
+# The resumed run's wall time counts both parts, so it exceeds its compaction's.
+/usr/bin/python3 -c "import json,sys; s=json.load(open('$work/cut/summary.json')); sys.exit(0 if s['wall_time_s'] > s['compression_wall_time_s'] > 0 else 1)" \
+    || { echo "FAIL: wall_time_s of the resumed run is not above its compression_wall_time_s"; status=1; }
 [ $status -eq 0 ] && echo "OK: $mode mid-compression, resumed run identical to the uninterrupted one"
 exit $status

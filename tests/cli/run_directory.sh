@@ -27,7 +27,7 @@ echo mine > "$work/run/fields/my_field.txt"
 for f in notes.txt particles/my_particles.txt fields/my_field.txt; do
     grep -q mine "$work/run/$f" 2>/dev/null || fail "--overwrite removed the user's $f"
 done
-for f in fields.vdbseries rh_maps.pvd series.csv checkpoint.h5 fill_state.h5 broken_bonds.csv; do
+for f in fields.vdbseries rh_maps.pvd series.csv series.h5 fill_state.h5 broken_bonds.csv; do
     [ -e "$work/run/$f" ] && fail "--overwrite left the die run's $f"
 done
 [ "$(ls "$work/run/fields")" = "my_field.txt" ] || fail "fields/ holds more than the user's file: $(ls "$work/run/fields" | head -3)"

@@ -145,7 +145,8 @@ TEST(Frames, ParticleFramesReadBackWithVtk) {
     Workspace ws;
     VtkFrameWriter writer(dir.string(), c.name);
     IntervalSink every(writer, 0.005);
-    runFree(c, state, ws, {&every});
+    FreeRunProgress progress;
+    runFree(freeRunModel(c, state), c, state, ws, {&every}, progress);
 
     // The last frame is the final state.
     const int frames = writer.framesWritten();
@@ -205,7 +206,8 @@ TEST(Frames, TrajectoriesCsvHoldsEveryInstant) {
     State state = buildFreeState(c);
     Workspace ws;
     TrajectoryCsvWriter writer(path.string());
-    runFree(c, state, ws, {&writer});
+    FreeRunProgress progress;
+    runFree(freeRunModel(c, state), c, state, ws, {&writer}, progress);
     std::ifstream in(path);
     std::string line, last;
     std::getline(in, line);

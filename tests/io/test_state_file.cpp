@@ -79,6 +79,22 @@ TEST(StateFile, CompressingTheSavedFillIsBitwiseTheSameAsCompressingItInMemory) 
     fs::remove(path2);
 }
 
+// Adopting a saved state is not a step of the run: the neighbour-build counter stays the file's,
+// so a resumed run counts as the uninterrupted one does.
+TEST(StateFile, AdoptingASavedFillLeavesItsNeighbourBuildCount) {
+    const fs::path path = fs::temp_directory_path() / "tabletsim_state_builds.h5";
+    DieSimulation filler(smallCase());
+    filler.fill({});
+    writeStateFile(path.string(), filler.state(), "t");
+    const State saved = readStateFile(path.string());
+    ASSERT_GT(saved.neighborBuilds, 0);
+    EXPECT_EQ(saved.neighborBuilds, filler.state().neighborBuilds);
+    DieSimulation adopter(smallCase());
+    adopter.adoptFill(saved);
+    EXPECT_EQ(adopter.state().neighborBuilds, saved.neighborBuilds);
+    fs::remove(path);
+}
+
 TEST(StateFile, TruncatedOrForeignFilesAreReportedNeverHalfLoaded) {
     const fs::path path = fs::temp_directory_path() / "tabletsim_state_bad.h5";
     DieSimulation filler(smallCase());
