@@ -192,6 +192,14 @@ if(TARGET tabletsim)
   set_tests_properties(cli.free_scenario PROPERTIES LABELS cli)
 endif()
 
+# `check` refuses what `run` would only fail on later (time step, voxels, memory, a device as the
+# diameter file, a name too long), and `run` refuses it before writing anything.
+if(TARGET tabletsim)
+  add_test(NAME cli.check_sees_what_run_would COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sees.sh
+    $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/check_sees)
+  set_tests_properties(cli.check_sees_what_run_would PROPERTIES LABELS cli)
+endif()
+
 # Guards and setup checks (docs/cli.md): a diverging run stops with exit 4 and keeps its frames;
 # compression far below the bed's solid height is refused, near it only warned about.
 if(TARGET tabletsim)

@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/machine.h"
 #include "core/vec.h"
+#include "engine/resolve_model.h"
+#include "scenario/build.h"
 #include "scenario/config_keys.h"
 #include "scenario/free_run.h"
 
@@ -225,6 +228,85 @@ void checkSolidHeight(const RunConfig& c, Problems& problems) {
                  " % the overlaps are beyond the contact model. Raise it or use fewer particles");
 }
 
+/// Bytes of memory a die run takes per particle (state, pair list with histories, kernels'
+/// buffers: ~800 measured on the paper's tablet, with headroom) and per field voxel (four grids of
+/// doubles and the writers' copies).
+constexpr double kBytesPerParticle = 1200.0, kBytesPerVoxel = 64.0;
+/// Beyond this many steps the constants, not the machine, are wrong: a thousand times the
+/// paper's tablet.
+constexpr double kMostSteps = 1e10;
+
+/// What `run` would fail on after starting, seen from the config: the time step its constants
+/// give against the simulated time, the memory for its particles and field grids against this
+/// machine's.
+void checkRunCost(const RunConfig& c, Problems& problems) {
+    const ParticlesConfig& p = c.particles;
+    double dMin = p.diameter;
+    if (p.distribution == SizeDistribution::kUniform) dMin = p.diameterMin;
+    if (p.distribution == SizeDistribution::kFile && !p.diameterList.empty())
+        dMin = *std::min_element(p.diameterList.begin(), p.diameterList.end());
+    // The first-touch time step of the lightest pellet on a pellet and on the wall, by the same
+    // rule the run resolves (docs/model.md §6).
+    State probe;
+    probe.particles.add(0, Vec3::Zero(), 0.5 * dMin, c.material("pellet")->material.density,
+                        static_cast<std::uint8_t>(materialIndex(c, "pellet")));
+    Wall wall;
+    wall.kind = Wall::Kind::kPlane;
+    wall.material = materialIndex(c, "wall");
+    probe.walls.push_back(wall);
+    Model model = buildModel(c);
+    model.timeStep.maxStep = 0.0;
+    double dt = resolveModel(model, probe.particles, probe.walls).timeStep.maxStep;
+    if (c.time.rule.maxStep > 0.0) dt = std::min(dt, c.time.rule.maxStep);
+    const double simulated =
+        c.fill.maxTime + (c.compression.enabled ? 2.0 * c.compression.halfPeriod : 0.0);
+    const double steps = simulated / dt;
+    if (!(steps <= kMostSteps))
+        fail(problems, "materials.pellet",
+             "the time step these constants give is " + messageNumber(dt) +
+                 " s (first touch of a " + mm(dMin) + " pellet, materials.pellet k = " +
+                 messageNumber(c.material("pellet")->material.law.k) +
+                 ", A = " + messageNumber(c.material("pellet")->material.law.A) +
+                 ", a = " + messageNumber(c.material("pellet")->material.law.a) +
+                 ", time.max_step, time.stiffness_factor): up to " + messageNumber(steps) +
+                 " steps for " + messageNumber(simulated) +
+                 " s of fill and cycle; check the constants (the paper's k = 20.7 N/m, a = 20000 "
+                 "/m, A = 0.003105 N)");
+    // Memory: particles (fill_mode volume: the die's volume at random close packing) and the
+    // field grids over the die, plus their kernel margin.
+    const double dieVolume = kPi * 0.25 * c.die.diameter * c.die.diameter * c.die.depth;
+    const double particles = p.fillMode == FillMode::kCount
+                                 ? static_cast<double>(p.count)
+                                 : 0.64 * dieVolume / std::max(meanSphereVolume(p), 1e-30);
+    double voxels = 0.0;
+    if (c.output.fields) {
+        const double dMean = std::cbrt(6.0 / kPi * meanSphereVolume(p));
+        const double h = c.output.voxelSize > 0.0 ? c.output.voxelSize : 0.25 * dMean;
+        const double width = c.output.kernelWidth > 0.0 ? c.output.kernelWidth : dMean;
+        const double margin = 2.0 * (4.0 * width / 2.355 + h);
+        voxels = std::pow((c.die.diameter + margin) / h + 1.0, 2) *
+                 ((c.die.depth + c.fill.regionHeight + margin) / h + 1.0);
+        if (!(voxels <= 1e9))
+            return fail(
+                problems, "output.voxel_size",
+                "output.voxel_size = " + messageNumber(c.output.voxelSize) + " m gives about " +
+                    messageNumber(voxels) +
+                    " voxels over the die, more than the 1e9 a field frame can hold; raise it "
+                    "(0 = a quarter of the mean diameter), or set output.fields = false");
+    }
+    const double need = particles * kBytesPerParticle + voxels * kBytesPerVoxel;
+    const double have = physicalMemoryBytes();
+    if (have > 0.0 && need > 0.9 * have)
+        fail(problems, "particles.count",
+             "the run needs about " + messageNumber(std::ceil(need / 1e8) / 10.0) + " GB (" +
+                 messageNumber(particles) + " particles" +
+                 (voxels > 0.0 ? ", " + messageNumber(voxels) + " field voxels" : "") +
+                 "), this machine has " + messageNumber(std::floor(have / 1e8) / 10.0) +
+                 " GB; use fewer particles" +
+                 (voxels > 0.0 ? " or a coarser output.voxel_size" : "") +
+                 ", or a machine with more memory");
+}
+
 }  // namespace
 
 std::vector<ConfigProblem> validate(const RunConfig& config) {
@@ -263,6 +345,7 @@ std::vector<ConfigProblem> validate(const RunConfig& config) {
     }
     checkDie(c, problems);
     if (problems.empty()) checkSolidHeight(c, problems);
+    if (problems.empty()) checkRunCost(c, problems);
     return problems;
 }
 

@@ -7,10 +7,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <map>
 
 #include "analysis/statistics.h"
 #include "core/errors.h"
+#include "io/checkpoint.h"
 #include "io/series_writer.h"
 #include "io/state_file.h"
 #include "scenario/die.h"
@@ -92,6 +94,47 @@ TEST(StateFile, AdoptingASavedFillLeavesItsNeighbourBuildCount) {
     DieSimulation adopter(smallCase());
     adopter.adoptFill(saved);
     EXPECT_EQ(adopter.state().neighborBuilds, saved.neighborBuilds);
+    fs::remove(path);
+}
+
+// A saved state that is broken before any step (here a NaN position, as an edited file would
+// have) is blamed on the file, not on the time step.
+TEST(StateFile, ABrokenSavedStateIsBlamedOnTheFile) {
+    DieSimulation filler(smallCase());
+    filler.fill({});
+    State broken = filler.state();
+    broken.particles.position(2, 5) = std::numeric_limits<double>::quiet_NaN();
+    DieSimulation adopter(smallCase());
+    try {
+        adopter.adoptFill(broken);
+        FAIL() << "a state with a NaN position was adopted";
+    } catch (const ConfigError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("as read, before any step"), std::string::npos) << m;
+        EXPECT_EQ(m.find("time.stiffness_factor"), std::string::npos) << m;
+    }
+}
+
+// A checkpoint whose series dataset is short of a whole row says how long it should be.
+TEST(Checkpoint, AShortSeriesDatasetIsReportedWithTheRowLength) {
+    const fs::path path = fs::temp_directory_path() / "tabletsim_short_series.h5";
+    DieSimulation filler(smallCase());
+    filler.startFill();
+    StateFileExtras x;
+    x.doubles["phase"] = {1.0};
+    x.doubles["progress"] = std::vector<double>(9, 0.0);
+    x.doubles["report"] = std::vector<double>(13, 0.0);
+    x.doubles["series"] = std::vector<double>(7, 0.0);
+    for (const char* t : {"config_toml", "summary_json", "outputs_json", "rng"}) x.texts[t] = "";
+    writeStateFile(path.string(), filler.state(), "t", &x);
+    try {
+        readCheckpoint(path.string());
+        FAIL() << "a short series dataset was accepted";
+    } catch (const IoError& e) {
+        EXPECT_NE(std::string(e.what()).find("has 7 values, expected a multiple of 15"),
+                  std::string::npos)
+            << e.what();
+    }
     fs::remove(path);
 }
 

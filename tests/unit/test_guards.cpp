@@ -105,3 +105,19 @@ TEST(Guards, KineticEnergyJumpAboveTheFloor) {
     EXPECT_FALSE(findDivergence(s, GuardLimits{1.0, 1e4, 1e-6}, 1e-7, 1e-15).has_value());
     EXPECT_FALSE(findDivergence(s, kLimits, 1.0, -1.0).has_value());
 }
+
+// A limit is printed as the user gave it (time.energy_jump = 1.0001 is not "×1"), the measured
+// values to four digits; the description carries no time-step hint (a file is blamed instead).
+TEST(Guards, LimitsArePrintedAsGiven) {
+    const State s = healthy();
+    const auto o = findDivergence(s, GuardLimits{0.0123456789, 1e4, 0.0}, 0.0, -1.0);
+    ASSERT_TRUE(o.has_value());
+    EXPECT_NE(o->message.find("(limit 0.0123456789)"), std::string::npos) << o->message;
+    const auto d = findDivergence(s, GuardLimits{1.0, 1.0001, 0.0}, 2.5e-3, 1e-3);
+    ASSERT_TRUE(d.has_value());
+    EXPECT_NE(d->message.find("(more than ×1.0001 between two checks)"), std::string::npos)
+        << d->message;
+    EXPECT_NE(d->message.find("from 0.001 J to 0.0025 J"), std::string::npos) << d->message;
+    EXPECT_EQ(d->description.find("time.stiffness_factor"), std::string::npos) << d->description;
+    EXPECT_EQ(d->message.find(d->description), 0u);
+}
