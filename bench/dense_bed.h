@@ -77,10 +77,13 @@ constexpr int kRelaxSteps = 300;
 /// steps because it is faster must not run them on a looser bed.
 constexpr int kWindow = 200;
 
-/// The bed of n pellets (makeDenseBed, seed 1), initialized and relaxed by kRelaxSteps steps.
+/// The bed of n pellets (makeDenseBed, seed 1), initialized and relaxed by kRelaxSteps steps. The
+/// workspace's team governor carries over from the last bed, as in one long run.
 inline void relaxedBed(int n, BedIds ids, Model& model, State& s, Workspace& ws) {
     s = State{};  // (the old state freed first: peak RSS counts one bed)
+    const TeamGovernor governor = ws.team;
     ws = Workspace{};
+    ws.team = governor;
     model = Model{};
     makeDenseBed(n, model, s, /*seed=*/1, ids);
     initialize(model, s, ws);

@@ -48,6 +48,7 @@ if(TABLETSIM_WITH_IO)
   find_package(tomlplusplus REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
+  find_package(ZLIB REQUIRED)  # (CRC-32 of the HDF5 files' headers)
   # OpenVDB 10 ships only a Find module, in its own folder.
   list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
   find_package(OpenVDB REQUIRED)
@@ -72,7 +73,7 @@ if(TABLETSIM_WITH_IO)
   target_link_libraries(tabletsim_io
     PUBLIC tabletsim_core nlohmann_json::nlohmann_json
     PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML hdf5::hdf5 tomlplusplus::tomlplusplus
-            OpenVDB::openvdb)
+            OpenVDB::openvdb ZLIB::ZLIB)
   target_compile_options(tabletsim_io PRIVATE ${TABLETSIM_WARNINGS})
 
   add_executable(tabletsim app/main.cpp app/commands.cpp app/run_command.cpp app/die_run.cpp app/free_case.cpp

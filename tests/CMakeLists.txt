@@ -210,14 +210,21 @@ if(TARGET tabletsim)
   set_tests_properties(cli.diverged_run_stops PROPERTIES LABELS cli)
 endif()
 
-# The config loader under libFuzzer + ASan + UBSan for 60 s (tests/fuzz/run_fuzz.sh builds it with
-# clang in build-fuzz/; scripts/setup installs clang and libclang-rt-14-dev).
+# The config loader, the diameter CSV and the checkpoint reader under libFuzzer + ASan + UBSan
+# (tests/fuzz/run_fuzz.sh builds them with clang in build-fuzz/; scripts/setup installs clang and
+# libclang-rt-14-dev); the checkpoint fuzzer starts from a small run's checkpoint and fill. A
+# longer run over 10^5 inputs each: bench/fuzz_readers.sh.
 find_program(CLANGXX clang++)
-if(CLANGXX)
-  add_test(NAME fuzz.config_loader COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.sh 60)
-  set_tests_properties(fuzz.config_loader PROPERTIES LABELS fuzz TIMEOUT 600)
+if(CLANGXX AND TARGET tabletsim)
+  add_test(NAME fuzz.config_loader COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.sh config 60)
+  add_test(NAME fuzz.diameter_csv COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.sh diameters 20)
+  add_test(NAME fuzz.checkpoint_reader COMMAND bash -c
+    "$<TARGET_FILE:tabletsim> run ${CONFIGS}/tiny_series.toml --out ${CLI_OUT}/fuzz_seed --overwrite --quiet 2>/dev/null && ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.sh checkpoint 20 ${CLI_OUT}/fuzz_seed/checkpoint.h5 ${CLI_OUT}/fuzz_seed/fill_state.h5")
+  # (one at a time: they share build-fuzz/)
+  set_tests_properties(fuzz.config_loader fuzz.diameter_csv fuzz.checkpoint_reader PROPERTIES
+    LABELS fuzz TIMEOUT 600 RESOURCE_LOCK build_fuzz)
 else()
-  message(WARNING "clang++ not found: the config fuzz test is left out (scripts/setup installs clang).")
+  message(WARNING "clang++ not found: the fuzz tests are left out (scripts/setup installs clang).")
 endif()
 
 # `tabletsim report` on the viz run, rendered by a real browser (headless Chromium, installed by

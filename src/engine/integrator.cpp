@@ -110,7 +110,10 @@ void initialize(const Model& model, State& s, Workspace& ws) {
                         s.maxSpeed);
 }
 
-void step(const Model& model, State& s, Workspace& ws) {
+namespace {
+
+/// One step on the threads set (step() below chooses them).
+void advance(const Model& model, State& s, Workspace& ws) {
     const double dt = s.dt;
     const double half = 0.5 * dt;
     const DriftMeasure drift = kickAndDrift(ws.options, s, ws, half, dt);
@@ -134,6 +137,20 @@ void step(const Model& model, State& s, Workspace& ws) {
     ++s.steps;
     s.dt = nextTimeStep(model.timeStep, dt, ws.forces.contactStepLimit, ws.drift.minRadius,
                         s.maxSpeed);
+}
+
+}  // namespace
+
+void step(const Model& model, State& s, Workspace& ws) {
+    // A window of steps runs on one thread where the governor found that faster (engine/team.h);
+    // the team's size is restored after the step.
+    const int team = omp_get_max_threads();
+    const int threads = ws.team.threadsForStep(team, ws.options);
+    if (threads != team) omp_set_num_threads(threads);
+    const double start = team > 1 ? omp_get_wtime() : 0.0;
+    advance(model, s, ws);
+    if (team > 1) ws.team.stepTook(omp_get_wtime() - start, ws.options);
+    if (threads != team) omp_set_num_threads(team);
 }
 
 void reorderParticles(State& s, Workspace& ws, const std::vector<int>& order) {

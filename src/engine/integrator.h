@@ -32,6 +32,7 @@ struct Workspace {
     WallListCache wallList;
     ForcePassCache forces;
     DriftCache drift;
+    TeamGovernor team;
 };
 
 /// Kinetic energy of the particles, summed in id order (deterministic).

@@ -22,6 +22,15 @@ struct EngineOptions {
     /// (where more than one is set), below it on the calling thread: where two threads start to
     /// win on a two-core machine (docs/performance.md). The paper's 616-pellet tablet steps on one.
     int teamMinWork = 8000;
+    /// How a team's steps are given threads (TeamGovernor, engine/team.h): kAdaptive runs windows
+    /// of steps on the team or on one thread, whichever its timings show faster (other work on the
+    /// cores can make one thread faster); kTeam always the team; kAlternate switches every window
+    /// (tests: the bits must not change).
+    enum class TeamUse { kAdaptive, kTeam, kAlternate };
+    TeamUse teamUse = TeamUse::kAdaptive;
+    /// A governor window: at least this many steps and teamWindowSeconds of wall time.
+    int teamWindowSteps = 64;
+    double teamWindowSeconds = 0.05;
 };
 
 }  // namespace tabletsim

@@ -49,4 +49,50 @@ bool regionGetsEveryThread(int threads) {
            omp_get_active_level() < omp_get_max_active_levels();
 }
 
+int TeamGovernor::threadsForStep(int team, const EngineOptions& options) {
+    if (team <= 1 || options.teamUse == EngineOptions::TeamUse::kTeam) return team;
+    return mSolo ? 1 : team;
+}
+
+void TeamGovernor::stepTook(double seconds, const EngineOptions& options) {
+    ++mSteps;
+    mSeconds += seconds;
+    if (mSteps >= options.teamWindowSteps && mSeconds >= options.teamWindowSeconds)
+        windowEnded(options);
+}
+
+void TeamGovernor::windowEnded(const EngineOptions& options) {
+    const double perStep = mSeconds / mSteps;
+    mSteps = 0;
+    mSeconds = 0.0;
+    if (options.teamUse == EngineOptions::TeamUse::kAlternate) {
+        mSolo = !mSolo;
+        return;
+    }
+    mSecondsPerStep[mSolo ? 1 : 0] = perStep;
+    constexpr double kPreferTeam = 0.95;  // one thread must be 5 % faster to be chosen
+    constexpr double kWideMargin = 1.3, kSlowedDown = 1.33;
+    constexpr int kFirstSpacing = 8, kMostSpacing = 256;
+    if (mProbe) {
+        const double team = mSecondsPerStep[0], solo = mSecondsPerStep[1];
+        const bool soloFaster = solo < kPreferTeam * team;
+        const double margin = soloFaster ? team / solo : solo / team;
+        mProbeEvery = soloFaster == mChosenSolo && margin > kWideMargin
+                          ? std::min(2 * mProbeEvery, kMostSpacing)
+                          : kFirstSpacing;
+        mChosenSolo = soloFaster;
+        mBaseline = mSecondsPerStep[mChosenSolo ? 1 : 0];
+        mProbe = false;
+        mWindowsSinceProbe = 0;
+    } else {
+        if (mBaseline <= 0.0) mBaseline = perStep;
+        ++mWindowsSinceProbe;
+        if (mWindowsSinceProbe >= mProbeEvery || perStep > kSlowedDown * mBaseline) {
+            if (perStep > kSlowedDown * mBaseline) mProbeEvery = kFirstSpacing;
+            mProbe = true;
+        }
+    }
+    mSolo = mProbe ? !mChosenSolo : mChosenSolo;
+}
+
 }  // namespace tabletsim

@@ -9,6 +9,8 @@
 #include <thread>
 #include <vector>
 
+#include "engine/options.h"
+
 namespace tabletsim {
 
 /// Below this many particles the per-particle loops (the drift, the neighbour grid, the wall
@@ -75,5 +77,33 @@ inline void waitUntilAbove(int& flag, int value) {
     for (int spins = 0; published(flag) <= value; ++spins)
         if (spins > 1000) std::this_thread::yield();
 }
+
+/// Chooses, window by window, whether a step runs on the whole team or on one thread. On cores
+/// that other processes also use, a team thread that loses its core for a time slice (a few ms,
+/// many steps) leaves the others waiting, and one thread is faster than the team. So the governor
+/// times windows of steps on the team and, now and then, a probe window on one thread, and runs on
+/// whichever was faster: probes come every 8 windows, spaced out to every 256 while they confirm
+/// the choice by a wide margin, and at once when the chosen mode slows down by a third. Results
+/// never depend on it: any thread count gives the same bits.
+class TeamGovernor {
+  public:
+    /// The threads for the next step: 1 or `team` (the configured count).
+    int threadsForStep(int team, const EngineOptions& options);
+    /// How long the step just run took [s].
+    void stepTook(double seconds, const EngineOptions& options);
+
+  private:
+    void windowEnded(const EngineOptions& options);
+
+    bool mSolo = false;        ///< this window runs on one thread
+    bool mProbe = false;       ///< this window times the mode not chosen
+    bool mChosenSolo = false;  ///< the mode chosen from the last comparison
+    int mSteps = 0;
+    double mSeconds = 0.0;
+    double mSecondsPerStep[2] = {0.0, 0.0};  ///< last measured, team [0] and one thread [1] [s]
+    double mBaseline = 0.0;  ///< the chosen mode's seconds per step when it was chosen [s]
+    int mWindowsSinceProbe = 0;
+    int mProbeEvery = 1;  ///< the first probe follows the first window
+};
 
 }  // namespace tabletsim

@@ -3,6 +3,7 @@
 
 #include <hdf5.h>
 
+#include <cstddef>
 #include <string>
 
 namespace tabletsim {
@@ -27,6 +28,20 @@ class H5MemoryFile {
     std::string mPath;
     hid_t mId = -1;
 };
+
+/// The first bytes of every HDF5 file tabletsim writes (an HDF5 user block, which HDF5 readers
+/// skip): a line naming tabletsim, then the size of the file and a CRC-32 of everything after
+/// the block. A file is checked against it before HDF5 parses a byte of it, so a damaged or
+/// truncated file is refused without reaching HDF5's own parser.
+inline constexpr std::size_t kUserBlockBytes = 512;
+
+/// Writes the header into the user block of a file image (the image's first kUserBlockBytes).
+void sealImage(std::string& image);
+
+/// Opens a file tabletsim wrote, read whole into memory and checked against its header, for
+/// reading with HDF5 (from that memory). Throws IoError naming the file and what is wrong. Close
+/// the returned id with H5Fclose.
+hid_t openSealedFile(const std::string& path);
 
 /// A dataset creation property list that stores the data of a dataset of `rows` × `cols` values
 /// with a Fletcher-32 checksum (one chunk up to 2^20 rows), so that a changed byte fails the read,

@@ -397,17 +397,7 @@ void writeStateFile(const std::string& path, const State& s, const std::string& 
 State readStateFile(const std::string& path, StateFileExtras* extras) {
     if (!std::filesystem::exists(path))
         throw IoError(path + ": no such state file; check the path");
-    H5E_BEGIN_TRY {
-        if (H5Fis_hdf5(path.c_str()) <= 0)
-            throw IoError(path + ": not an HDF5 file (truncated or not a tabletsim state)");
-    }
-    H5E_END_TRY;
-    hid_t id;
-    H5E_BEGIN_TRY {
-        id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    }
-    H5E_END_TRY;
-    if (id < 0) throw IoError(path + ": HDF5 cannot open the file; it is damaged");
+    const hid_t id = openSealedFile(path);
     const H5File f(id, path);
     State s;
     H5E_BEGIN_TRY {

@@ -7,15 +7,10 @@
 
 #include "core/errors.h"
 #include "engine/guards.h"
-#include "scenario/build.h"
 
 namespace tabletsim {
 
 namespace {
-
-Vec3 vec(const std::array<double, 3>& a) {
-    return Vec3(a[0], a[1], a[2]);
-}
 
 /// The first output time after t: counted up in steps of interval from next, or, where that
 /// would take more than a thousand steps (an interval tiny against the time step), computed on
@@ -39,34 +34,6 @@ GuardLimits freeGuardLimits(const RunConfig& c, const State& s) {
 }
 
 }  // namespace
-
-State buildFreeState(const RunConfig& c) {
-    State s;
-    for (size_t i = 0; i < c.free.particles.size(); ++i) {
-        const FreeParticle& fp = c.free.particles[i];
-        const int mat = materialIndex(c, fp.material);
-        const int idx =
-            s.particles.add(static_cast<ParticleId>(i), vec(fp.position), fp.radius,
-                            c.materials[mat].material.density, static_cast<std::uint8_t>(mat));
-        s.particles.velocity.col(idx) = vec(fp.velocity);
-        s.particles.angularVelocity.col(idx) = vec(fp.angularVelocity);
-    }
-    for (size_t i = 0; i < c.free.planes.size(); ++i) {
-        const FreePlane& pl = c.free.planes[i];
-        Wall w;
-        w.kind = Wall::Kind::kPlane;
-        w.name = "plane_" + std::to_string(i);
-        w.point = vec(pl.point);
-        w.normal = vec(pl.normal).normalized();
-        w.material = materialIndex(c, pl.material);
-        s.walls.push_back(w);
-    }
-    return s;
-}
-
-Model freeRunModel(const RunConfig& c, const State& s) {
-    return resolveModel(buildModel(c), s.particles, s.walls);
-}
 
 FreeRunResult runFree(const Model& model, const RunConfig& c, State& s, Workspace& ws,
                       const std::vector<FrameSink*>& sinks, FreeRunProgress& g,
@@ -139,21 +106,6 @@ FreeRunResult runFree(const Model& model, const RunConfig& c, State& s, Workspac
     r.simulatedTime = s.time;
     r.wallTime = std::chrono::duration<double>(Clock::now() - start).count();
     return r;
-}
-
-double expectedFreeOutputBytes(const RunConfig& c, double dt) {
-    // A trajectory row is 11 numbers of up to 24 characters; a frame ~150 bytes per particle.
-    constexpr double kRowBytes = 11 * 24, kFrameBytesPerParticle = 150;
-    const double n = static_cast<double>(c.free.particles.size());
-    const double steps = c.free.duration / dt;
-    const double rows = c.free.trajectoryInterval > 0.0
-                            ? std::min(steps, c.free.duration / c.free.trajectoryInterval)
-                            : steps;
-    double bytes = (rows + 2) * n * kRowBytes;
-    if (c.output.frames && c.output.interval > 0.0)
-        bytes +=
-            (std::min(steps, c.free.duration / c.output.interval) + 2) * n * kFrameBytesPerParticle;
-    return bytes;
 }
 
 }  // namespace tabletsim

@@ -5,23 +5,18 @@
 #include <vector>
 
 #include "engine/engine.h"
+#include "scenario/build.h"
 #include "scenario/frame.h"
 #include "scenario/run_config.h"
 #include "scenario/run_control.h"
 
 namespace tabletsim {
 
-/// Builds the particles (ids in config order) and planes of the free scenario.
-State buildFreeState(const RunConfig& config);
-
 /// Where a free run stands between steps: what a checkpoint keeps besides the state.
 struct FreeRunProgress {
     double nextOutput = 0.0;  ///< simulated time of the next trajectory row [s]
     bool started = false;     ///< the t = 0 frame was handed out (a resumed run skips it)
 };
-
-/// The model of a free run, resolved (time step, skin) from its config and initial state.
-Model freeRunModel(const RunConfig& config, const State& state);
 
 /// What a free run did: its counts.
 struct FreeRunResult {
@@ -40,9 +35,5 @@ struct FreeRunResult {
 FreeRunResult runFree(const Model& model, const RunConfig& config, State& state, Workspace& ws,
                       const std::vector<FrameSink*>& sinks, FreeRunProgress& progress,
                       const RunControl& control = {}, const ProgressFn& onProgress = {});
-
-/// The bytes free.trajectory_interval makes trajectories.csv (and output.interval the frames)
-/// grow to by the end, estimated at time step dt [s] before the run.
-double expectedFreeOutputBytes(const RunConfig& config, double dt);
 
 }  // namespace tabletsim

@@ -10,7 +10,6 @@
 #include "engine/resolve_model.h"
 #include "scenario/build.h"
 #include "scenario/config_keys.h"
-#include "scenario/free_run.h"
 
 namespace tabletsim {
 
@@ -69,6 +68,23 @@ void checkFree(const RunConfig& c, Problems& problems) {
 
 std::string mm(double metres) {
     return messageNumber(1e3 * metres) + " mm";
+}
+
+/// The bytes free.trajectory_interval makes trajectories.csv (and output.interval the frames)
+/// grow to by the end, estimated at time step dt [s] before the run.
+double expectedFreeOutputBytes(const RunConfig& c, double dt) {
+    // A trajectory row is 11 numbers of up to 24 characters; a frame ~150 bytes per particle.
+    constexpr double kRowBytes = 11 * 24, kFrameBytesPerParticle = 150;
+    const double n = static_cast<double>(c.free.particles.size());
+    const double steps = c.free.duration / dt;
+    const double rows = c.free.trajectoryInterval > 0.0
+                            ? std::min(steps, c.free.duration / c.free.trajectoryInterval)
+                            : steps;
+    double bytes = (rows + 2) * n * kRowBytes;
+    if (c.output.frames && c.output.interval > 0.0)
+        bytes +=
+            (std::min(steps, c.free.duration / c.output.interval) + 2) * n * kFrameBytesPerParticle;
+    return bytes;
 }
 
 /// Where the free scenario's particles start: finite, in front of every plane, apart from each

@@ -30,7 +30,11 @@ namespace {
 void expectSameRun(const RunConfig& a, const RunConfig& b) {
     const std::string text = configToml(a);
     EXPECT_EQ(text, configToml(b));
-    EXPECT_GT(std::count(text.begin(), text.end(), '\n'), 70) << "every key, one a line";
+    // (a free config writes no die sections: particles, die, fill, compression, series)
+    const std::ptrdiff_t atLeast = a.scenario == Scenario::kFree ? 50 : 70;
+    EXPECT_GT(std::count(text.begin(), text.end(), '\n'), atLeast) << "every key, one a line";
+    for (const char* section : {"[particles]", "[die]", "[fill]", "[compression]"})
+        EXPECT_EQ(text.find(section) != std::string::npos, a.scenario == Scenario::kDie) << section;
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "analysis/statistics.h"
 #include "core/errors.h"
 #include "io/checkpoint.h"
+#include "io/h5_memory_file.h"
 #include "io/series_writer.h"
 #include "io/state_file.h"
 #include "scenario/die.h"
@@ -206,9 +207,11 @@ std::map<std::string, std::pair<haddr_t, hsize_t>> dataChunks(const std::string&
 
 }  // namespace
 
-// Every dataset of a state file (a checkpoint is one, with extras) carries a checksum: one byte
-// changed inside any dataset's data makes the read fail, naming that dataset, never a state
-// loaded with the changed value.
+// A state file (a checkpoint is one, with extras) carries a checksum of the whole file in its
+// header and one of every dataset: one byte changed inside any dataset's data fails the file's
+// check before HDF5 reads it; with the header made to match again (the file rewritten by another
+// program), the dataset's own checksum fails the read, naming it. Never a state loaded with the
+// changed value.
 TEST(StateFile, AChangedByteInAnyDatasetIsReportedByItsChecksum) {
     const fs::path path = fs::temp_directory_path() / "tabletsim_state_checksums.h5";
     const fs::path damaged = fs::temp_directory_path() / "tabletsim_state_damaged.h5";
@@ -233,18 +236,23 @@ TEST(StateFile, AChangedByteInAnyDatasetIsReportedByItsChecksum) {
     std::ifstream in(path, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     for (const auto& [name, where] : chunks) {
-        std::string copy = bytes;
-        copy[where.first + where.second / 2] ^= 0x10;
-        std::ofstream(damaged, std::ios::binary | std::ios::trunc) << copy;
-        StateFileExtras back;
-        back.doubles["progress"];
-        back.texts["config"];
-        try {
-            readStateFile(damaged.string(), &back);
-            ADD_FAILURE() << "a changed byte in " << name << " was read without an error";
-        } catch (const IoError& e) {
-            EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
-            EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+        for (const bool resealed : {false, true}) {
+            std::string copy = bytes;
+            // (HDF5's addresses start after the user block)
+            copy[kUserBlockBytes + where.first + where.second / 2] ^= 0x10;
+            if (resealed) sealImage(copy);
+            std::ofstream(damaged, std::ios::binary | std::ios::trunc) << copy;
+            StateFileExtras back;
+            back.doubles["progress"];
+            back.texts["config"];
+            try {
+                readStateFile(damaged.string(), &back);
+                ADD_FAILURE() << "a changed byte in " << name << " was read without an error";
+            } catch (const IoError& e) {
+                const std::string m = e.what();
+                EXPECT_NE(m.find("checksum does not match"), std::string::npos) << m;
+                if (resealed) EXPECT_NE(m.find("dataset " + name), std::string::npos) << m;
+            }
         }
     }
     fs::remove(path);

@@ -20,10 +20,14 @@ namespace {
 /// does.
 constexpr int kTeamMinWork = 2000;
 
-/// The engine's options with the team threshold at kTeamMinWork.
-EngineOptions teamOptions() {
+/// The engine's options with the team threshold at kTeamMinWork, every step on the team (the
+/// governor, which may choose one thread on a busy machine, has a test of its own).
+EngineOptions teamOptions(EngineOptions::TeamUse use = EngineOptions::TeamUse::kTeam) {
     EngineOptions options;
     options.teamMinWork = kTeamMinWork;
+    options.teamUse = use;
+    options.teamWindowSteps = 7;  // (kAlternate: a switch every 7 steps)
+    options.teamWindowSeconds = 0.0;
     return options;
 }
 
@@ -84,12 +88,13 @@ void expectSlowThreadIdle(const BlockSplit& split, int slow, const char* loop) {
 }
 
 std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorderMidway,
-                         Neighbors neighbors = Neighbors::kVerlet, Split split = Split::kMeasured) {
+                         Neighbors neighbors = Neighbors::kVerlet, Split split = Split::kMeasured,
+                         EngineOptions::TeamUse use = EngineOptions::TeamUse::kTeam) {
     const int saved = omp_get_max_threads();
     omp_set_num_threads(threads);
     RunConfig config = smallPour(seed);
     if (neighbors == Neighbors::kSearchEveryStep) config.skin = 1e-12;  // [m]: rebuilds each step
-    EngineOptions options = teamOptions();
+    EngineOptions options = teamOptions(use);
     if (neighbors == Neighbors::kVerletSorted) {
         options.sortMinParticles = 0;  // the pour is below the default threshold
         options.sortEveryBuilds = 3;
@@ -153,6 +158,51 @@ TEST(Determinism, OneAndTwoThreadsAndZOrderResortingGiveTheSameState) {
     const std::vector<double> reference = pour(3, 1, kSteps, false);
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false)));
     EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false, Neighbors::kVerletSorted)));
+}
+
+// The team governor (engine/team.h) runs windows of steps on the team or on one thread; switching
+// between them every 7 steps, rebuilds and re-sorts included, leaves the bits as one thread's. The
+// adaptive governor on two threads too (whatever it chose on this machine).
+TEST(Determinism, TheTeamGovernorSwitchingThreadsChangesNothing) {
+    const std::vector<double> reference = pour(3, 1, kSteps, false);
+    EXPECT_TRUE(
+        bitwiseEqual(reference, pour(3, 2, kSteps, false, Neighbors::kVerletSorted,
+                                     Split::kMeasured, EngineOptions::TeamUse::kAlternate)));
+    EXPECT_TRUE(bitwiseEqual(reference, pour(3, 2, kSteps, false, Neighbors::kVerlet,
+                                             Split::kMeasured, EngineOptions::TeamUse::kAdaptive)));
+}
+
+// The governor's choice from its timings: one thread where the team's windows are slower (a
+// busy machine), the team where they are faster; the probes space out while they confirm it.
+TEST(TeamGovernor, ChoosesTheFasterModeFromItsWindows) {
+    EngineOptions o;
+    o.teamWindowSteps = 4;
+    o.teamWindowSeconds = 0.0;
+    auto runWindows = [&](TeamGovernor& g, int windows, double teamSeconds, double soloSeconds) {
+        int soloSteps = 0;
+        for (int k = 0; k < 4 * windows; ++k) {
+            const int threads = g.threadsForStep(2, o);
+            soloSteps += threads == 1;
+            g.stepTook(threads == 1 ? soloSeconds : teamSeconds, o);
+        }
+        return soloSteps;
+    };
+    TeamGovernor busy;
+    // Team steps 2.3 × slower than one thread's: after the first probe it stays on one thread but
+    // for the team's probe windows (at most one in eight, fewer as they confirm).
+    const int soloBusy = runWindows(busy, 400, 2.3e-3, 1e-3);
+    EXPECT_GT(soloBusy, 4 * 400 * 7 / 8);
+    TeamGovernor quiet;
+    const int soloQuiet = runWindows(quiet, 400, 0.55e-3, 1e-3);
+    EXPECT_LT(soloQuiet, 4 * 400 / 20);  // probes only, spaced out
+    EXPECT_GT(soloQuiet, 0);
+    // The machine gets busy midway: the governor moves to one thread within a few windows.
+    runWindows(quiet, 20, 2.3e-3, 1e-3);
+    EXPECT_GE(runWindows(quiet, 10, 2.3e-3, 1e-3), 4 * 8);  // (at most two team probes)
+    EXPECT_EQ(quiet.threadsForStep(2, o), 1);
+    EngineOptions team = o;
+    team.teamUse = EngineOptions::TeamUse::kTeam;
+    EXPECT_EQ(quiet.threadsForStep(2, team), 2);
 }
 
 // Stepped inside another parallel region (a caller running its own runs on a team) the engine's
