@@ -62,6 +62,7 @@ if(TARGET tabletsim)
   cli_test(missing_config 2 "cannot open the config file" check ${CONFIGS}/does_not_exist.toml)
   cli_test(threads_too_many 2 "--threads 99999: expected a whole number from 1 to" run ${PROJECT_SOURCE_DIR}/examples/free/drop.toml --threads 99999 --out ${CLI_OUT}/threads --quiet)
   cli_test(threads_negative 2 "--threads -1: expected a whole number from 1 to" series ${CONFIGS}/tiny_series.toml --threads -1 --out ${CLI_OUT}/threads --quiet)
+  cli_test(threads_key_too_many 2 "threads = 4096: expected 0 (every core) to" check ${CONFIGS}/too_many_threads.toml)
   cli_test(check_ok 0 "OK (die scenario, plastic unloading)" check ${PROJECT_SOURCE_DIR}/examples/paper/tablet.toml)
   # A non-empty output directory is never written into without --overwrite.
   add_test(NAME cli.nonempty_out_dir COMMAND bash -c

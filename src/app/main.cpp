@@ -12,6 +12,7 @@
 #include "app/ranks.h"
 #include "core/errors.h"
 #include "core/heap.h"
+#include "core/machine.h"
 
 namespace {
 
@@ -20,8 +21,8 @@ using namespace tabletsim;
 /// --threads N: a whole number from 1 to 4 × the cores (a larger team only waits for itself; a
 /// huge one would not even start).
 CLI::Validator threadCount() {
-    const int cores = std::max(1, omp_get_num_procs());
-    const int most = 4 * cores;
+    const int cores = coreCount();
+    const int most = mostThreads();
     return CLI::Validator(
         [cores, most](std::string& given) -> std::string {
             std::size_t used = 0;

@@ -84,7 +84,8 @@ const std::vector<Key<RunConfig>> kTopLevelKeys{
     {"seed", "", kAnyValue, "seeds particle sizes and placement", "",
      field<RunConfig, &RunConfig::seed>},
     {"threads", "", closedRange(0, 4096),
-     "OpenMP threads; 0 = all cores. Results do not depend on it. A bed below 8000 pellets + "
+     "OpenMP threads; 0 = all cores, at most 4 × the cores of the machine that runs it. Results "
+     "do not depend on it. A bed below 8000 pellets + "
      "listed pairs (the paper's 616-pellet tablet) steps its forces on one thread whatever the "
      "count, where a team would be slower (docs/performance.md)",
      "use 0 for all cores", field<RunConfig, &RunConfig::threads>},

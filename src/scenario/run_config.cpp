@@ -343,6 +343,12 @@ std::vector<ConfigProblem> validate(const RunConfig& config) {
                  ": expected a plain name of 1 to " + std::to_string(kMaxNameLength) +
                  " characters without '/' or control characters, not \".\" or \"..\"; it names "
                  "the run directory runs/<name>, e.g. name = \"tablet_317\"");
+    if (c.threads > mostThreads())
+        fail(problems, "threads",
+             "threads = " + std::to_string(c.threads) + ": expected 0 (every core) to " +
+                 std::to_string(mostThreads()) + " (4 × this machine's " +
+                 std::to_string(coreCount()) +
+                 " cores); results do not depend on it, so e.g. threads = 0");
     RunConfig defaults;
     forEachSection([&](const auto& section) {
         checkRanges(section, section.name, section.of(c), section.of(defaults), c, problems);
