@@ -148,8 +148,9 @@ void step(const Model& model, State& s, Workspace& ws) {
     const int threads = ws.team.threadsForStep(team, ws.options);
     if (threads != team) omp_set_num_threads(threads);
     const double start = team > 1 ? omp_get_wtime() : 0.0;
+    const std::int64_t builds = s.neighborBuilds;
     advance(model, s, ws);
-    if (team > 1) ws.team.stepTook(omp_get_wtime() - start, ws.options);
+    if (team > 1) ws.team.stepTook(omp_get_wtime() - start, s.neighborBuilds != builds, ws.options);
     if (threads != team) omp_set_num_threads(team);
 }
 

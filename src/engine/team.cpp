@@ -54,11 +54,14 @@ int TeamGovernor::threadsForStep(int team, const EngineOptions& options) {
     return mSolo ? 1 : team;
 }
 
-void TeamGovernor::stepTook(double seconds, const EngineOptions& options) {
+void TeamGovernor::stepTook(double seconds, bool rebuilt, const EngineOptions& options) {
+    // A step that rebuilt the lists is left out: its cost would swamp a short window's timing.
+    if (rebuilt) return;
     ++mSteps;
     mSeconds += seconds;
-    if (mSteps >= options.teamWindowSteps && mSeconds >= options.teamWindowSeconds)
-        windowEnded(options);
+    const int steps = mProbe ? std::max(1, options.teamWindowSteps / 8) : options.teamWindowSteps;
+    const double least = mProbe ? options.teamWindowSeconds / 8 : options.teamWindowSeconds;
+    if (mSteps >= steps && mSeconds >= least) windowEnded(options);
 }
 
 void TeamGovernor::windowEnded(const EngineOptions& options) {
@@ -72,13 +75,13 @@ void TeamGovernor::windowEnded(const EngineOptions& options) {
     mSecondsPerStep[mSolo ? 1 : 0] = perStep;
     constexpr double kPreferTeam = 0.95;  // one thread must be 5 % faster to be chosen
     constexpr double kWideMargin = 1.3, kSlowedDown = 1.33;
-    constexpr int kFirstSpacing = 8, kMostSpacing = 256;
+    constexpr int kFirstSpacing = 4, kMostSpacing = 256;
     if (mProbe) {
         const double team = mSecondsPerStep[0], solo = mSecondsPerStep[1];
         const bool soloFaster = solo < kPreferTeam * team;
         const double margin = soloFaster ? team / solo : solo / team;
         mProbeEvery = soloFaster == mChosenSolo && margin > kWideMargin
-                          ? std::min(2 * mProbeEvery, kMostSpacing)
+                          ? std::min(8 * mProbeEvery, kMostSpacing)
                           : kFirstSpacing;
         mChosenSolo = soloFaster;
         mBaseline = mSecondsPerStep[mChosenSolo ? 1 : 0];
@@ -87,10 +90,9 @@ void TeamGovernor::windowEnded(const EngineOptions& options) {
     } else {
         if (mBaseline <= 0.0) mBaseline = perStep;
         ++mWindowsSinceProbe;
-        if (mWindowsSinceProbe >= mProbeEvery || perStep > kSlowedDown * mBaseline) {
-            if (perStep > kSlowedDown * mBaseline) mProbeEvery = kFirstSpacing;
-            mProbe = true;
-        }
+        const bool slowedDown = perStep > kSlowedDown * mBaseline;
+        if (slowedDown) mProbeEvery = kFirstSpacing;
+        mProbe = slowedDown || mWindowsSinceProbe >= mProbeEvery;
     }
     mSolo = mProbe ? !mChosenSolo : mChosenSolo;
 }

@@ -81,16 +81,18 @@ inline void waitUntilAbove(int& flag, int value) {
 /// Chooses, window by window, whether a step runs on the whole team or on one thread. On cores
 /// that other processes also use, a team thread that loses its core for a time slice (a few ms,
 /// many steps) leaves the others waiting, and one thread is faster than the team. So the governor
-/// times windows of steps on the team and, now and then, a probe window on one thread, and runs on
-/// whichever was faster: probes come every 8 windows, spaced out to every 256 while they confirm
-/// the choice by a wide margin, and at once when the chosen mode slows down by a third. Results
-/// never depend on it: any thread count gives the same bits.
+/// times windows of steps on the chosen mode and, now and then, a probe window an eighth as long
+/// on the other, and runs on whichever was faster: the first probe after the second window (the
+/// first warms the team's split up), then every 4,
+/// spaced out eightfold (to every 256) each time a probe confirms the choice by 30 % or more, and
+/// at once when the chosen mode slows down by a third. Steps that rebuilt the lists are not
+/// timed. Results never depend on it: any thread count gives the same bits.
 class TeamGovernor {
   public:
     /// The threads for the next step: 1 or `team` (the configured count).
     int threadsForStep(int team, const EngineOptions& options);
-    /// How long the step just run took [s].
-    void stepTook(double seconds, const EngineOptions& options);
+    /// How long the step just run took [s], and whether it rebuilt the neighbour lists.
+    void stepTook(double seconds, bool rebuilt, const EngineOptions& options);
 
   private:
     void windowEnded(const EngineOptions& options);
@@ -103,7 +105,7 @@ class TeamGovernor {
     double mSecondsPerStep[2] = {0.0, 0.0};  ///< last measured, team [0] and one thread [1] [s]
     double mBaseline = 0.0;  ///< the chosen mode's seconds per step when it was chosen [s]
     int mWindowsSinceProbe = 0;
-    int mProbeEvery = 1;  ///< the first probe follows the first window
+    int mProbeEvery = 2;  ///< windows until the next probe (the first window warms the team up)
 };
 
 }  // namespace tabletsim

@@ -183,22 +183,22 @@ TEST(TeamGovernor, ChoosesTheFasterModeFromItsWindows) {
         for (int k = 0; k < 4 * windows; ++k) {
             const int threads = g.threadsForStep(2, o);
             soloSteps += threads == 1;
-            g.stepTook(threads == 1 ? soloSeconds : teamSeconds, o);
+            g.stepTook(threads == 1 ? soloSeconds : teamSeconds, false, o);
         }
         return soloSteps;
     };
     TeamGovernor busy;
     // Team steps 2.3 × slower than one thread's: after the first probe it stays on one thread but
-    // for the team's probe windows (at most one in eight, fewer as they confirm).
+    // for the team's short probe windows.
     const int soloBusy = runWindows(busy, 400, 2.3e-3, 1e-3);
-    EXPECT_GT(soloBusy, 4 * 400 * 7 / 8);
+    EXPECT_GT(soloBusy, 4 * 400 * 9 / 10);
     TeamGovernor quiet;
     const int soloQuiet = runWindows(quiet, 400, 0.55e-3, 1e-3);
-    EXPECT_LT(soloQuiet, 4 * 400 / 20);  // probes only, spaced out
+    EXPECT_LT(soloQuiet, 4 * 400 / 50);  // short probes only, spaced out
     EXPECT_GT(soloQuiet, 0);
     // The machine gets busy midway: the governor moves to one thread within a few windows.
     runWindows(quiet, 20, 2.3e-3, 1e-3);
-    EXPECT_GE(runWindows(quiet, 10, 2.3e-3, 1e-3), 4 * 8);  // (at most two team probes)
+    EXPECT_GE(runWindows(quiet, 10, 2.3e-3, 1e-3), 4 * 9);  // (short team probes only)
     EXPECT_EQ(quiet.threadsForStep(2, o), 1);
     EngineOptions team = o;
     team.teamUse = EngineOptions::TeamUse::kTeam;
