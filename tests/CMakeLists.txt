@@ -177,28 +177,19 @@ if(TARGET tabletsim)
   endforeach()
 endif()
 
-# The run directory: --overwrite removes only the files its manifest lists, one writer at a time
-# (a lock naming the holder's pid), names and --out paths resolved before use.
+# Scripts that take the binary, the source tree and a work directory (tests/cli/*.sh):
+#   run_directory  --overwrite removes only the files the manifest lists; one writer at a time (a
+#                  lock naming the holder's pid); names and --out paths resolved before use;
+#   free_scenario  stop and resume (SIGTERM, SIGHUP), setup checks, the output budget, the
+#                  divergence guards;
+#   check_sees     `check` refuses what `run` would only fail on later (time step, voxels, memory,
+#                  a device as the diameter file, a name too long), `run` refuses it before writing.
 if(TARGET tabletsim)
-  add_test(NAME cli.run_directory COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh
-    $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/run_directory)
-  set_tests_properties(cli.run_directory PROPERTIES LABELS cli)
-endif()
-
-# The free scenario: stop and resume (SIGTERM, SIGHUP), setup checks, the output budget, the
-# divergence guards (docs/cli.md).
-if(TARGET tabletsim)
-  add_test(NAME cli.free_scenario COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/free_scenario.sh
-    $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/free_scenario)
-  set_tests_properties(cli.free_scenario PROPERTIES LABELS cli)
-endif()
-
-# `check` refuses what `run` would only fail on later (time step, voxels, memory, a device as the
-# diameter file, a name too long), and `run` refuses it before writing anything.
-if(TARGET tabletsim)
-  add_test(NAME cli.check_sees_what_run_would COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_sees.sh
-    $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/check_sees)
-  set_tests_properties(cli.check_sees_what_run_would PROPERTIES LABELS cli)
+  foreach(script run_directory free_scenario check_sees)
+    add_test(NAME cli.${script} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script}.sh
+      $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/${script})
+    set_tests_properties(cli.${script} PROPERTIES LABELS cli)
+  endforeach()
 endif()
 
 # Guards and setup checks (docs/cli.md): a diverging run stops with exit 4 and keeps its frames;
