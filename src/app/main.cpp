@@ -41,6 +41,17 @@ CLI::Validator threadCount() {
         "1.." + std::to_string(most));
 }
 
+/// --out DIR: a path, not an empty string (an empty one would silently mean "the default").
+CLI::Validator directoryPath() {
+    return CLI::Validator(
+        [](std::string& given) -> std::string {
+            return given.empty()
+                       ? "--out \"\": expected a directory path, e.g. --out runs/my_tablet"
+                       : std::string();
+        },
+        "DIR");
+}
+
 /// The options every run-like command shares: --quiet, --threads and the tests' stop step.
 void addRunOptions(CLI::App* cmd, RunOptions& o) {
     cmd->add_flag("--quiet", o.quiet, "no progress line");
@@ -55,7 +66,8 @@ CLI::App* addRun(CLI::App& app, RunOptions& run) {
     CLI::App* cmd = app.add_subcommand(
         "run", "fill the die and compress (default: the paper's 3.17 mm tablet)");
     cmd->add_option("config", run.configPath, "TOML config (default: built-in paper tablet)");
-    cmd->add_option("--out", run.outDir, "run directory (default: runs/<name>/)");
+    cmd->add_option("--out", run.outDir, "run directory (default: runs/<name>/)")
+        ->check(directoryPath());
     cmd->add_flag("--overwrite", run.overwrite,
                   "replace tabletsim's outputs in a non-empty run directory");
     cmd->add_option("--from-fill", run.fromFill,
@@ -79,7 +91,8 @@ CLI::App* addSeries(CLI::App& app, RunOptions& ser) {
     cmd->add_option("--resume", ser.resumeDir,
                     "continue the series in DIR: finished tablets kept, the others run or "
                     "continued from their checkpoints");
-    cmd->add_option("--out", ser.outDir, "series directory (default: runs/<name>/)");
+    cmd->add_option("--out", ser.outDir, "series directory (default: runs/<name>/)")
+        ->check(directoryPath());
     cmd->add_flag("--overwrite", ser.overwrite,
                   "replace tabletsim's outputs in a non-empty directory");
     cmd->add_option("--threads", ser.threads,
@@ -101,7 +114,8 @@ CLI::App* addCalibrate(CLI::App& app, CalibrateOptions& cal) {
     cmd->add_option("--measured", cal.measuredPath, "CSV with columns thickness_mm, max_force_kN")
         ->required();
     cmd->add_option("--from-fill", cal.fromFill, "fill_state.h5 to compress (default: fill first)");
-    cmd->add_option("--out", cal.outDir, "output directory (default: runs/<name>_calibration/)");
+    cmd->add_option("--out", cal.outDir, "output directory (default: runs/<name>_calibration/)")
+        ->check(directoryPath());
     cmd->add_option("--a", cal.gridA,
                     "exponential rates a to try, 1/m (default 12000 20000 30000 45000)")
         ->delimiter(',');

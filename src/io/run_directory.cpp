@@ -100,7 +100,8 @@ bool holdsAnything(const fs::path& dir) {
 
 std::string resolveRunDirectory(const std::string& given, const std::string& what) {
     const auto refuse = [&](const std::string& why) {
-        return ConfigError(what + " \"" + given + "\": " + why);
+        const std::string shown = given.size() > 80 ? given.substr(0, 80) + "…" : given;
+        return ConfigError(what + " \"" + shown + "\": " + why);
     };
     if (given.empty()) throw refuse("expected a directory path, e.g. runs/my_tablet");
     if (given.find('\0') != std::string::npos)

@@ -7,7 +7,7 @@
 #   - a second writer (run --overwrite, resume) of a directory being written is refused with
 #     exit 3, naming the holder's pid;
 #   - `name = ".."` is refused by check (exit 2), and `--out RUN/new/..` is RUN: refused without
-#     --overwrite (exit 3).
+#     --overwrite (exit 3); an empty --out and a name longer than the system allows exit 2.
 set -u
 bin=$1 src=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
@@ -55,5 +55,10 @@ out=$("$bin" check "$work/dotdot.toml" 2>&1); rc=$?
 [ $rc -eq 2 ] && grep -q 'name = "..": expected a plain name' <<<"$out" || fail "name = \"..\": exit $rc: $out"
 out=$("$bin" run "$drop" --out "$work/run/new/.." --quiet 2>&1); rc=$?
 [ $rc -eq 3 ] && grep -q "output directory $work/run: not empty" <<<"$out" || fail "--out RUN/new/..: exit $rc: $out"
+out=$("$bin" run "$drop" --out "" --quiet 2>&1); rc=$?
+[ $rc -eq 2 ] && grep -qF -- '--out "": expected a directory path' <<<"$out" || fail "--out \"\": exit $rc: $out"
+long="$work/$(printf 'y%.0s' $(seq 1 300))"
+out=$("$bin" run "$drop" --out "$long" --quiet 2>&1); rc=$?
+[ $rc -eq 2 ] && grep -qF "has 300 characters, the system allows 255" <<<"$out" || fail "--out with a 300-character name: exit $rc: $out"
 [ $status -eq 0 ] && echo "OK: --overwrite removes only tabletsim's files; one writer at a time; names resolved"
 exit $status
