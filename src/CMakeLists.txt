@@ -20,6 +20,7 @@ add_library(tabletsim_core STATIC
   scenario/build.cpp
   scenario/die.cpp
   scenario/free_run.cpp
+  scenario/run_guard.cpp
   scenario/calibration.cpp
   scenario/parallel_runner.cpp
   analysis/bed_metrics.cpp

@@ -57,9 +57,7 @@ int calibrateCommand(const CalibrateOptions& o, const Ranks& ranks) {
     };
     takeGrid("--a", o.gridA, grid.a);
     takeGrid("--share", o.gridShare, grid.expShare);
-    const std::string dir = o.outDir.empty()
-                                ? resolveRunDirectory("runs/" + c.name + "_calibration", "name")
-                                : resolveRunDirectory(o.outDir, "--out");
+    const std::string dir = outputDirectory(o.outDir, "runs/" + c.name + "_calibration");
     if (o.jobs < 0)
         throw ConfigError("calibrate --jobs: " + std::to_string(o.jobs) +
                           " is negative; give the number of trials to run at once (0 = one per "

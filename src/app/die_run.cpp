@@ -133,8 +133,8 @@ nlohmann::json DieRun::run(const DieRunInputs& in) {
 
 nlohmann::json DieRun::runStages(const DieRunInputs& in) {
     const Checkpoint* resume = in.resume;
-    if (resume) mCheckpointTime = resume->state.time;
     if (resume) {
+        mCheckpointTime = resume->state.time;
         mSummary = resume->summary;
         mWallBefore = mSummary.value("wall_time_s", 0.0);
         mSummary.erase("wall_time_s");

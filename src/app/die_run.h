@@ -42,8 +42,6 @@ class DieRun {
     const std::vector<std::string>& warnings() const { return mWarnings; }
     /// The automatic values the run resolved (for config.resolved.toml).
     ResolvedValues resolved() const;
-    /// The run's wall time before the checkpoint it resumed (0 for a fresh run) [s].
-    double wallTimeBefore() const { return mWallBefore; }
 
   private:
     double wallTime() const;  ///< so far, the parts before a resumed checkpoint included [s]

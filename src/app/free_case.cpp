@@ -2,6 +2,7 @@
 // checkpoints, and its continuation from a checkpoint.
 #include "app/free_case.h"
 
+#include <chrono>
 #include <memory>
 
 #include "app/stop_signal.h"
@@ -41,9 +42,15 @@ nlohmann::json runFreeCase(const RunConfig& c, const std::string& dir, const Che
     // values, so a continued run steps with the same model.
     const Model model = freeRunModel(c, state);
     resolved = {model.timeStep.maxStep, model.timeStep.stiffnessFactor, model.skin};
+    // The run's wall time so far, the part before a resumed checkpoint included [s].
+    const double wallBefore = resume ? resume->summary.value("wall_time_s", 0.0) : 0.0;
+    const auto wallStart = std::chrono::steady_clock::now();
     auto checkpoint = [&](RunPhase phase) {
         Checkpoint cp;
         cp.phase = phase;
+        cp.summary = {{"wall_time_s", wallBefore + std::chrono::duration<double>(
+                                                       std::chrono::steady_clock::now() - wallStart)
+                                                       .count()}};
         cp.configToml = resolvedConfigToml(c, resolved);
         cp.state = state;
         cp.outputs = {{"next_output", where.nextOutput},

@@ -55,7 +55,12 @@ int executeRun(RunConfig c, const std::string& dir, const RunOptions& o, const C
     nlohmann::json summary = runSummary(c, omp_get_max_threads());
     ResolvedValues resolved;
     std::vector<std::string> warnings;
-    double wallBefore = 0.0;  // the wall time before a resumed checkpoint [s]
+    // The wall time before a resumed checkpoint [s]: summary.json's counts every part.
+    const double wallBefore = resume ? resume->summary.value("wall_time_s", 0.0) : 0.0;
+    const auto wallTime = [&] {
+        return wallBefore +
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    };
     // The config first, so an interrupted fill can be rerun by `tabletsim resume`.
     if (!resume) writeFileAtomically(dir + "/config.resolved.toml", resolvedConfigToml(c, {}));
     try {
@@ -68,24 +73,20 @@ int executeRun(RunConfig c, const std::string& dir, const RunOptions& o, const C
             summary.update(run.run({fill.get(), resume, o.stopAfterStep, o.fromFill}));
             warnings = run.warnings();
             resolved = run.resolved();
-            wallBefore = run.wallTimeBefore();
         }
     } catch (const Diverged& e) {
         // The record of a run that diverged says so (a stopped or failed run has none: it is
         // to be resumed).
         summary["status"] = "diverged";
         summary["error"] = e.what();
-        summary["wall_time_s"] =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+        summary["wall_time_s"] = wallTime();
         writeSummary(dir, summary);
         throw;
     }
     summary["status"] = "finished";
     summary["dt_max_s"] = resolved.maxStep;
     summary["stiffness_factor"] = resolved.stiffnessFactor;
-    summary["wall_time_s"] =
-        wallBefore +
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    summary["wall_time_s"] = wallTime();
     summary["warnings"] = warnings;
     writeFileAtomically(dir + "/config.resolved.toml", resolvedConfigToml(c, resolved));
     writeSummary(dir, summary);
@@ -97,8 +98,7 @@ int executeRun(RunConfig c, const std::string& dir, const RunOptions& o, const C
 
 int runCommand(const RunOptions& o) {
     const RunConfig c = loadOrDefault(o.configPath);
-    const std::string dir = o.outDir.empty() ? resolveRunDirectory("runs/" + c.name, "name")
-                                             : resolveRunDirectory(o.outDir, "--out");
+    const std::string dir = outputDirectory(o.outDir, "runs/" + c.name);
     const RunDirectory runDir(dir, o.overwrite ? DirectoryUse::kOverwrite : DirectoryUse::kNew);
     return executeRun(c, dir, o, nullptr);
 }

@@ -87,7 +87,7 @@ std::string pressTablet(const RunConfig& base, const std::string& dir, std::uint
     DieRun run(c, runDir, quiet);
     nlohmann::json summary = {
         {"name", c.name}, {"seed", c.seed}, {"threads", omp_get_max_threads()}};
-    summary.update(run.run({fill.get(), resume.get(), -1}));
+    summary.update(run.run({fill.get(), resume.get(), -1, fillPath(dir, seed)}));
     summary["warnings"] = run.warnings();
     summary["status"] = "finished";
     writeFileAtomically(runDir + "/config.resolved.toml", resolvedConfigToml(c, run.resolved()));
@@ -129,9 +129,8 @@ int seriesCommand(const RunOptions& o, const Ranks& ranks) {
                           ": [series] needs seeds = [...] and thicknesses = [...]; see "
                           "examples/paper/series.toml");
     const bool resuming = !o.resumeDir.empty();
-    const std::string dir = resuming           ? resolveRunDirectory(o.resumeDir, "--resume")
-                            : o.outDir.empty() ? resolveRunDirectory("runs/" + base.name, "name")
-                                               : resolveRunDirectory(o.outDir, "--out");
+    const std::string dir = resuming ? resolveRunDirectory(o.resumeDir, "--resume")
+                                     : outputDirectory(o.outDir, "runs/" + base.name);
     const DirectoryUse use = resuming      ? DirectoryUse::kContinue
                              : o.overwrite ? DirectoryUse::kOverwrite
                                            : DirectoryUse::kNew;

@@ -6,9 +6,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
-#include <vector>
 
 #include "core/errors.h"
 #include "io/output_file.h"
@@ -50,11 +47,14 @@ namespace {
 
 constexpr char kMagic[] = "tabletsim HDF5 file\n";
 
+/// The user block of an image: the header line, padded with NULs to kUserBlockBytes.
 std::string header(std::uint32_t crc, std::size_t size) {
     char text[kUserBlockBytes];
     std::snprintf(text, sizeof text, "%scrc32 %08x of bytes %zu to %zu\n", kMagic,
                   static_cast<unsigned>(crc), kUserBlockBytes, size);
-    return text;
+    std::string block(text);
+    block.resize(kUserBlockBytes, '\0');
+    return block;
 }
 
 std::uint32_t crcAfterBlock(const std::string& image) {
@@ -66,25 +66,17 @@ std::uint32_t crcAfterBlock(const std::string& image) {
 }  // namespace
 
 void sealImage(std::string& image) {
-    const std::string h = header(crcAfterBlock(image), image.size());
-    std::fill(image.begin(), image.begin() + kUserBlockBytes, '\0');
-    std::copy(h.begin(), h.end(), image.begin());
+    image.replace(0, kUserBlockBytes, header(crcAfterBlock(image), image.size()));
 }
 
 hid_t openSealedFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path + ": cannot open it for reading; check the path");
-    std::string image((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::string image = readTextFile(path);  // (H5Pset_file_image copies it)
     if (image.size() <= kUserBlockBytes || image.compare(0, sizeof kMagic - 1, kMagic) != 0)
         throw IoError(path + ": not an HDF5 file written by this tabletsim (" +
                       std::to_string(image.size()) +
                       " bytes, no tabletsim header); it is truncated, damaged or from an older "
                       "version: rerun the case");
-    if (image.compare(0, kUserBlockBytes, [&] {
-            std::string h = header(crcAfterBlock(image), image.size());
-            h.resize(kUserBlockBytes, '\0');
-            return h;
-        }()) != 0)
+    if (image.compare(0, kUserBlockBytes, header(crcAfterBlock(image), image.size())) != 0)
         throw IoError(path +
                       ": its checksum does not match (the file was changed, damaged or "
                       "truncated after it was written); rerun the case, or use an intact "

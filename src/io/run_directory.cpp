@@ -123,6 +123,10 @@ std::string resolveRunDirectory(const std::string& given, const std::string& wha
     return resolved.string();
 }
 
+std::string outputDirectory(const std::string& out, const std::string& fallback) {
+    return out.empty() ? resolveRunDirectory(fallback, "name") : resolveRunDirectory(out, "--out");
+}
+
 RunDirectory::RunDirectory(const std::string& dir, DirectoryUse use) : mDir(dir) {
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))

@@ -14,6 +14,10 @@ namespace tabletsim {
 /// a NUL, a name longer than the system allows, or a path that would not fit.
 std::string resolveRunDirectory(const std::string& given, const std::string& what);
 
+/// The directory a command writes: `out` (--out) resolved when given, else `fallback` (the
+/// default under runs/, named by the config's name).
+std::string outputDirectory(const std::string& out, const std::string& fallback);
+
 /// How a run directory is opened.
 enum class DirectoryUse {
     kNew,        ///< absent or empty, else refused

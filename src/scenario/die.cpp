@@ -8,8 +8,8 @@
 
 #include "analysis/compaction.h"
 #include "core/errors.h"
-#include "engine/guards.h"
 #include "scenario/build.h"
+#include "scenario/run_guard.h"
 
 namespace tabletsim {
 
@@ -168,7 +168,7 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
                               " s; the fill has no checkpoint and is rerun from the start (it "
                               "is deterministic)");
         step(fillModel(), mState, mWs);
-        guard();
+        mGuard.afterStep(mState, mWs);
         if (interval > 0.0 && mState.time >= frameClock + interval) {
             frameClock += interval * std::floor((mState.time - frameClock) / interval);
             emit(sinks, phase, "");
@@ -275,12 +275,7 @@ FillReport DieSimulation::adoptFill(State state) {
         state.walls[w].radius = mState.walls[w].radius;
     }
     state.walls[kUpperPunch].enabled = false;
-    // A state that is already broken must be blamed on the file, not on the time step.
-    if (const auto d = findDivergence(state, {mConfig.time.maxOverlapFraction}, 0.0, -1.0))
-        throw ConfigError("fill state: " + d->description +
-                          ", as read, before any step: it is not a bed this run can continue "
-                          "(damaged, edited, or made with another config); use a fill_state.h5 "
-                          "or checkpoint.h5 written by tabletsim for this config");
+    refuseBrokenSavedState(state, mConfig.time, "fill state");
     mState = std::move(state);
     resolveModels();
     // Adopting a state is not a step of the run: its neighbour build is not counted, so a
@@ -333,22 +328,6 @@ SeriesRow DieSimulation::row() const {
             solidVolumeInDie(mState, R, walls[kLowerPunch].point.z(), r.upperPunchZ) /
             (kPi * R * R * (r.upperPunchZ - walls[kLowerPunch].point.z()));
     return r;
-}
-
-void DieSimulation::guard() {
-    constexpr int kGuardInterval = 100;
-    if (mState.steps % kGuardInterval != 0) return;
-    const EnergySummary e = kineticEnergy(mState, mWs);
-    const double energy = e.translational + e.rotational;
-    double mass = 0.0;
-    for (double m : mState.particles.mass) mass += m;
-    // No jump is reported below the energy of every particle moving at 10 cm/s: far faster than
-    // a punch (≤ 12 mm/s here), slower than a fall through a die's depth.
-    const GuardLimits limits{mConfig.time.maxOverlapFraction, mConfig.time.energyJump,
-                             0.5 * mass * 0.1 * 0.1};
-    const auto d = findDivergence(mState, limits, energy, mGuardEnergy);
-    mGuardEnergy = energy;
-    if (d) throw Diverged(d->message);
 }
 
 void DieSimulation::record(const SeriesFn& onRow) {
@@ -478,7 +457,7 @@ CompressionReport DieSimulation::runCompression(const std::vector<FrameSink*>& s
         report.minStep = std::min(report.minStep, mState.dt);
         report.maxStep = std::max(report.maxStep, mState.dt);
         step(compactionModel(), mState, mWs);
-        guard();
+        mGuard.afterStep(mState, mWs);
         const Wall& up = mState.walls[kUpperPunch];
         if (up.normalForce > report.maxUpperForce) {
             report.maxUpperForce = up.normalForce;

@@ -15,6 +15,7 @@
 #include "scenario/frame.h"
 #include "scenario/run_config.h"
 #include "scenario/run_control.h"
+#include "scenario/run_guard.h"
 
 namespace tabletsim {
 
@@ -163,8 +164,6 @@ class DieSimulation {
               const std::string& event);
     SeriesRow row() const;
     void record(const SeriesFn& onRow);
-    /// Every kGuardInterval steps: throws Diverged when findDivergence reports a problem.
-    void guard();
     CompressionReport runCompression(const std::vector<FrameSink*>& sinks, const SeriesFn& onRow,
                                      const ProgressFn& progress);
 
@@ -172,7 +171,7 @@ class DieSimulation {
     RunControl mControl;
     CompressionProgress mProgress;
     CompressionReport mReport;
-    double mGuardEnergy = -1.0;  ///< kinetic energy at the last guard check [J]
+    RunGuard mGuard{mConfig.time};
     Phase mPhase = Phase::kFill;
     Model mFillModel, mCompactionModel;
     State mState;

@@ -5,8 +5,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "core/errors.h"
-#include "engine/guards.h"
+#include "scenario/run_guard.h"
 
 namespace tabletsim {
 
@@ -24,15 +23,6 @@ double nextOutputAfter(double t, double next, double interval) {
     return next > t ? next : std::nextafter(t, INFINITY);
 }
 
-constexpr int kGuardInterval = 100;  // steps between divergence checks, as in the die
-
-GuardLimits freeGuardLimits(const RunConfig& c, const State& s) {
-    double mass = 0.0;
-    for (double m : s.particles.mass) mass += m;
-    // No jump is reported below the energy of every particle moving at 10 cm/s (as in the die).
-    return {c.time.maxOverlapFraction, c.time.energyJump, 0.5 * mass * 0.1 * 0.1};
-}
-
 }  // namespace
 
 FreeRunResult runFree(const Model& model, const RunConfig& c, State& s, Workspace& ws,
@@ -42,14 +32,8 @@ FreeRunResult runFree(const Model& model, const RunConfig& c, State& s, Workspac
     const auto start = Clock::now();
     auto lastCheckpoint = start;
     FreeRunResult r;
-    const GuardLimits limits = freeGuardLimits(c, s);
-    if (g.started) {
-        // A continued state is checked before any step: if it is broken, the file is to blame.
-        if (const auto d = findDivergence(s, limits, 0.0, -1.0))
-            throw ConfigError("checkpoint: " + d->description +
-                              ", as read, before any step: the file is damaged or edited; rerun "
-                              "the case");
-    }
+    RunGuard guard(c.time);
+    if (g.started) refuseBrokenSavedState(s, c.time, "checkpoint");
     // (continuing is not a step of the run: its neighbour build is not counted)
     const std::int64_t builds = s.neighborBuilds;
     initialize(model, s, ws);
@@ -66,7 +50,6 @@ FreeRunResult runFree(const Model& model, const RunConfig& c, State& s, Workspac
         g.nextOutput = interval;
     }
     const double tEnd = c.free.duration;
-    double guardEnergy = -1.0;
     while (s.time < tEnd) {
         if ((control.stopRequested && *control.stopRequested) || s.steps == control.stopAfterStep) {
             if (control.checkpoint) control.checkpoint();
@@ -82,14 +65,8 @@ FreeRunResult runFree(const Model& model, const RunConfig& c, State& s, Workspac
         // Land exactly on the end time.
         if (s.time + s.dt > tEnd) s.dt = tEnd - s.time;
         step(model, s, ws);
-        if (s.steps % kGuardInterval == 0) {
-            const EnergySummary e = kineticEnergy(s, ws);
-            const double energy = e.translational + e.rotational;
-            if (const auto d = findDivergence(s, limits, energy, guardEnergy))
-                throw Diverged(d->message);
-            guardEnergy = energy;
-        }
-        if (onProgress) onProgress("free", s.time, tEnd, s.steps);
+        guard.afterStep(s, ws);
+        if (onProgress && s.steps % 2000 == 0) onProgress("free", s.time, tEnd, s.steps);
         if (s.time >= tEnd) break;
         if (interval <= 0.0) {
             emit("");

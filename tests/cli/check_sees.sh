@@ -4,11 +4,7 @@
 # constants whose time step makes the cycle endless, a voxel size whose grids cannot exist, more
 # particles than this machine's memory holds, a diameter file that is a device, a name too long
 # for a directory, a directory given as the config.
-set -u
-bin=$1 src=$2 work=$3
-rm -rf "$work" && mkdir -p "$work"
-status=0
-fail() { echo "FAIL: $*"; status=1; }
+source "$(dirname "${BASH_SOURCE[0]}")/script_start.sh"
 tablet=$src/examples/paper/tablet.toml
 refused() {  # NAME EXPECTED_TEXT (config $work/NAME.toml)
     out=$("$bin" check "$work/$1.toml" 2>&1); rc=$?

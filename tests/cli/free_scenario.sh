@@ -7,11 +7,7 @@
 #     the key: a NaN, a centre behind or within a plane, pellets overlapping or coincident, a
 #     speed the time step cannot follow, an output beyond free.max_output_mb, a die section;
 #   - a run that diverges stops with exit 4 and a summary.json that says so.
-set -u
-bin=$1 src=$2 work=$3
-rm -rf "$work" && mkdir -p "$work"
-status=0
-fail() { echo "FAIL: $*"; status=1; }
+source "$(dirname "${BASH_SOURCE[0]}")/script_start.sh"
 drop=$src/examples/free/drop.toml
 # A 1.5 s drop (about 3 s of a core), checkpoints every 0.2 s of wall time.
 sed 's/^duration = .*/duration = 1.5/; s/^trajectory_interval = .*/trajectory_interval = 1e-3/' "$drop" > "$work/long.toml"

@@ -8,11 +8,7 @@
 #     exit 3, naming the holder's pid;
 #   - `name = ".."` is refused by check (exit 2), and `--out RUN/new/..` is RUN: refused without
 #     --overwrite (exit 3); an empty --out and a name longer than the system allows exit 2.
-set -u
-bin=$1 src=$2 work=$3
-rm -rf "$work" && mkdir -p "$work"
-status=0
-fail() { echo "FAIL: $*"; status=1; }
+source "$(dirname "${BASH_SOURCE[0]}")/script_start.sh"
 die_case=$src/tests/cli/configs/resume_case.toml
 drop=$src/examples/free/drop.toml
 
