@@ -31,6 +31,7 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(NLopt 2.7 REQUIRED)  # BOBYQA for calibration (scenario/optimizer.cpp only)
 if(TABLETSIM_WITH_IO AND TABLETSIM_WITH_MPI)
   find_package(MPI COMPONENTS C)  # optional: without it, studies run on one machine's cores
 endif()

@@ -1,4 +1,4 @@
-# src/ — tabletsim_core (physics, engine, scenarios, analysis: Eigen + OpenMP only),
+# src/ — tabletsim_core (physics, engine, scenarios, analysis: Eigen + OpenMP; NLopt for calibration),
 # tabletsim_io (config, VTK, HDF5, JSON, CSV) and the tabletsim command line.
 add_library(tabletsim_core STATIC
   model/contact_law.cpp
@@ -22,13 +22,14 @@ add_library(tabletsim_core STATIC
   scenario/free_run.cpp
   scenario/run_guard.cpp
   scenario/calibration.cpp
+  scenario/optimizer.cpp
   scenario/parallel_runner.cpp
   analysis/bed_metrics.cpp
   analysis/fields.cpp
   analysis/compaction.cpp
 )
 target_include_directories(tabletsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tabletsim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_link_libraries(tabletsim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE NLopt::nlopt)
 target_compile_options(tabletsim_core PRIVATE ${TABLETSIM_WARNINGS})
 # The kernels: selects may evaluate both sides (no traps), no fused multiply-adds (the same bits
 # in every variant: a fused multiply-add only where the source calls std::fma); the AVX2 and
@@ -69,6 +70,7 @@ if(TABLETSIM_WITH_IO)
     io/summary.cpp
     io/series_table.cpp
     io/tables.cpp
+    io/press_data.cpp
   )
   target_include_directories(tabletsim_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(tabletsim_io

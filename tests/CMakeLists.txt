@@ -16,6 +16,8 @@ add_executable(unit_tests
   unit/test_exp.cpp
   unit/test_bonded_kernel.cpp
   unit/test_contact_kernel.cpp
+  unit/test_optimizer.cpp
+  unit/test_calibration.cpp
 )
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(unit_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)
@@ -73,7 +75,8 @@ endif()
 if(TARGET tabletsim_io)
   find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
   find_package(HDF5 REQUIRED COMPONENTS C)
-  add_executable(io_tests io/test_config_and_frames.cpp io/test_state_file.cpp io/test_die_outputs.cpp)
+  add_executable(io_tests io/test_config_and_frames.cpp io/test_state_file.cpp io/test_die_outputs.cpp
+    io/test_press_data.cpp)
   target_link_libraries(io_tests PRIVATE tabletsim_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML hdf5::hdf5 GTest::gtest_main)
   target_include_directories(io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(io_tests PRIVATE TABLETSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -81,6 +84,22 @@ if(TARGET tabletsim_io)
 endif()
 if(TARGET tabletsim)
   cli_test(calibrate_bad_measured 2 "needs columns thickness_mm and max_force_kN" calibrate ${PROJECT_SOURCE_DIR}/examples/paper/tablet.toml --measured ${CONFIGS}/bad_measured.csv --out ${CLI_OUT}/cal --quiet)
+  # A press curve the calibration cannot use: exit 2 naming the column, the line and a fix.
+  set(CAL_CASE ${CONFIGS}/calibrate_truth.toml)
+  cli_test(calibrate_curve_columns 2 "needs columns punch_position_mm and upper_force_kN (found: position, force)" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_no_columns.csv --out ${CLI_OUT}/cal --quiet)
+  cli_test(calibrate_curve_metres 2 "metres given as millimetres? Multiply the column by 1000" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_metres.csv --out ${CLI_OUT}/cal --quiet)
+  cli_test(calibrate_curve_sign 2 "column upper_force_kN: every force is ≤ 0 (-2.6 at line 42): compression is positive here; flip the column's sign" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_wrong_sign.csv --out ${CLI_OUT}/cal --quiet)
+  cli_test(calibrate_curve_non_monotone 2 "line 22: punch_position_mm rises from 4.0025 to 4.15 before the curve's smallest position (line 42)" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_non_monotone.csv --out ${CLI_OUT}/cal --quiet)
+  cli_test(calibrate_curve_short 2 "the curve never reaches the config's h_min: its smallest punch_position_mm is 3.3 (line 42), compression.min_separation is 2.9 mm; set [compression] min_separation = 0.0033" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_short.csv --out ${CLI_OUT}/cal --quiet)
+  cli_test(calibrate_fit_B_without_unloading 2 "calibrate --fit B: B is fixed by the unloading branch" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_loading_only.csv --fit k,B --out ${CLI_OUT}/cal --quiet)
+  cli_test(calibrate_fit_friction_without_lower 2 "give a --curve CSV with a lower_force_kN column" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_loading_only.csv --fit wall_friction --out ${CLI_OUT}/cal --quiet)
+  cli_test(calibrate_fit_K_b 2 "calibrate --fit K_b: the bond coefficient is fixed by breaking forces" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_loading_only.csv --fit k,K_b --out ${CLI_OUT}/cal --quiet)
+  cli_test(calibrate_fit_unknown 2 "calibrate --fit stiffness: not a constant calibration fits; expected a comma-separated list of k, a, A, B, wall_friction" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_loading_only.csv --fit stiffness --out ${CLI_OUT}/cal --quiet)
+  cli_test(calibrate_two_data 2 "give either --curve CSV (force against punch position) or --measured CSV" calibrate ${CAL_CASE} --curve ${CONFIGS}/curve_loading_only.csv --measured ${CONFIGS}/bad_measured.csv --out ${CLI_OUT}/cal --quiet)
+  # Known constants recovered from a curve tabletsim made (docs/calibration.md).
+  add_test(NAME cli.calibrate_recovery COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/calibrate_recovery.sh
+           $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/calibrate_recovery)
+  set_tests_properties(cli.calibrate_recovery PROPERTIES LABELS cli TIMEOUT 600)
   cli_test(series_without_table 2 "[series] needs seeds" series ${PROJECT_SOURCE_DIR}/examples/paper/tablet.toml --out ${CLI_OUT}/ser --quiet)
 endif()
 if(TARGET tabletsim)

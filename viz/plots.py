@@ -97,12 +97,14 @@ def sim_vs_measured(directory, measured, out):
 
 def press_curve(runs, curve, out):
     press = np.genfromtxt(curve, delimiter=",", names=True)
-    for column in ("punch_position_mm", "force_kN"):
+    # (force_kN, or upper_force_kN as `tabletsim calibrate --curve` reads it)
+    force = "upper_force_kN" if "upper_force_kN" in press.dtype.names else "force_kN"
+    for column in ("punch_position_mm", force):
         if column not in press.dtype.names:
-            sys.exit("plots.py: %s needs columns punch_position_mm, force_kN (found %s)"
-                     % (curve, ", ".join(press.dtype.names)))
+            sys.exit("plots.py: %s needs columns punch_position_mm and upper_force_kN (or "
+                     "force_kN) (found %s)" % (curve, ", ".join(press.dtype.names)))
     fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
-    ax.plot(press["punch_position_mm"], press["force_kN"], "k-", lw=2, label="press")
+    ax.plot(press["punch_position_mm"], press[force], "k-", lw=2, label="press")
     for label, rows in runs:
         ax.plot(1e3 * rows["upper_punch_z"], rows["upper_force_press"], lw=1, label=label)
     ax.set_xlabel("upper punch position above the lower punch [mm]")

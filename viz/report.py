@@ -1,13 +1,16 @@
 #!/usr/bin/python3
-"""report.py — report.html (self-contained) and report.md for a run or a series directory.
+"""report.py — report.html (self-contained) and report.md for a run, series or calibration
+directory.
 
-    /usr/bin/python3 viz/report.py RUN_OR_SERIES_DIR [--measured-curve CURVE.csv]
-    (or: tabletsim report RUN_OR_SERIES_DIR [--measured-curve CURVE.csv])
+    /usr/bin/python3 viz/report.py DIRECTORY [--measured-curve CURVE.csv]
+    (or: tabletsim report DIRECTORY [--measured-curve CURVE.csv])
 
 A run: the setup, the results and compaction analysis (summary.json), and figures — force vs
 punch position (against a press curve when given: CSV columns punch_position_mm, force_kN),
 Heckel plot with its fit, bonds vs force, the F_BMax histogram, the (r, h) maps at max
-compression. A series: the Table III-shaped comparison (series_table.md) and the same force and
+compression. A calibration (calibration.json): the fitted constants with their standard errors,
+the stages, and simulated against measured force at equal punch position, both curves overlaid
+and the residuals. A series: the Table III-shaped comparison (series_table.md) and the same force and
 bond figures over every tablet. Figures go into figures/ next to the report and are embedded in
 the HTML as base64 PNGs, so report.html can be mailed alone.
 """
@@ -27,6 +30,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import calibration_plots  # noqa: E402
 import plots  # noqa: E402
 import rh_map  # noqa: E402
 
@@ -233,6 +237,35 @@ def series_report(directory, figs, measured_curve):
     return md
 
 
+def calibration_report(directory, figs):
+    j = json.load(open(os.path.join(directory, "calibration.json")))
+    md = ["# tabletsim report: calibration %s" % os.path.basename(os.path.abspath(directory)), ""]
+    md.append("Fitted to `%s` (%s, %d points); forces press-equivalent. `calibrated.toml` runs "
+              "the case with these constants." % (j["data"]["file"], j["data"]["kind"],
+                                                   j["data"]["points"]))
+    md += ["", "## Fitted constants", ""]
+    rows = [("constant", "value", "standard error (linearized, a lower bound)")]
+    for name, value in j["fitted"].items():
+        se = j.get("uncertainty", {}).get(name, {}).get("standard_error")
+        rows.append((name, fmt(value), fmt(se) if se is not None else "not fixed by the data"))
+    md += ["| " + " | ".join(rows[0]) + " |", "|---|---|---|"]
+    md += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+    md += ["", "Held: " + ", ".join("%s = %s" % (k, fmt(v)) for k, v in j["held"].items()), "",
+           "Residual log-rms %s over %d points (%s); %d simulations in %.0f s." % (
+               fmt(j["residual_log_rms"]), j["residual_points"],
+               ", ".join("%s %s" % (k, fmt(v))
+                         for k, v in j["residual_log_rms_by_evidence"].items()),
+               j["trials"], j["wall_time_s"]), "", "## Stages (best start)", "",
+           "| evidence | constants | trials | stop | log-rms |", "|---|---|---|---|---|"]
+    for st in j["stages"]:
+        md.append("| %s | %s | %d | %s | %s |" % (st["evidence"], ", ".join(st["constants"]),
+                                                  st["trials"], st["stop"], fmt(st["log_rms"])))
+    md += ["", "## Figures", ""]
+    md += ["![%s](%s)" % (os.path.basename(f), f)
+           for f in calibration_plots.figures(directory, figs)]
+    return md
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("directory")
@@ -240,13 +273,19 @@ def main():
     a = p.parse_args()
     d = a.directory
     is_run = os.path.exists(os.path.join(d, "summary.json"))
-    if not is_run and not glob.glob(os.path.join(d, "*", "summary.json")):
-        sys.exit("report: %s is neither a run directory (summary.json) nor a series directory; "
+    is_calibration = os.path.exists(os.path.join(d, "calibration.json"))
+    if not is_run and not is_calibration and not glob.glob(os.path.join(d, "*", "summary.json")):
+        sys.exit("report: %s is neither a run directory (summary.json), a calibration "
+                 "(calibration.json) nor a series directory; "
                  "run tabletsim run or tabletsim series first" % d)
     figs = os.path.join(d, "figures")
     os.makedirs(figs, exist_ok=True)
-    md = run_report(d, figs, a.measured_curve) if is_run else \
-        series_report(d, figs, a.measured_curve)
+    if is_calibration:
+        md = calibration_report(d, figs)
+    elif is_run:
+        md = run_report(d, figs, a.measured_curve)
+    else:
+        md = series_report(d, figs, a.measured_curve)
     text = "\n".join(md) + "\n"
     # report.md refers to the figures by relative path; the HTML embeds them.
     with open(os.path.join(d, "report.md.tmp"), "w") as f:

@@ -26,13 +26,15 @@ int resumeCommand(const RunOptions& options);
 
 struct CalibrateOptions {
     std::string configPath;
-    std::string measuredPath;  ///< CSV with thickness_mm and max_force_kN columns
+    std::string measuredPath;      ///< CSV with thickness_mm and max_force_kN columns
+    std::string curvePath;         ///< CSV with punch_position_mm and upper_force_kN columns
+    std::vector<std::string> fit;  ///< constants to fit; empty: every one the data can fix
     std::string fromFill;
     std::string outDir;
-    std::vector<double> gridA;      ///< exponential rates a to try [1/m]; empty: the default grid
-    std::vector<double> gridShare;  ///< A·a/k shares to try [-]; empty: the default grid
-    int jobs = 0;     ///< trials run at once; 0: one per core (one per rank under MPI)
-    int threads = 1;  ///< OpenMP threads per trial
+    int starts = 2;      ///< optimizations from different start points
+    int maxTrials = 40;  ///< simulations per stage at most
+    int jobs = 0;        ///< optimizations run at once; 0: one per core (one per rank under MPI)
+    int threads = 1;     ///< OpenMP threads per simulation
     bool quiet = false;
 };
 int calibrateCommand(const CalibrateOptions& options, const Ranks& ranks);

@@ -107,24 +107,27 @@ CLI::App* addSeries(CLI::App& app, RunOptions& ser) {
 }
 
 CLI::App* addCalibrate(CLI::App& app, CalibrateOptions& cal) {
-    CLI::App* cmd =
-        app.add_subcommand("calibrate", "fit Eq. 1 (k, a, A) to measured max force vs thickness");
+    CLI::App* cmd = app.add_subcommand(
+        "calibrate", "fit Eq. 1 (k, a, A), B and the wall friction to a press's curves");
     cmd->add_option("config", cal.configPath, "TOML config of the case (die, particles, fill)")
         ->required();
-    cmd->add_option("--measured", cal.measuredPath, "CSV with columns thickness_mm, max_force_kN")
-        ->required();
+    cmd->add_option("--curve", cal.curvePath,
+                    "CSV with columns punch_position_mm, upper_force_kN [, lower_force_kN, "
+                    "tablet]");
+    cmd->add_option("--measured", cal.measuredPath, "CSV with columns thickness_mm, max_force_kN");
+    cmd->add_option("--fit", cal.fit,
+                    "constants to fit, of k,a,A,B,wall_friction (default: every one the data "
+                    "fixes)")
+        ->delimiter(',');
     cmd->add_option("--from-fill", cal.fromFill, "fill_state.h5 to compress (default: fill first)");
     cmd->add_option("--out", cal.outDir, "output directory (default: runs/<name>_calibration/)")
         ->check(directoryPath());
-    cmd->add_option("--a", cal.gridA,
-                    "exponential rates a to try, 1/m (default 12000 20000 30000 45000)")
-        ->delimiter(',');
-    cmd->add_option("--share", cal.gridShare,
-                    "exponential shares A·a/k at first touch to try (default 0.3 3 30)")
-        ->delimiter(',');
+    cmd->add_option("--starts", cal.starts,
+                    "optimizations from different start points (default 2)");
+    cmd->add_option("--max-trials", cal.maxTrials, "simulations per stage at most (default 40)");
     cmd->add_option("--jobs", cal.jobs,
-                    "trials run at once (default: one per core; under mpirun one per rank)");
-    cmd->add_option("--threads", cal.threads, "OpenMP threads per trial (default 1)")
+                    "optimizations run at once (default: one per core; under mpirun one per rank)");
+    cmd->add_option("--threads", cal.threads, "OpenMP threads per simulation (default 1)")
         ->check(threadCount());
     cmd->add_flag("--quiet", cal.quiet, "no progress lines");
     return cmd;

@@ -11,31 +11,41 @@
 
 namespace tabletsim {
 
-std::vector<TableRow> readNumericTable(const std::string& path) {
-    std::vector<TableRow> rows;
-    if (path.empty()) return rows;
+NumericTable readNumericTableWithLines(const std::string& path) {
+    NumericTable table;
+    if (path.empty()) return table;
     std::ifstream in(path);
     if (!in) throw ConfigError(path + ": cannot open the table; check the path");
     std::string line;
     std::getline(in, line);
-    std::vector<std::string> header;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     std::stringstream hs(line);
-    for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
-    while (std::getline(in, line)) {
+    for (std::string cell; std::getline(hs, cell, ',');) table.columns.push_back(cell);
+    for (int number = 2; std::getline(in, line); ++number) {
+        if (!line.empty() && line.back() == '\r') line.pop_back();
         std::stringstream ss(line);
         TableRow row;
         size_t k = 0;
-        for (std::string cell; std::getline(ss, cell, ',') && k < header.size(); ++k) {
+        for (std::string cell; std::getline(ss, cell, ',') && k < table.columns.size(); ++k) {
             try {
-                row[header[k]] = std::stod(cell);
+                size_t used = 0;
+                row[table.columns[k]] = std::stod(cell, &used);
+                if (cell.find_first_not_of(" \t", used) != std::string::npos)
+                    throw std::invalid_argument(cell);
             } catch (const std::exception&) {
-                throw ConfigError(path + ": \"" + cell + "\" in column " + header[k] +
-                                  " is not a number");
+                throw ConfigError(path + ": line " + std::to_string(number) + ": \"" + cell +
+                                  "\" in column " + table.columns[k] + " is not a number");
             }
         }
-        if (!row.empty()) rows.push_back(row);
+        if (row.empty()) continue;
+        table.rows.push_back(std::move(row));
+        table.lines.push_back(number);
     }
-    return rows;
+    return table;
+}
+
+std::vector<TableRow> readNumericTable(const std::string& path) {
+    return readNumericTableWithLines(path).rows;
 }
 
 const TableRow* rowAtThickness(const std::vector<TableRow>& rows, double thicknessMm) {

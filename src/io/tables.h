@@ -13,8 +13,17 @@ namespace tabletsim {
 /// One row of a table: column name → value.
 using TableRow = std::map<std::string, double>;
 
-/// A CSV whose header row names numeric columns, row by row (none for an empty path). Throws
-/// ConfigError naming the file, the cell and its column.
+/// A CSV of named numeric columns with the file's line number of each row.
+struct NumericTable {
+    std::vector<std::string> columns;
+    std::vector<TableRow> rows;  ///< a row without a cell for a column lacks that key
+    std::vector<int> lines;      ///< each row's line in the file (the header is line 1)
+};
+
+/// A CSV whose header row names numeric columns, row by row (none for an empty path); blank
+/// lines are skipped. Throws ConfigError naming the file, the line, the cell and its column.
+NumericTable readNumericTableWithLines(const std::string& path);
+/// The rows of readNumericTableWithLines.
 std::vector<TableRow> readNumericTable(const std::string& path);
 
 /// The row whose thickness_mm is `thicknessMm` (to 1e-6 mm), or null.

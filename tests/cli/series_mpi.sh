@@ -5,7 +5,8 @@
 #   MODE term:  SIGTERM to mpirun mid-study, then `series --resume` (without MPI): the tablets
 #               that were running continue from their checkpoints;
 #   MODE kill:  one rank killed (SIGKILL) mid-study, then `mpirun -n 2 … series --resume`.
-# MODE calibrate: `mpirun -n 2 tabletsim calibrate` fits the one-process constants to the bit.
+# MODE calibrate: `mpirun -n 2 tabletsim calibrate` (two starts) fits the one-process constants to
+# the bit.
 set -u
 bin=$1 config=$2 work=$3 mode=$4
 if [ "$(id -u)" -eq 0 ]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
@@ -13,14 +14,14 @@ mpi=(mpirun --oversubscribe)
 rm -rf "$work" && mkdir -p "$work"
 if [ "$mode" = calibrate ]; then
     measured="$(dirname "$config")/resume_series_measured.csv"
-    cal=(calibrate "$config" --measured "$measured" --a 20000,30000 --share 3 --quiet)
+    cal=(calibrate "$config" --measured "$measured" --fit k,a,A --starts 2 --max-trials 5 --quiet)
     "$bin" "${cal[@]}" --out "$work/one" > /dev/null || { echo "FAIL: one-process calibration failed"; exit 1; }
     "${mpi[@]}" -n 2 "$bin" "${cal[@]}" --out "$work/p2" > /dev/null || { echo "FAIL: mpirun -n 2 calibrate failed"; exit 1; }
     python3 - "$work/one/calibration.json" "$work/p2/calibration.json" <<'EOF'
 import json, sys
 one, p2 = (json.load(open(f)) for f in sys.argv[1:])
-fit = ["k", "a", "A", "B", "log_rms", "simulated_force_N"]
-ok = all(one[k] == p2[k] for k in fit) and p2["ranks"] == 2 and len(p2["tablets_per_rank"]) == 2 and sum(p2["tablets_per_rank"]) == 2
+fit = ["fitted", "residual_log_rms", "simulated_force_N", "starts", "stages"]
+ok = all(one[k] == p2[k] for k in fit) and p2["ranks"] == 2 and len(p2["tablets_per_rank"]) == 2 and sum(p2["tablets_per_rank"]) == p2["tablets"] == one["tablets"]
 print("OK: calibrate — the ranks' fit is the one-process fit to the bit" if ok else f"FAIL: {one} vs {p2}")
 sys.exit(0 if ok else 1)
 EOF
