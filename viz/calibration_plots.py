@@ -26,6 +26,18 @@ def _title(directory):
                                   j["residual_log_rms"])
 
 
+def _finish(fig, ax, xlabel, ylabel, title, out, invert=True):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if invert:
+        ax.invert_xaxis()
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
 def figures(directory, figs):
     """The calibration's figures as PNG paths in figs/."""
     rows = _rows(os.path.join(directory, "fitted_curve.csv"))
@@ -50,13 +62,9 @@ def _equal_position(directory, rows, out):
         s = [float(r["simulated_lower_force_kN"]) for r in rows if r["branch"] == "loading"]
         ax.plot(m, s, ".", ms=3, color="tab:green", label="lower punch, loading")
     ax.plot([0, top], [0, top], "k-", lw=0.8, label="simulated = measured")
-    ax.set_xlabel("measured force [kN, press]")
-    ax.set_ylabel("simulated force at the same punch position [kN, press-equivalent]")
-    ax.set_title(_title(directory), fontsize=9)
-    ax.legend(fontsize=7)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _finish(fig, ax, "measured force [kN, press]",
+                   "simulated force at the same punch position [kN, press-equivalent]",
+                   _title(directory), out, invert=False)
 
 
 def _overlay(directory, rows, out):
@@ -75,14 +83,7 @@ def _overlay(directory, rows, out):
         ax.plot([float(r["punch_position_mm"]) for r in rows],
                 [float(r["measured_lower_force_kN"]) for r in rows], ".", color="0.5", ms=2.5,
                 label="measured lower punch")
-    ax.set_xlabel("punch separation [mm]")
-    ax.set_ylabel("force [kN]")
-    ax.invert_xaxis()
-    ax.set_title(_title(directory), fontsize=9)
-    ax.legend(fontsize=7)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _finish(fig, ax, "punch separation [mm]", "force [kN]", _title(directory), out)
 
 
 def _residuals(directory, rows, out):
@@ -98,15 +99,8 @@ def _residuals(directory, rows, out):
         if z:
             ax.plot(z, res, ".", ms=3, color=colour, label=branch)
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xlabel("punch separation [mm]")
-    ax.set_ylabel("ln(simulated / measured) upper force")
-    ax.invert_xaxis()
-    ax.set_title("residuals at equal punch position, points above 5 % of the max force",
-                 fontsize=9)
-    ax.legend(fontsize=7)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _finish(fig, ax, "punch separation [mm]", "ln(simulated / measured) upper force",
+                   "residuals at equal punch position, points above 5 % of the max force", out)
 
 
 def _max_force(directory, rows, out):
@@ -115,11 +109,5 @@ def _max_force(directory, rows, out):
     ax.plot(h, [float(r["measured_max_force_kN"]) for r in rows], "ko", label="measured")
     ax.plot(h, [float(r["simulated_max_force_kN"]) for r in rows], "s-", color="tab:blue",
             label="simulated (press-equivalent)")
-    ax.set_xlabel("tablet thickness [mm]")
-    ax.set_ylabel("max upper punch force [kN]")
-    ax.invert_xaxis()
-    ax.set_title(_title(directory), fontsize=9)
-    ax.legend(fontsize=7)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _finish(fig, ax, "tablet thickness [mm]", "max upper punch force [kN]",
+                   _title(directory), out)

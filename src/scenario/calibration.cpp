@@ -312,6 +312,7 @@ std::vector<double> encode(const StartResult& s) {
     }
     for (const Trial& t : s.trials) {
         v.push_back(t.stage);
+        v.push_back(t.simulations);
         v.insert(v.end(), t.constants.begin(), t.constants.end());
         v.push_back(t.objective);
         v.push_back(t.wallTime);
@@ -336,6 +337,7 @@ StartResult decode(const std::vector<double>& v, const std::vector<Stage>& stage
     while (k < v.size()) {
         Trial t;
         t.stage = static_cast<int>(v[k++]);
+        t.simulations = static_cast<int>(v[k++]);
         for (double& x : t.constants) x = v[k++];
         t.objective = v[k++];
         t.wallTime = v[k++];
@@ -410,10 +412,11 @@ CalibrationResult calibrate(const RunConfig& base, const State& fill, const Cali
         for (std::size_t si = 0; si < result.stages.size(); ++si) {
             const Stage& stage = result.stages[si];
             // With k and A both free on the loading data, their common magnitude λ is not searched
-            // but solved for: quasi-static punch forces scale by λ when k and A do (docs/model.md
-            // §7: gravity is < 0.05 % of them), and λ = exp(−mean r) minimises Σ (r + ln λ)². The
-            // optimizer then searches the shape (a, A/k) only, and k of the stage's start stays
-            // the reference the magnitude scales.
+            // but solved for: quasi-static punch forces scale nearly by λ when k and A do
+            // (docs/model.md §7: gravity is < 0.05 % of them), and λ = exp(−mean r) minimises
+            // Σ (r + ln λ)². The optimizer then searches the shape (a, A/k) only, k of the stage's
+            // start staying the reference the magnitude scales; each trial simulates the
+            // reference, solves for λ and simulates the scaled constants.
             const std::vector<Evidence> kinds = stage.evidence == Evidence::kJoint
                                                     ? result.evidence
                                                     : std::vector<Evidence>{stage.evidence};
@@ -438,24 +441,25 @@ CalibrationResult calibrate(const RunConfig& base, const State& fill, const Cali
                     const auto c = static_cast<std::size_t>(searched[i]);
                     trial.constants[c] = ranges[c].fromUnit(u[i]);
                 }
-                const SimulatedCurve sim = simulate(base, fill, trial.constants, hMin, unload);
-                // λ from the forces only: the recovery and the force ratio do not scale with it.
-                std::vector<std::vector<double>> parts;
-                for (Evidence e : kinds) parts.push_back(residuals(sim, data, e));
+                SimulatedCurve sim = simulate(base, fill, trial.constants, hMin, unload);
                 if (magnitudeSolved) {
+                    // λ from the forces only: the recovery and the force ratio do not scale.
                     double mean = 0.0;
                     std::size_t count = 0;
-                    for (std::size_t k = 0; k < kinds.size(); ++k)
-                        if (scales(kinds[k]))
-                            for (double x : parts[k]) mean += x, ++count;
+                    for (Evidence e : kinds)
+                        if (scales(e))
+                            for (double x : residuals(sim, data, e)) mean += x, ++count;
                     mean /= static_cast<double>(std::max<std::size_t>(count, 1));
-                    for (std::size_t k = 0; k < kinds.size(); ++k)
-                        if (scales(kinds[k]))
-                            for (double& x : parts[k]) x -= mean;
                     trial.constants[static_cast<std::size_t>(Constant::kK)] *= std::exp(-mean);
                     trial.constants[static_cast<std::size_t>(Constant::kAmplitude)] *=
                         std::exp(-mean);
+                    // The scaling is exact only where every force scales: bonds form above a
+                    // fixed F_mb, so the trial is the simulation of the scaled constants.
+                    sim = simulate(base, fill, trial.constants, hMin, unload);
+                    trial.simulations = 2;
                 }
+                std::vector<std::vector<double>> parts;
+                for (Evidence e : kinds) parts.push_back(residuals(sim, data, e));
                 // Each kind of evidence weighs the same, however many points it has: the
                 // unloading branch's few points fix B, the loading branch's many the law.
                 double squares = 0.0;
@@ -493,7 +497,8 @@ CalibrationResult calibrate(const RunConfig& base, const State& fill, const Cali
     result.simulationsPerRank.assign(static_cast<std::size_t>(starts.ranks), 0);
     for (std::size_t j = 0; j < starts.output.size(); ++j) {
         result.starts.push_back(decode(fromBytes(starts.output[j]), result.stages));
-        const auto n = static_cast<int>(result.starts.back().trials.size());
+        int n = 0;
+        for (const Trial& t : result.starts.back().trials) n += t.simulations;
         result.simulationsPerRank[static_cast<std::size_t>(starts.rank[j])] += n;
         result.simulations += n;
     }

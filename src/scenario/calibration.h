@@ -124,6 +124,7 @@ double logRms(const std::vector<double>& r);
 /// One simulation of the optimization.
 struct Trial {
     int stage = 0;
+    int simulations = 1;  ///< 2 when the magnitude was solved for (then the scaled one counts)
     Constants constants{};
     double objective = 0.0;  ///< the stage's log-rms (joint: the RMS of each kind's log-rms)
     double wallTime = 0.0;   ///< [s]
