@@ -15,7 +15,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "viz"))
 import tabletsim_scene as ts  # noqa: E402
 from paraview.simple import (AddCameraLink, AssignViewToLayout, ColorBy, CreateLayout, CreateView,  # noqa: E402
-                             GetColorTransferFunction, GetLayout, PVDReader, SaveState, Show)
+                             GetColorTransferFunction, GetLayout, GetScalarBar, PVDReader, SaveState,
+                             Show)
 
 
 def main():
@@ -39,8 +40,13 @@ def main():
     md = Show(maps, map_view)
     md.SetRepresentationType("Slice")
     ColorBy(md, ("POINTS", "mean_bond_strength"))
-    GetColorTransferFunction("mean_bond_strength").ApplyPreset("Inferno (matplotlib)", True)
+    lut = GetColorTransferFunction("mean_bond_strength")
+    lut.ApplyPreset("Inferno (matplotlib)", True)
     md.SetScalarBarVisibility(map_view, True)
+    bar = GetScalarBar(lut, map_view)
+    bar.Title = "mean bond strength F_BMax [N]"
+    bar.ComponentTitle = ""
+    bar.RangeLabelFormat = "%-#6.2g"
     map_view.ResetCamera()
     SaveState(os.path.join(HERE, "tablet.pvsm"))
     print(os.path.join(HERE, "tablet.pvsm"))

@@ -2,18 +2,36 @@
 
 In the GUI (one line; viz/paraview loads the OpenVDB plugin):
     TABLETSIM_RUN=runs/paper_tablet viz/paraview --script=paraview_states/open_run.py
+    (TABLETSIM_EVENT=end_of_cycle or TABLETSIM_TIME=0.5 to open at another instant)
 Offscreen, to an image (checks that every source found its data):
-    viz/pvbatch paraview_states/open_run.py RUN_DIR [--png OUT.png] [--state OTHER.pvsm]
+    viz/pvbatch paraview_states/open_run.py RUN_DIR [--png OUT.png] [--event NAME | --time T]
+                [--state OTHER.pvsm]
+It opens at max compression unless told otherwise; the time range, clip boxes and colour ranges
+come from the run, not from the run the state was made from.
 """
 import argparse
 import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-PLUGIN = os.path.join(HERE, "..", "viz", "plugins", "tabletsim_vdb_reader.py")
+
+def _here():
+    """This file's directory; the GUI's --script runs the file without __file__."""
+    try:
+        return os.path.dirname(os.path.abspath(__file__))
+    except NameError:
+        viz = os.environ.get("TABLETSIM_VIZ_DIR")  # (exported by viz/paraview)
+        if viz:
+            return os.path.join(os.path.dirname(viz), "paraview_states")
+        return os.path.abspath("paraview_states")
 
 
-def open_run(run_dir, state):
+HERE = _here()
+VIZ = os.path.join(os.path.dirname(HERE), "viz")
+PLUGIN = os.path.join(VIZ, "plugins", "tabletsim_vdb_reader.py")
+sys.path.insert(0, VIZ)
+
+
+def open_run(run_dir, state, event="max_compression", at_time=None):
     from paraview.simple import GetSources, LoadPlugin, LoadState
     if not os.path.exists(os.path.join(run_dir, "particles.pvd")):
         sys.exit("open_run.py: %s has no particles.pvd; point TABLETSIM_RUN (or the argument) at "
@@ -34,41 +52,80 @@ def open_run(run_dir, state):
             source.UpdatePipeline()
             if source.GetDataInformation().GetNumberOfPoints() == 0:
                 missing.append("%s (no particles)" % name)
-    show_event(run_dir, "max_compression")
+    fit_clips(run_dir)
+    show_time(run_dir, event, at_time)
     return missing
 
 
-def show_event(run_dir, event):
-    """Moves the animation to an event (events.json) and fits colour ranges and the map's camera."""
-    sys.path.insert(0, os.path.join(HERE, "..", "viz"))
+def fit_clips(run_dir):
+    """The state's box clips (the field's die interior) sized to this run's die."""
     import tabletsim_scene as ts
-    from paraview.simple import GetAnimationScene, GetRenderViews, Render
+    from paraview.simple import GetSources
+    radius, height = ts.die_size(run_dir)
+    for (_, _), source in GetSources().items():
+        clip = getattr(source, "ClipType", None)
+        if clip is not None and clip.GetXMLName() == "Box":
+            clip.Position = [-radius, -radius, 0.0]
+            clip.Length = [2 * radius, 2 * radius, height]
+
+
+def show_time(run_dir, event, at_time):
+    """Moves every view to an event (events.json) or a time and fits colour ranges and the map's
+    camera. The state keeps the time range of the run it was made from: the scene's range and the
+    time keeper are set from this run's frames."""
+    import tabletsim_scene as ts
+    from paraview.simple import (GetAnimationScene, GetColorTransferFunction, GetRenderViews,
+                                 GetScalarBar, GetTimeKeeper, Render)
+    times = ts.frame_times(os.path.join(run_dir, "particles.pvd"))
     scene = GetAnimationScene()
     scene.UpdateAnimationUsingDataTimeSteps()
-    times = ts.frame_times(os.path.join(run_dir, "particles.pvd"))
-    scene.AnimationTime = ts.event_time(run_dir, event, times[-1])
+    scene.StartTime, scene.EndTime = times[0], times[-1]
+    if at_time is None:
+        at_time = ts.event_time(run_dir, event, None)
+        if at_time is None:
+            sys.exit("open_run.py: %s has no event %r in events.json; give one of %s, or --time"
+                     % (run_dir, event, ", ".join(ts.event_names(run_dir)) or "none"))
+    # (the frame at or before that instant: Snap To TimeSteps shows frames only)
+    t = max([x for x in times if x <= at_time + 1e-12] or [times[0]])
+    scene.AnimationTime = t
+    GetTimeKeeper().Time = t
     for view in GetRenderViews():
         for rep in view.Representations:
             array = getattr(rep, "ColorArrayName", None)
-            if rep.Visibility and array and array[1] and array[1] != "bonds":
-                rep.RescaleTransferFunctionToDataRange(False, True)
+            if not (rep.Visibility and array and array[1]):
+                continue
+            rep.RescaleTransferFunctionToDataRange(False, True)
+            if array[1] in ts.INTEGER_ARRAYS:  # counts: from 0 to the largest, whole numbers
+                lut = GetColorTransferFunction(array[1])
+                lut.RescaleTransferFunction(0.0, max(1.0, lut.RGBPoints[-4]))
+                ts.integer_labels(GetScalarBar(lut, view))
         if view.InteractionMode == "2D":
             view.ResetCamera()
         Render(view)
+    return t
 
 
 def main():
     if "TABLETSIM_RUN" in os.environ and len(sys.argv) <= 1:  # the GUI's --script
-        empty = open_run(os.environ["TABLETSIM_RUN"], os.path.join(HERE, "tablet.pvsm"))
+        at = os.environ.get("TABLETSIM_TIME")
+        empty = open_run(os.environ["TABLETSIM_RUN"], os.path.join(HERE, "tablet.pvsm"),
+                         os.environ.get("TABLETSIM_EVENT", "max_compression"),
+                         float(at) if at else None)
         if empty:
             print("open_run.py: no data for %s" % ", ".join(empty))
+        shot = os.environ.get("TABLETSIM_SCREENSHOT")  # (for tests of the GUI path)
+        if shot:
+            from paraview.simple import GetActiveView, GetLayout, SaveScreenshot
+            SaveScreenshot(shot, GetLayout(GetActiveView()), ImageResolution=[1600, 800])
         return
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("run_dir")
     p.add_argument("--png")
+    p.add_argument("--event", default="max_compression", help="an event of events.json")
+    p.add_argument("--time", type=float, help="a simulated time [s] (instead of --event)")
     p.add_argument("--state", default=os.path.join(HERE, "tablet.pvsm"))
     a = p.parse_args()
-    empty = open_run(a.run_dir, a.state)
+    empty = open_run(a.run_dir, a.state, a.event, a.time)
     if empty:
         sys.exit("open_run.py: the state found no data for %s in %s"
                  % (", ".join(empty), a.run_dir))

@@ -160,6 +160,23 @@ if(TARGET tabletsim AND PVBATCH AND PVPYTHON AND XVFB_RUN AND FFPROBE)
      && ${CHECK_PNG} ${CMAKE_CURRENT_BINARY_DIR}/viz_state.png --min-fraction 0.1 --colormap viridis")
   set_tests_properties(viz.plugin_reads_fields viz.render_all viz.state_opens_any_run PROPERTIES
     FIXTURES_REQUIRED viz_run LABELS viz)
+  # A whole cycle (max compression at 0.6 s, another die than the state's run) opened by the
+  # shipped state offscreen and through the GUI's --script: at max compression, bonds in the tablet
+  # view (inferno's reds, left of the colour bars), the field and map panels not blank, no warning.
+  set(VIZ_FULL ${CMAKE_CURRENT_BINARY_DIR}/viz_full_cycle)
+  add_test(NAME viz.run_full_cycle COMMAND $<TARGET_FILE:tabletsim> run ${CMAKE_CURRENT_SOURCE_DIR}/viz/full_cycle.toml --out ${VIZ_FULL} --overwrite --quiet)
+  set_tests_properties(viz.run_full_cycle PROPERTIES FIXTURES_SETUP viz_full LABELS viz)
+  set(PANEL_CHECKS
+    "${CHECK_PNG} ${CMAKE_CURRENT_BINARY_DIR}/viz_full_state.png --colormap inferno --region 0,0.2 --colormap-range 0.45,0.85 --min-colormap-fraction 0.001 \
+     && ${CHECK_PNG} ${CMAKE_CURRENT_BINARY_DIR}/viz_full_state.png --colormap inferno --region 0.34,0.67 --colormap-range 0.3,1 --min-colormap-fraction 0.05 \
+     && ${CHECK_PNG} ${CMAKE_CURRENT_BINARY_DIR}/viz_full_state.png --colormap inferno --region 0.67,1 --colormap-range 0.2,1 --min-colormap-fraction 0.05")
+  add_test(NAME viz.state_full_cycle COMMAND bash -c
+    "${PROJECT_SOURCE_DIR}/viz/pvbatch ${PROJECT_SOURCE_DIR}/paraview_states/open_run.py ${VIZ_FULL} --png ${CMAKE_CURRENT_BINARY_DIR}/viz_full_state.png > ${CMAKE_CURRENT_BINARY_DIR}/viz_full_state.log 2>&1; rc=$?; cat ${CMAKE_CURRENT_BINARY_DIR}/viz_full_state.log; test $rc -eq 0 \
+     && ! grep -q 'Could not determine array range' ${CMAKE_CURRENT_BINARY_DIR}/viz_full_state.log && ${PANEL_CHECKS}")
+  add_test(NAME viz.state_gui_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viz/gui_open_run.sh
+    ${PROJECT_SOURCE_DIR} ${VIZ_FULL} ${CMAKE_CURRENT_BINARY_DIR}/viz_gui)
+  set_tests_properties(viz.state_full_cycle viz.state_gui_script PROPERTIES
+    FIXTURES_REQUIRED viz_full LABELS viz TIMEOUT 300)
   set_tests_properties(viz.render_all PROPERTIES PROCESSORS 2)
 else()
   message(WARNING "pvbatch, pvpython, xvfb-run or ffprobe not found: the rendering tests are "

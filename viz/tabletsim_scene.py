@@ -31,6 +31,22 @@ def event_time(run_dir, name, default=None):
     return default
 
 
+INTEGER_ARRAYS = ("bonds", "coordination", "id", "phase")  # per-particle counts and labels
+
+
+def integer_labels(bar):
+    """A colour bar of counts: whole-number labels, ends included."""
+    bar.AutomaticLabelFormat = 0
+    bar.LabelFormat = "%.0f"
+    bar.RangeLabelFormat = "%.0f"
+
+
+def event_names(run_dir):
+    """The events events.json records, in order."""
+    path = os.path.join(run_dir, "events.json")
+    return [e["event"] for e in read_json(path)["events"]] if os.path.exists(path) else []
+
+
 def frame_times(pvd):
     """Times listed in a .pvd collection."""
     import xml.etree.ElementTree as ET
@@ -108,6 +124,8 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
     bar = GetScalarBar(lut, view)
     bar.Title = {"bonds": "bonds per particle"}.get(color_particles_by, color_particles_by)
     bar.ComponentTitle = ""
+    if color_particles_by in INTEGER_ARRAYS:
+        integer_labels(bar)
     scene["particles_display"] = gd
 
     bonds_path = os.path.join(run_dir, "bonds.pvd")
