@@ -44,6 +44,19 @@ def load_map(csv):
     return r, h, grid
 
 
+def run_name_and_radius(run_dir):
+    """The run's name (not its directory's) and die radius [m], from config.resolved.toml."""
+    import tomllib
+    path = os.path.join(run_dir, "config.resolved.toml")
+    if not os.path.exists(path):
+        return os.path.basename(os.path.abspath(run_dir)), None
+    with open(path, "rb") as f:
+        config = tomllib.load(f)
+    diameter = config.get("die", {}).get("diameter")
+    return config.get("name", os.path.basename(os.path.abspath(run_dir))), \
+        0.5 * diameter if diameter else None
+
+
 def mirrored(values):
     return np.concatenate([values[:, ::-1], values], axis=1)
 
@@ -62,6 +75,7 @@ def main():
     panels = [("mean_bond_strength", 1e3, "mean bond strength (3-D field) [mN]"),
               ("nearest_bonds_strength", 1e3, "nearest-bonds average F_BMax (paper) [mN]"),
               ("bond_strength_density", 1e-9, "bond strength density [N/mm³]")]
+    run_name, radius = run_name_and_radius(a.run_dir)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), constrained_layout=True)
     for ax, (name, scale, title) in zip(axes, panels):
         im = ax.imshow(scale * mirrored(grid[name]), origin="lower", extent=extent,
@@ -69,9 +83,10 @@ def main():
         ax.set_title(title, fontsize=10)
         ax.set_xlabel("r [mm] (mirrored about the axis)")
         ax.set_ylabel("h above the lower punch [mm]")
+        if radius:  # (the map's outer cells reach past the die wall; the die ends at R)
+            ax.set_xlim(-1e3 * radius, 1e3 * radius)
         fig.colorbar(im, ax=ax, shrink=0.8)
-    fig.suptitle("%s — %s, t = %.1f ms" % (os.path.basename(os.path.abspath(a.run_dir)),
-                                           a.event.replace("_", " "), 1e3 * t))
+    fig.suptitle("%s — %s, t = %.1f ms" % (run_name, a.event.replace("_", " "), 1e3 * t))
     fig.savefig(a.out, dpi=120)
     print(a.out)
 
