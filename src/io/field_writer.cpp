@@ -100,14 +100,21 @@ void FieldFrameWriter::write(const Frame& frame) {
     const RhMap map =
         azimuthalMap(fields, s, die.point.x(), die.point.y(), die.radius, floorZ, topZ);
 
-    // An event at the instant of the previous field frame replaces it (one frame per time).
+    // An event at the instant of the previous field frame replaces it (one frame per time), and
+    // the frame records every event of that instant (end_of_fill,start_of_compression).
     const bool sameInstant = !mVdbFiles.empty() && mVdbFiles.back().first == t;
+    std::string events = frame.event;
+    if (sameInstant && !mLastEvents.empty() && !events.empty())
+        events = mLastEvents + "," + events;
+    else if (sameInstant && events.empty())
+        events = mLastEvents;
+    mLastEvents = events;
     char number[32];
     std::snprintf(number, sizeof number, "%06d", sameInstant ? mFrame - 1 : mFrame);
     const std::string vdb = std::string("fields/bond_strength_") + number + ".vdb";
     const std::string vti = std::string("fields/rh_map_") + number + ".vti";
     const std::string csv = std::string("fields/rh_map_") + number + ".csv";
-    writeFieldsVdb(mDir + "/" + vdb, fields, {mRunName, t, frame.phase, frame.event});
+    writeFieldsVdb(mDir + "/" + vdb, fields, {mRunName, t, frame.phase, events});
     writeRhMapVti(mDir + "/" + vti, map, t, mRunName);
     writeRhMapCsv(mDir + "/" + csv, map);
     mSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -119,17 +126,15 @@ void FieldFrameWriter::write(const Frame& frame) {
 }
 
 nlohmann::json FieldFrameWriter::save() const {
-    return {{"frame", mFrame},
-            {"next", mNext},
-            {"seconds", mSeconds},
-            {"maps", mMaps.entries()},
-            {"vdb", mVdbFiles}};
+    return {{"frame", mFrame},       {"next", mNext},           {"seconds", mSeconds},
+            {"events", mLastEvents}, {"maps", mMaps.entries()}, {"vdb", mVdbFiles}};
 }
 
 void FieldFrameWriter::restore(const nlohmann::json& j) {
     mFrame = j.at("frame").get<int>();
     mNext = j.at("next").get<double>();
     mSeconds = j.at("seconds").get<double>();
+    mLastEvents = j.value("events", "");
     mMaps.setEntries(j.at("maps").get<PvdEntries>());
     mVdbFiles = j.at("vdb").get<PvdEntries>();
     writeSeriesIndex();

@@ -43,6 +43,7 @@ class FieldFrameWriter : public FrameSink {
     PvdEntries mVdbFiles;
     int mFrame = 0;
     double mSeconds = 0.0;
+    std::string mLastEvents;  ///< the events of the last field frame, comma-separated
 };
 
 }  // namespace tabletsim

@@ -12,6 +12,7 @@
 #include <vtkXMLImageDataReader.h>
 #include <vtkXMLPolyDataReader.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -187,6 +188,20 @@ TEST(DieOutputs, ParticleBondArraysSumToTheBondStore) {
     }
     EXPECT_EQ(bonds, 2.0 * s.bonds.aliveCount());
     EXPECT_NEAR(strength, 2.0 * s.bonds.totalBreakForce(), 1e-12 * strength);
+}
+
+TEST(DieOutputs, AFieldFrameRecordsEveryEventOfItsInstant) {
+    // The fill ends and the compression starts at one instant: one field frame, both events.
+    const SmallDieRun& run = SmallDieRun::get();
+    std::vector<std::string> events;
+    for (int k = 0; k < run.fieldFrames; ++k)
+        events.push_back(
+            readFieldsVdb((run.dir / "fields" / run.frame("bond_strength", k, "vdb")).string())
+                .metadata.at("event"));
+    EXPECT_EQ(std::count(events.begin(), events.end(), "end_of_fill,start_of_compression"), 1)
+        << ::testing::PrintToString(events);
+    EXPECT_EQ(std::count(events.begin(), events.end(), "start_of_compression"), 0);
+    EXPECT_EQ(events.back(), "end_of_cycle");
 }
 
 TEST(DieOutputs, FieldFileReadsBackWithUnitsMetadataAndConservedIntegrals) {
