@@ -5,7 +5,8 @@
 #  1. from calibrate_start.toml (k = 40, a = 15000, A = 0.006, B = 0.2), --fit k,a,A,B must bring
 #     the curve within log-rms 0.05 of the synthetic one and B within 10 % of 0.1;
 #  2. from the truth with the wall friction at 0.45, --fit wall_friction must find 0.3 within 2 %;
-# every stage stopped by a rule it names, calibrated.toml carrying the fitted constants.
+# every stage stopped by a rule it names, calibrated.toml carrying the fitted constants, and
+# `tabletsim report` drawing the calibration's three figures.
 source "$(dirname "$0")/script_start.sh"
 configs="$src/tests/cli/configs"
 "$bin" run "$configs/calibrate_truth.toml" --out "$work/truth" --quiet --threads 1 \
@@ -77,4 +78,9 @@ for m in ("pellet", "wall"):
         assert toml[m][key] == fit[key], (m, key, toml[m][key], fit[key])
 assert toml["wall"]["friction"] == 0.3
 PY
+"$bin" report "$work/cal" > /dev/null || fail "tabletsim report on the calibration directory failed"
+for figure in calibration_equal_position calibration_curves calibration_residuals; do
+    /usr/bin/python3 "$src/tests/viz/check_png.py" "$work/cal/figures/$figure.png" --min-fraction 0.01 \
+        > /dev/null || fail "$figure.png is missing or blank"
+done
 exit $status
