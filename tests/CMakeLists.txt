@@ -273,7 +273,7 @@ if(TARGET tabletsim AND PVBATCH)
   # the simulation: a sixth figure. A file without those columns is refused with their names.
   add_test(NAME report.measured_press_curve COMMAND bash -c
     "$<TARGET_FILE:tabletsim> report ${VIZ_RUN} --measured-curve ${CMAKE_CURRENT_SOURCE_DIR}/viz/press_curve_example.csv && test $(grep -o 'data:image/png;base64' ${VIZ_RUN}/report.html | wc -l) -eq 6 && test -s ${VIZ_RUN}/figures/press_curve.png \
-     && { ! $<TARGET_FILE:tabletsim> report ${VIZ_RUN} --measured-curve ${CMAKE_CURRENT_SOURCE_DIR}/cli/configs/bad_measured.csv 2> ${CMAKE_CURRENT_BINARY_DIR}/bad_curve.log; } && grep -q 'needs columns punch_position_mm, force_kN' ${CMAKE_CURRENT_BINARY_DIR}/bad_curve.log")
+     && { ! $<TARGET_FILE:tabletsim> report ${VIZ_RUN} --measured-curve ${CMAKE_CURRENT_SOURCE_DIR}/cli/configs/bad_measured.csv 2> ${CMAKE_CURRENT_BINARY_DIR}/bad_curve.log; } && grep -q 'needs columns punch_position_mm and upper_force_kN (or force_kN)' ${CMAKE_CURRENT_BINARY_DIR}/bad_curve.log")
   set_tests_properties(report.measured_press_curve PROPERTIES FIXTURES_REQUIRED viz_run LABELS "viz;report"
     DEPENDS report.renders_in_chromium)
 endif()

@@ -10,7 +10,7 @@ Writes into OUT_DIR:
   sim_vs_measured.png    (series, with --measured) mean ± sd max force per thickness against the
                          measured Table I (Fig. 7)
   press_curve.png        (with --press-curve) the simulated force–position curve against a press
-                         curve: CSV with columns punch_position_mm, force_kN
+                         curve: CSV with columns punch_position_mm, upper_force_kN (or force_kN)
 Forces are press-equivalent kN (simulated / force_scale), as in series.csv.
 """
 import argparse
@@ -120,7 +120,7 @@ def main():
     p.add_argument("directory")
     p.add_argument("out_dir")
     p.add_argument("--measured", help="CSV shaped like Table I (thickness_mm, max_force_kN, ...)")
-    p.add_argument("--press-curve", help="CSV with punch_position_mm, force_kN")
+    p.add_argument("--press-curve", help="CSV with punch_position_mm, upper_force_kN (or force_kN)")
     a = p.parse_args()
     os.makedirs(a.out_dir, exist_ok=True)
     runs = tablets(a.directory)

@@ -6,9 +6,9 @@ directory.
     (or: tabletsim report DIRECTORY [--measured-curve CURVE.csv])
 
 A run: the setup, the results and compaction analysis (summary.json), and figures — force vs
-punch position (against a press curve when given: CSV columns punch_position_mm, force_kN),
-Heckel plot with its fit, bonds vs force, the F_BMax histogram, the (r, h) maps at max
-compression. A calibration (calibration.json): the fitted constants with their standard errors,
+punch position (against a press curve when given: CSV columns punch_position_mm and
+upper_force_kN or force_kN), Heckel plot with its fit, bonds vs force, the F_BMax histogram, the
+(r, h) maps at max compression. A calibration (calibration.json): the fitted constants with their standard errors,
 the stages, and simulated against measured force at equal punch position, both curves overlaid
 and the residuals. A series: the Table III-shaped comparison (series_table.md) and the same force and
 bond figures over every tablet. Figures go into figures/ next to the report and are embedded in
@@ -269,7 +269,8 @@ def calibration_report(directory, figs):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("directory")
-    p.add_argument("--measured-curve", help="press curve CSV: punch_position_mm, force_kN")
+    p.add_argument("--measured-curve",
+                   help="press curve CSV: punch_position_mm, upper_force_kN (or force_kN)")
     a = p.parse_args()
     d = a.directory
     is_run = os.path.exists(os.path.join(d, "summary.json"))

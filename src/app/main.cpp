@@ -177,8 +177,9 @@ int main(int argc, char** argv) {
     CLI::App* reportCmd = app.add_subcommand(
         "report", "report.html and report.md for a run or series directory (viz/report.py)");
     reportCmd->add_option("directory", reportDir, "run or series directory")->required();
-    reportCmd->add_option("--measured-curve", measuredCurve,
-                          "press curve CSV (punch_position_mm, force_kN) shown with the run");
+    reportCmd->add_option(
+        "--measured-curve", measuredCurve,
+        "press curve CSV (punch_position_mm, upper_force_kN or force_kN) shown with the run");
     std::string checkPath;
     CLI::App* checkCmd = app.add_subcommand("check", "validate a config and list every problem");
     checkCmd->add_option("config", checkPath, "TOML config")->required();
