@@ -87,7 +87,7 @@ def sim_vs_measured(directory, measured, out):
     ax.errorbar(sim["thickness_mm"], sim["max_force_kN"], yerr=sim["max_force_sd_kN"], fmt="o",
                 capsize=3, label="simulated (mean ± sd over packings)")
     ax.set_xlabel("minimum punch separation [mm]")
-    ax.set_ylabel("max upper punch force [kN]")
+    ax.set_ylabel("max upper punch force [kN, press-equivalent when simulated]")
     ax.invert_xaxis()
     ax.legend()
     ax.set_title("Simulated and measured force at equal punch position (cf. Fig. 7)")
@@ -108,7 +108,7 @@ def press_curve(runs, curve, out):
     for label, rows in runs:
         ax.plot(1e3 * rows["upper_punch_z"], rows["upper_force_press"], lw=1, label=label)
     ax.set_xlabel("upper punch position above the lower punch [mm]")
-    ax.set_ylabel("upper punch force [kN]")
+    ax.set_ylabel("upper punch force [kN; simulated: press-equivalent]")
     ax.invert_xaxis()
     ax.legend(fontsize=6)
     fig.savefig(out, dpi=120)

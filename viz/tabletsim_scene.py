@@ -72,7 +72,8 @@ class PressCurve:
         f = np.interp(t, self.t, self.force)
         z = np.interp(t, self.t, self.z)
         n = np.interp(t, self.t, self.bonds)
-        return ("t = %7.2f ms   punch at %.2f mm   upper punch force %6.2f kN   bonds %4d"
+        return ("t = %7.2f ms   punch at %.2f mm   upper punch force %6.2f kN (press-equivalent)"
+                "   bonds %4d"
                 % (1e3 * t, 1e3 * z, f, int(round(n))))
 
 
