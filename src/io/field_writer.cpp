@@ -104,10 +104,8 @@ void FieldFrameWriter::write(const Frame& frame) {
     // the frame records every event of that instant (end_of_fill,start_of_compression).
     const bool sameInstant = !mVdbFiles.empty() && mVdbFiles.back().first == t;
     std::string events = frame.event;
-    if (sameInstant && !mLastEvents.empty() && !events.empty())
-        events = mLastEvents + "," + events;
-    else if (sameInstant && events.empty())
-        events = mLastEvents;
+    if (sameInstant && !mLastEvents.empty())
+        events = events.empty() ? mLastEvents : mLastEvents + "," + events;
     mLastEvents = events;
     char number[32];
     std::snprintf(number, sizeof number, "%06d", sameInstant ? mFrame - 1 : mFrame);

@@ -32,11 +32,6 @@ std::string constantName(Constant c) {
     return names[static_cast<int>(c)];
 }
 
-std::string constantUnit(Constant c) {
-    static const char* units[kConstantCount] = {"N/m", "1/m", "N", "", ""};
-    return units[static_cast<int>(c)];
-}
-
 Constant constantNamed(const std::string& name) {
     for (int i = 0; i < kConstantCount; ++i)
         if (constantName(static_cast<Constant>(i)) == name) return static_cast<Constant>(i);
@@ -168,14 +163,7 @@ double interpolate(const std::vector<double>& z, const std::vector<double>& v, s
 }  // namespace
 
 double forceAtPosition(const std::vector<double>& z, const std::vector<double>& force, double at) {
-    for (size_t k = 1; k < z.size(); ++k) {
-        if (z[k] <= at && z[k - 1] >= at) {
-            const double span = z[k - 1] - z[k];
-            const double w = span > 0 ? (z[k - 1] - at) / span : 1.0;
-            return force[k - 1] + w * (force[k] - force[k - 1]);
-        }
-    }
-    return z.empty() ? 0.0 : force.back();
+    return interpolate(z, force, 0, z.size(), at);
 }
 
 double simulatedAt(const SimulatedCurve& sim, const std::vector<double>& values, Branch branch,
@@ -514,8 +502,8 @@ CalibrationResult calibrate(const RunConfig& base, const State& fill, const Cali
             result.best = static_cast<int>(j);
     result.fitted = result.starts[static_cast<std::size_t>(result.best)].fitted;
 
-    // The fitted point once more, and each fitted constant moved by h of its range: the residuals'
-    // Jacobian in the unit box.
+    // The fitted point once more (the trials keep their residuals, not their curves), and each
+    // fitted constant moved by h of its range: the residuals' Jacobian in the unit box.
     const double h = 0.02;
     std::vector<Constants> points{result.fitted};
     std::vector<double> steps;

@@ -51,7 +51,6 @@ inline constexpr int kConstantCount = 5;
 using Constants = std::array<double, kConstantCount>;  ///< indexed by Constant
 
 std::string constantName(Constant c);  ///< "k", "a", "A", "B", "wall_friction"
-std::string constantUnit(Constant c);  ///< "N/m", "1/m", "N", "", ""
 /// The constant named `name` (as --fit spells it); ConfigError naming the known ones otherwise.
 Constant constantNamed(const std::string& name);
 
@@ -115,8 +114,8 @@ double simulatedAt(const SimulatedCurve& sim, const std::vector<double>& values,
 /// The punch separation at which the simulated upper force first falls to `force` after the turn
 /// (linear between rows; the last row's if it never does) [m].
 double recoveredPosition(const SimulatedCurve& sim, double force);
-/// Force at punch position `at` on a loading curve (positions decreasing), linear between rows
-/// [N].
+/// Force at punch position `at` on a loading curve (positions decreasing): linear between rows,
+/// the nearest end outside them [N].
 double forceAtPosition(const std::vector<double>& z, const std::vector<double>& force, double at);
 /// √(mean r²).
 double logRms(const std::vector<double>& r);
