@@ -54,7 +54,8 @@ namespace {
 /// Overlap of a sphere of radius r at (x0, x1, x2) with a wall: a plane through p with unit normal
 /// n towards the particles (δ = R − (x − p)·n, normal −n), or a die cylinder of radius R_die about
 /// the vertical axis through p between zMin and zMax, touched from inside (δ = R − (R_die − ρ),
-/// normal radial/ρ; a particle beyond the ends, or clearly inside, is apart with δ = −1). Both are
+/// normal radial/ρ; a particle beyond the ends, outside the bore, or clearly inside, is apart with
+/// δ = −1). Both are
 /// computed and one selected.
 [[gnu::always_inline]] inline WallOverlap wallOverlapLane(bool plane, double px, double py,
                                                           double pz, double nx, double ny,
@@ -65,7 +66,10 @@ namespace {
     const double planeOverlap = r - ((rx * nx + ry * ny) + rz * nz);
     const double rho2 = (rx * rx + ry * ry) + 0.0 * 0.0;
     const double inside = (dieRadius - r) * kClearlyInside;
-    const bool clear = (x2 < zMin) | (x2 > zMax) | ((inside > 0.0) & (rho2 < inside * inside));
+    // A centre outside the bore (beyond its end, the tablet spread over the die table) is not in
+    // the die: the bore touches only what is inside it.
+    const bool clear = (x2 < zMin) | (x2 > zMax) | ((inside > 0.0) & (rho2 < inside * inside)) |
+                       (rho2 >= dieRadius * dieRadius);
     const double rho = std::sqrt(rho2);
     const double cylinderOverlap = clear ? -1.0 : r - (dieRadius - rho);
     const bool central = rho > 0.0;

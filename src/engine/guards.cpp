@@ -69,7 +69,9 @@ std::optional<Divergence> findDivergence(const State& s, const GuardLimits& limi
             bool through = false;
             if (w.kind == Wall::Kind::kPlane) {
                 through = (x - w.point).dot(w.normal) < 0.0;
-            } else if (x.z() >= w.zMin && x.z() <= w.zMax) {
+            } else if (x.z() >= w.zMin && x.z() <= w.zMax - p.radius[i]) {
+                // (within a radius of a bore's end a sphere may stand over the rim: the die
+                // table's face is not modelled)
                 const Vec3 d = x - w.point;
                 through = (d - d.dot(w.normal) * w.normal).norm() > w.radius;
             }
