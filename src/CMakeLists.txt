@@ -19,6 +19,7 @@ add_library(tabletsim_core STATIC
   scenario/config_keys.cpp
   scenario/build.cpp
   scenario/die.cpp
+  scenario/after_cycle.cpp
   scenario/free_run.cpp
   scenario/run_guard.cpp
   scenario/calibration.cpp
@@ -27,6 +28,7 @@ add_library(tabletsim_core STATIC
   analysis/bed_metrics.cpp
   analysis/fields.cpp
   analysis/compaction.cpp
+  analysis/tablet_strength.cpp
 )
 target_include_directories(tabletsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tabletsim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE NLopt::nlopt)
@@ -70,6 +72,7 @@ if(TABLETSIM_WITH_IO)
     io/summary.cpp
     io/series_table.cpp
     io/tables.cpp
+    io/after_cycle_tables.cpp
     io/press_data.cpp
   )
   target_include_directories(tabletsim_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -18,6 +18,7 @@ add_executable(unit_tests
   unit/test_contact_kernel.cpp
   unit/test_optimizer.cpp
   unit/test_calibration.cpp
+  unit/test_tablet_strength.cpp
 )
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(unit_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)
@@ -58,6 +59,9 @@ if(TARGET tabletsim)
   cli_test(narrow_die 2 "die.diameter = 0.0008 m is not wider than the largest particle (0.001 m)" check ${CONFIGS}/narrow_die.toml)
   cli_test(unplaceable 2 "could not place particle" run ${CONFIGS}/unplaceable.toml --out ${CLI_OUT}/unplaceable --overwrite --quiet)
   cli_test(every_problem_listed 2 "6 problems" check ${CONFIGS}/many_problems.toml)
+  cli_test(ejection_without_cycle 2 "ejection.enabled = true with compression.unload = false: the tablet is ejected after the whole compaction cycle; set compression.enabled = true and compression.unload = true" check ${CONFIGS}/ejection_no_cycle.toml)
+  cli_test(breaking_test_without_bonds 2 "breaking_test.enabled = true with bonds.enabled = false: without bonds the tablet has no strength to measure; set bonds.enabled = true" check ${CONFIGS}/breaking_no_bonds.toml)
+  cli_test(breaking_test_no_orientation 2 "breaking_test.orientations = 0: expected a value in [1, 180]" check ${CONFIGS}/breaking_no_orientation.toml)
   cli_test(bad_enum 2 "unloading = \"elastic\": expected one of \"paper\", \"plastic\"" check ${CONFIGS}/many_problems.toml)
   cli_test(bad_syntax 2 "bad_syntax.toml: line 1" check ${CONFIGS}/bad_syntax.toml)
   cli_test(missing_file 2 "no_such_file.csv\": cannot open the file" check ${CONFIGS}/missing_diameter_file.toml)
@@ -219,9 +223,12 @@ endif()
 #   free_scenario  stop and resume (SIGTERM, SIGHUP), setup checks, the output budget, the
 #                  divergence guards;
 #   check_sees     `check` refuses what `run` would only fail on later (time step, voxels, memory,
-#                  a device as the diameter file, a name too long), `run` refuses it before writing.
+#                  a device as the diameter file, a name too long), `run` refuses it before writing;
+#   breaking_test  ejection, relaxation and diametral tests: tables and summary agree, the relaxed
+#                  tablet at rest, 1 and 2 threads and a resume give the same bytes, a platen too
+#                  fast for a quasi-static test refused.
 if(TARGET tabletsim)
-  foreach(script run_directory free_scenario check_sees)
+  foreach(script run_directory free_scenario check_sees breaking_test)
     add_test(NAME cli.${script} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script}.sh
       $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/${script})
     set_tests_properties(cli.${script} PROPERTIES LABELS cli)

@@ -6,10 +6,12 @@
 
 #include "app/stop_signal.h"
 #include "core/errors.h"
+#include "io/after_cycle_tables.h"
 #include "io/series_writer.h"
 #include "io/state_file.h"
 #include "io/summary.h"
 #include "io/tables.h"
+#include "scenario/after_cycle.h"
 
 namespace tabletsim {
 
@@ -115,6 +117,34 @@ void DieRun::compressStage(const Checkpoint* resume) {
         compactionRecord(comp, mConfig.output.forceScale, mSim.dieRadius()), mSim.state())));
 }
 
+void DieRun::afterCycleStage() {
+    // Fields are (r, h) maps of the tablet in the die: the phases after the cycle have frames only.
+    std::vector<FrameSink*> sinks;
+    if (mVtk) sinks.push_back(mVtk.get());
+    RunControl control;
+    control.stopRequested = &gStopRequested;
+    control.stopAfterStep = mStopAfterStep;
+    AfterCycleReport report;
+    try {
+        report = ejectAndTest(mSim, sinks, control, std::ref(mProgress));
+    } catch (const Interrupted& e) {
+        mProgress.done();
+        throw Interrupted(std::string(e.what()) + "; checkpoint " + mDir +
+                          "/checkpoint.h5 holds the end of the cycle. Continue with: tabletsim "
+                          "resume " +
+                          mDir);
+    }
+    mProgress.done();
+    const double forceScale = mConfig.output.forceScale;
+    writeEjectionTable(mDir + "/ejection.csv", report.ejection, forceScale);
+    mSummary.update(ejectionSummary(report, mConfig, forceScale));
+    if (!report.tests.empty()) {
+        writeBreakingTable(mDir + "/breaking.csv", report.tests, forceScale);
+        writeTestBrokenBonds(mDir + "/breaking_bonds.csv", report.tests);
+        mSummary.update(breakingSummary(report, forceScale));
+    }
+}
+
 nlohmann::json DieRun::run(const DieRunInputs& in) {
     try {
         return runStages(in);
@@ -148,15 +178,31 @@ nlohmann::json DieRun::runStages(const DieRunInputs& in) {
     control.checkpointInterval = mConfig.output.checkpointInterval;
     control.checkpoint = [this] { writeCheckpointNow(RunPhase::kCompressing); };
     control.stopAfterStep = in.stopAfterStep;
+    mStopAfterStep = in.stopAfterStep;
     mSim.setControl(control);
 
     const bool resumeCycle = resume && resume->phase == RunPhase::kCompressing;
-    if (resumeCycle)
+    const bool resumeAfterCycle = resume && resume->phase == RunPhase::kCycled;
+    if (resumeCycle || resumeAfterCycle)
         for (const auto& w : mSummary.value("fill_warnings", std::vector<std::string>{}))
             mWarnings.push_back(w);
     else
         fillStage(in);
-    if (mConfig.compression.enabled) compressStage(resumeCycle ? resume : nullptr);
+    if (resumeAfterCycle) {
+        for (const auto& w : mSummary.value("compression_warnings", std::vector<std::string>{}))
+            mWarnings.push_back(w);
+        mSim.adoptCycledState(resume->state);
+    } else if (mConfig.compression.enabled) {
+        compressStage(resumeCycle ? resume : nullptr);
+    }
+    if (mConfig.ejection.enabled) {
+        // The phases after the cycle restart from here when stopped.
+        if (!resumeAfterCycle) {
+            mSummary["compression_warnings"] = mSim.compressionReport().warnings;
+            writeCheckpointNow(RunPhase::kCycled);
+        }
+        afterCycleStage();
+    }
     mSummary.erase("fill_warnings");
     mSummary.erase("compression_warnings");
     writeCheckpointNow(RunPhase::kDone);

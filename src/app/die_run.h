@@ -1,5 +1,6 @@
 // app/die_run.h — one die run into its directory: the fill (or a saved fill, or a checkpoint), the
-// compaction, and every file they leave (frames, fields, series, fill_state.h5, checkpoint.h5).
+// compaction, the ejection and breaking tests, and every file they leave (frames, fields, series,
+// ejection and breaking tables, fill_state.h5, checkpoint.h5).
 #pragma once
 
 #include <chrono>
@@ -49,6 +50,8 @@ class DieRun {
     void writeCheckpointNow(RunPhase phase);
     void fillStage(const DieRunInputs& inputs);
     void compressStage(const Checkpoint* resume);
+    /// The ejection, relaxation and breaking tests (scenario/after_cycle.h) and their files.
+    void afterCycleStage();
     void warn(const std::vector<std::string>& warnings);
 
     const RunConfig& mConfig;
@@ -60,8 +63,9 @@ class DieRun {
     std::vector<FrameSink*> mSinks;
     nlohmann::json mSummary = nlohmann::json::object();
     std::vector<std::string> mWarnings;
-    double mCheckpointTime = -1.0;  ///< simulated time of the last checkpoint written [s]
-    double mWallBefore = 0.0;       ///< wall time of the run before the checkpoint it resumed [s]
+    std::int64_t mStopAfterStep = -1;  ///< tests: stop as on SIGTERM at this step
+    double mCheckpointTime = -1.0;     ///< simulated time of the last checkpoint written [s]
+    double mWallBefore = 0.0;  ///< wall time of the run before the checkpoint it resumed [s]
     std::chrono::steady_clock::time_point mStart = std::chrono::steady_clock::now();
 };
 

@@ -62,6 +62,8 @@ const char* phaseName(RunPhase p) {
             return "done";
         case RunPhase::kRunning:
             return "running";
+        case RunPhase::kCycled:
+            return "end of cycle";
     }
     return "?";
 }
@@ -126,9 +128,9 @@ Checkpoint readCheckpoint(const std::string& path) {
         return v;
     };
     const double phase = need("phase", 1)[0];
-    if (!(phase == 0 || phase == 1 || phase == 2 || phase == 3))
+    if (!(phase == 0 || phase == 1 || phase == 2 || phase == 3 || phase == 4))
         throw IoError(path + ": checkpoint phase " + std::to_string(phase) +
-                      ", expected 0 to 3; the file is damaged or from another tabletsim version");
+                      ", expected 0 to 4; the file is damaged or from another tabletsim version");
     c.phase = static_cast<RunPhase>(static_cast<int>(phase));
     const std::vector<double>& g = need("progress", 9);
     c.progress = {g[0], g[1],        g[2], static_cast<std::int64_t>(g[3]), g[4], g[5],

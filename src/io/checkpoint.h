@@ -11,9 +11,10 @@
 
 namespace tabletsim {
 
-/// Where a run stands when it is checkpointed: a die run after its fill, in its compaction or
-/// done; a free run on its way (kRunning) or done.
-enum class RunPhase { kFilled, kCompressing, kDone, kRunning };
+/// Where a run stands when it is checkpointed: a die run after its fill, in its compaction, at the
+/// end of its cycle with the ejection and tests to come (kCycled), or done; a free run on its way
+/// (kRunning) or done.
+enum class RunPhase { kFilled, kCompressing, kDone, kRunning, kCycled };
 
 /// One checkpoint: the state file of State (fill_state.h5 layout) plus the run's position in it.
 struct Checkpoint {

@@ -1,6 +1,9 @@
 // io/summary.cpp — summary.json's keys from the reports and analyses that hold their values.
 #include "io/summary.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace tabletsim {
 
 nlohmann::json runSummary(const RunConfig& c, int threads) {
@@ -79,6 +82,77 @@ nlohmann::json compactionAnalysisSummary(const CompactionAnalysis& a) {
         j["first_bonds_mean_h_m"] = a.firstBondsMeanH;
     }
     return j;
+}
+
+nlohmann::json ejectionSummary(const AfterCycleReport& r, const RunConfig& c, double forceScale) {
+    const EjectionReport& e = r.ejection;
+    const RelaxationReport& x = r.relaxation;
+    return {{"ejection_force_max_N", e.maxPunchForce / forceScale},
+            {"ejection_force_max_simulated_N", e.maxPunchForce},
+            {"ejection_die_friction_max_N", e.maxDieAxialForce / forceScale},
+            {"ejection_punch_z_at_max_force_m", e.punchZAtMaxForce},
+            {"ejection_stroke_m", e.stroke},
+            {"ejection_speed_m_per_s", c.ejection.speed},
+            {"ejection_time_s", e.simulatedTime},
+            {"ejection_steps", e.steps},
+            {"bonds_broken_in_ejection", e.bondsBroken},
+            {"particles_fallen_in_ejection", e.particlesFallen},
+            {"bonds_broken_in_relaxation", x.bondsBroken},
+            {"tablet_thickness_m", x.relaxed.thickness},
+            {"tablet_diameter_m", x.relaxed.diameter},
+            {"tablet_thickness_end_of_cycle_m", x.endOfCycle.thickness},
+            {"axial_recovery_after_ejection", x.axialRecovery},
+            {"axial_recovery_from_end_of_cycle", x.axialRecoveryFromCycleEnd},
+            {"radial_recovery_after_ejection", x.radialRecovery},
+            {"loose_particles", x.looseParticles},
+            {"bonds_relaxed", x.bonds},
+            {"S_t_relaxed", x.strength},
+            {"relaxation_time_s", x.simulatedTime},
+            {"relaxation_steps", x.steps},
+            {"after_cycle_wall_time_s", r.wallTime}};
+}
+
+nlohmann::json breakingSummary(const AfterCycleReport& r, double forceScale) {
+    const RelaxationReport& x = r.relaxation;
+    const double n = static_cast<double>(r.tests.size());
+    double sum = 0.0, sum2 = 0.0, bonds = 0.0, fragments = 0.0, broken = 0.0, inertial = 0.0;
+    nlohmann::json tests = nlohmann::json::array();
+    for (const BreakingTest& t : r.tests) {
+        const double force = t.peakForce / forceScale;
+        sum += force;
+        sum2 += force * force;
+        bonds += static_cast<double>(t.bondsBroken);
+        fragments += static_cast<double>(t.fragmentMass.size());
+        broken += t.broke ? 1.0 : 0.0;
+        inertial = std::max(inertial, t.inertialNumber);
+        tests.push_back({{"orientation_deg", t.orientation},
+                         {"breaking_force_N", force},
+                         {"breaking_force_simulated_N", t.peakForce},
+                         {"tensile_strength_MPa",
+                          tensileStrength(force, x.relaxed.diameter, x.relaxed.thickness) / 1e6},
+                         {"platen_travel_at_peak_m", t.travelAtPeak},
+                         {"time_of_peak_s", t.timeOfPeak},
+                         {"broke", t.broke},
+                         {"plane_bond_strength_N", t.planeStrength},
+                         {"inertial_number", t.inertialNumber},
+                         {"bonds_broken", t.bondsBroken},
+                         {"fragments", t.fragmentMass.size()},
+                         {"fragment_mass_fractions", t.fragmentMass},
+                         {"test_time_s", t.simulatedTime},
+                         {"test_steps", t.steps}});
+    }
+    const double mean = sum / n;
+    const double sd =
+        n > 1.0 ? std::sqrt(std::max(0.0, (sum2 - n * mean * mean) / (n - 1.0))) : 0.0;
+    return {{"breaking_force_N", mean},
+            {"breaking_force_sd_N", sd},
+            {"tensile_strength_MPa",
+             tensileStrength(mean, x.relaxed.diameter, x.relaxed.thickness) / 1e6},
+            {"bonds_broken_in_test", bonds / n},
+            {"fragments", fragments / n},
+            {"tests_broken", broken},
+            {"inertial_number_max", inertial},
+            {"breaking_tests", tests}};
 }
 
 }  // namespace tabletsim

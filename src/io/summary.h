@@ -1,10 +1,11 @@
-// io/summary.h — summary.json's schema: the keys of a run's header, its fill, its compaction and
-// the compaction analysis (docs/outputs.md).
+// io/summary.h — summary.json's schema: the keys of a run's header, its fill, its compaction, the
+// compaction analysis, the ejection and the breaking tests (docs/outputs.md).
 #pragma once
 
 #include <nlohmann/json.hpp>
 
 #include "analysis/compaction.h"
+#include "scenario/after_cycle.h"
 #include "scenario/die.h"
 #include "scenario/run_config.h"
 
@@ -22,5 +23,14 @@ nlohmann::json compressionSummary(const CompressionReport& report, double forceS
 
 /// The compaction analysis' keys: Heckel, Kawakita, works, elastic recovery, transmission, bonds.
 nlohmann::json compactionAnalysisSummary(const CompactionAnalysis& analysis);
+
+/// The ejection's and relaxation's keys: the peak ejection force (press-equivalent and
+/// simulated), the ejected tablet's thickness, diameter and recoveries, bonds lost.
+nlohmann::json ejectionSummary(const AfterCycleReport& report, const RunConfig& config,
+                               double forceScale);
+
+/// The breaking tests' keys: the breaking force (press-equivalent, mean and sd over the
+/// orientations), σ_t (Eq. 7), bonds broken, fragments, and each test.
+nlohmann::json breakingSummary(const AfterCycleReport& report, double forceScale);
 
 }  // namespace tabletsim

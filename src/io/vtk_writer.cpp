@@ -121,6 +121,13 @@ void writeParticlesVtp(const std::string& path, const Frame& frame, const std::s
     pd->GetPointData()->AddArray(vectorArray("angular_velocity", p.angularVelocity));
     pd->GetPointData()->AddArray(vectorArray("force", p.force));
     pd->GetPointData()->AddArray(coordination);
+    if (frame.fragment) {
+        // Breaking tests: the piece of the bond graph each particle belongs to, 0 = the heaviest.
+        vtkNew<vtkIntArray> fragment;
+        fragment->SetName("fragment");
+        for (int i = 0; i < n; ++i) fragment->InsertNextValue((*frame.fragment)[i]);
+        pd->GetPointData()->AddArray(fragment);
+    }
 
     // Bonds per particle and the sum of their F_BMax, accumulated in key order.
     vtkNew<vtkIntArray> bondCount;

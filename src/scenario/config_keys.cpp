@@ -333,6 +333,127 @@ const std::vector<Key<CompressionConfig>> kCompressionKeys{
      "", field<CompressionConfig, &CompressionConfig::unload>},
 };
 
+bool ejecting(const RunConfig& c) {
+    return dieScenario(c) && c.ejection.enabled;
+}
+bool testing(const RunConfig& c) {
+    return dieScenario(c) && c.breakingTest.enabled;
+}
+
+const std::vector<Key<EjectionConfig>> kEjectionKeys{
+    {"enabled",
+     "",
+     kAnyValue,
+     "after the cycle, push the tablet out of the die and let it relax on the die table",
+     "",
+     field<EjectionConfig, &EjectionConfig::enabled>,
+     {},
+     nullptr,
+     false,
+     "needs the whole cycle: `compression.enabled` and `compression.unload`"},
+    {"speed",
+     "m/s",
+     kPositive,
+     "mean speed of the lower punch's stroke from its place to the die table",
+     "metres per second (a rotary press ejects at ~0.05–0.2 m/s)",
+     field<EjectionConfig, &EjectionConfig::speed>,
+     {},
+     ejecting},
+    {"profile",
+     "",
+     kAnyValue,
+     "`linear`: constant speed; `cosine`: a half cosine (starts and ends at rest)",
+     "",
+     choiceField<EjectionConfig, StrokeProfile, &EjectionConfig::profile>,
+     {"linear", "cosine"}},
+    {"relaxation_max_time",
+     "s",
+     kPositive,
+     "the ejected tablet must come to rest (the fill's criterion) within this",
+     "seconds of simulated time",
+     field<EjectionConfig, &EjectionConfig::relaxationMaxTime>,
+     {},
+     ejecting},
+};
+
+const std::vector<Key<BreakingTestConfig>> kBreakingTestKeys{
+    {"enabled",
+     "",
+     kAnyValue,
+     "break the relaxed tablet between two flat platens (diametral compression)",
+     "",
+     field<BreakingTestConfig, &BreakingTestConfig::enabled>,
+     {},
+     nullptr,
+     false,
+     "needs `ejection.enabled` and `bonds.enabled`"},
+    {"orientations",
+     "",
+     closedRange(1, 180),
+     "tests per tablet, each from the relaxed tablet turned about its axis by k·180°/n",
+     "a whole number of tests, e.g. 3",
+     field<BreakingTestConfig, &BreakingTestConfig::orientations>,
+     {},
+     testing},
+    {"platen_speed",
+     "m/s",
+     kPositive,
+     "speed of the upper platen; refused where the inertial number exceeds 1e-3",
+     "metres per second (quasi-static: the inertial number stays below 1e-3)",
+     field<BreakingTestConfig, &BreakingTestConfig::platenSpeed>,
+     {},
+     testing},
+    {"force_drop",
+     "",
+     {0.0, 1.0, true, true, true},
+     "the tablet is broken once the platen force falls this fraction below its peak",
+     "a fraction in (0, 1), e.g. 0.5",
+     field<BreakingTestConfig, &BreakingTestConfig::forceDrop>,
+     {},
+     testing},
+    {"max_strain",
+     "",
+     {0.0, 1.0, true, true, true},
+     "a test that has not broken ends after the platen travelled this share of the diameter",
+     "a fraction of the diameter in (0, 1), e.g. 0.08",
+     field<BreakingTestConfig, &BreakingTestConfig::maxStrain>,
+     {},
+     testing},
+    {"gap",
+     "m",
+     kNonNegative,
+     "the upper platen starts this far above the tablet",
+     "metres",
+     field<BreakingTestConfig, &BreakingTestConfig::gap>,
+     {},
+     testing},
+    {"row_interval",
+     "s",
+     kPositive,
+     "rows of `breaking.csv`",
+     "seconds of simulated time",
+     field<BreakingTestConfig, &BreakingTestConfig::rowInterval>,
+     {},
+     testing},
+    {"frame_interval",
+     "s",
+     kNonNegative,
+     "VTK frames during a test (its events `test_start`, `peak_force`, `broken` always)",
+     "seconds of simulated time; 0 = the events only",
+     field<BreakingTestConfig, &BreakingTestConfig::frameInterval>,
+     {},
+     testing},
+    {"fragment_min_mass",
+     "",
+     {0.0, 1.0, true, false, true},
+     "a piece of the bond graph counts as a fragment when it holds at least this share of the "
+     "tablet's mass",
+     "a fraction in (0, 1], e.g. 0.02",
+     field<BreakingTestConfig, &BreakingTestConfig::fragmentMinMass>,
+     {},
+     testing},
+};
+
 const std::vector<Key<BondConfig>> kBondKeys{
     {"enabled", "", kAnyValue, "bonds form at all", "", field<BondConfig, &BondConfig::enabled>},
     {"min_force", "N", kNonNegative,
@@ -488,13 +609,14 @@ const std::vector<Key<FreePlane>> kFreePlaneKeys{
 }  // namespace
 
 const Section<RunConfig>& topLevelSection() {
-    static const Section<RunConfig> s{"",
-                                      "Top level",
-                                      "",
-                                      +[](RunConfig& c) -> RunConfig& { return c; },
-                                      kTopLevelKeys,
-                                      {"materials", "particles", "die", "fill", "compression",
-                                       "bonds", "time", "output", "free", "series"}};
+    static const Section<RunConfig> s{
+        "",
+        "Top level",
+        "",
+        +[](RunConfig& c) -> RunConfig& { return c; },
+        kTopLevelKeys,
+        {"materials", "particles", "die", "fill", "compression", "ejection", "breaking_test",
+         "bonds", "time", "output", "free", "series"}};
     return s;
 }
 
@@ -533,6 +655,25 @@ const Section<CompressionConfig>& compressionSection() {
     static const Section<CompressionConfig> s{
         "compression", "`[compression]`", "",
         +[](RunConfig& c) -> CompressionConfig& { return c.compression; }, kCompressionKeys};
+    return s;
+}
+
+const Section<EjectionConfig>& ejectionSection() {
+    static const Section<EjectionConfig> s{
+        "ejection", "`[ejection]` (after the cycle)",
+        "docs/model.md §12. Off by default. The lower punch pushes the tablet to the die table "
+        "(where the die's bore ends), the upper punch withdrawn; the tablet then relaxes there, "
+        "free of the die, until at rest.",
+        +[](RunConfig& c) -> EjectionConfig& { return c.ejection; }, kEjectionKeys};
+    return s;
+}
+
+const Section<BreakingTestConfig>& breakingTestSection() {
+    static const Section<BreakingTestConfig> s{
+        "breaking_test", "`[breaking_test]` (after the ejection)",
+        "docs/model.md §13. Off by default. The relaxed tablet is laid on its side between two "
+        "flat platens and broken; σ_t = 2F/(πDt).",
+        +[](RunConfig& c) -> BreakingTestConfig& { return c.breakingTest; }, kBreakingTestKeys};
     return s;
 }
 
@@ -683,7 +824,8 @@ std::string configReference() {
 
 bool sectionApplies(const std::string& section, Scenario s) {
     if (section == "free") return s == Scenario::kFree;
-    for (const char* die : {"particles", "die", "fill", "compression", "series"})
+    for (const char* die :
+         {"particles", "die", "fill", "compression", "ejection", "breaking_test", "series"})
         if (section == die) return s == Scenario::kDie;
     return true;
 }

@@ -107,6 +107,8 @@ const Section<ParticlesConfig>& particlesSection();
 const Section<DieConfig>& dieSection();
 const Section<FillConfig>& fillSection();
 const Section<CompressionConfig>& compressionSection();
+const Section<EjectionConfig>& ejectionSection();
+const Section<BreakingTestConfig>& breakingTestSection();
 const Section<BondConfig>& bondsSection();
 const Section<TimeConfig>& timeSection();
 const Section<OutputConfig>& outputSection();
@@ -116,8 +118,9 @@ const Section<FreeParticle>& freeParticleSection();  ///< [[free.particle]], one
 const Section<FreePlane>& freePlaneSection();        ///< [[free.plane]], one per plane
 
 /// Calls visit(section) for each plain section, in the order of the docs and config.resolved.toml:
-/// the top level, particles, die, fill, compression, bonds, time, output, series, free. (The named
-/// and repeated tables — materials, free.particle, free.plane — are their own.)
+/// the top level, particles, die, fill, compression, ejection, breaking_test, bonds, time, output,
+/// series, free. (The named and repeated tables — materials, free.particle, free.plane — are their
+/// own.)
 template <class Visit>
 void forEachSection(Visit&& visit) {
     visit(topLevelSection());
@@ -125,6 +128,8 @@ void forEachSection(Visit&& visit) {
     visit(dieSection());
     visit(fillSection());
     visit(compressionSection());
+    visit(ejectionSection());
+    visit(breakingTestSection());
     visit(bondsSection());
     visit(timeSection());
     visit(outputSection());

@@ -415,6 +415,15 @@ CompressionReport DieSimulation::resumeCompression(
     return runCompression(sinks, onRow, progress);
 }
 
+void DieSimulation::adoptCycledState(State state) {
+    if (state.walls.size() != mState.walls.size())
+        throw ConfigError("checkpoint: has " + std::to_string(state.walls.size()) +
+                          " walls, a die run has " + std::to_string(mState.walls.size()));
+    mState = std::move(state);
+    resolveModels();
+    mPhase = Phase::kCompaction;
+}
+
 CompressionReport DieSimulation::runCompression(const std::vector<FrameSink*>& sinks,
                                                 const SeriesFn& onRow, const ProgressFn& progress) {
     using Clock = std::chrono::steady_clock;

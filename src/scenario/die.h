@@ -116,6 +116,10 @@ class DieSimulation {
                                         const SeriesFn& onRow = {},
                                         const ProgressFn& progress = {});
 
+    /// Continues from the end of a cycle (a checkpoint of phase "end of cycle"): the state as it
+    /// was, in the compaction's model, for the ejection and tests (scenario/after_cycle.h).
+    void adoptCycledState(State state);
+
     /// Stop requests and checkpoints for the phases that follow.
     void setControl(RunControl control) { mControl = std::move(control); }
     /// The cycle's loop variables and partial report (valid during and after compress()).

@@ -12,8 +12,9 @@ namespace tabletsim {
 struct Frame {
     const State& state;
     std::vector<int> coordination;  ///< particle–particle contacts per particle (storage order)
-    const std::string& phase;       ///< "fill", "compress", "free"
+    const std::string& phase;       ///< "fill", "compress", "eject", "relax", "test", "free"
     const std::string& event;       ///< "" for periodic frames, else e.g. "end_of_fill"
+    const std::vector<int>* fragment = nullptr;  ///< breaking tests: piece of each particle
 };
 
 /// Receives frames (VTK writers, trajectory CSV, progress line). Called per frame, never per step.

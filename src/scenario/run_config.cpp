@@ -177,6 +177,27 @@ void checkFreePlacement(const RunConfig& c, Problems& problems) {
                  "; raise the interval, or free.max_output_mb if you mean it");
 }
 
+/// The phases after the cycle need what comes before them: the ejection the whole cycle, the
+/// breaking test the ejected tablet and its bonds.
+void checkAfterCycle(const RunConfig& c, Problems& problems) {
+    if (c.ejection.enabled && (!c.compression.enabled || !c.compression.unload))
+        fail(problems, "ejection.enabled",
+             std::string("ejection.enabled = true with compression.") +
+                 (!c.compression.enabled ? "enabled" : "unload") +
+                 " = false: the tablet is ejected after the whole compaction cycle; set "
+                 "compression.enabled = true and compression.unload = true, or ejection.enabled "
+                 "= false");
+    if (c.breakingTest.enabled && !c.ejection.enabled)
+        fail(problems, "breaking_test.enabled",
+             "breaking_test.enabled = true with ejection.enabled = false: the test breaks the "
+             "ejected, relaxed tablet; set ejection.enabled = true");
+    if (c.breakingTest.enabled && !c.bonds.enabled)
+        fail(problems, "breaking_test.enabled",
+             "breaking_test.enabled = true with bonds.enabled = false: without bonds the tablet "
+             "has no strength to measure; set bonds.enabled = true, or breaking_test.enabled = "
+             "false");
+}
+
 /// The die scenario's conditions between keys.
 void checkDie(const RunConfig& c, Problems& problems) {
     if (!c.material("pellet"))
@@ -223,6 +244,7 @@ void checkDie(const RunConfig& c, Problems& problems) {
              "compression.min_separation = " + messageNumber(c.compression.minSeparation) +
                  " m is not below the die depth (" + messageNumber(c.die.depth) +
                  " m): the punch would not enter the die; lower it");
+    checkAfterCycle(c, problems);
 }
 
 /// Derived from several keys: only meaningful once each of them is valid.

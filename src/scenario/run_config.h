@@ -65,6 +65,30 @@ struct CompressionConfig {
     bool unload = true;  ///< false: end at maximum compression (calibration runs)
 };
 
+enum class StrokeProfile { kLinear, kCosine };
+
+/// Ejection and relaxation after the cycle (docs/model.md §12): the lower punch pushes the tablet
+/// up through the die to the die table, then the tablet rests there, free of the die.
+struct EjectionConfig {
+    bool enabled = false;
+    double speed = 0.05;  ///< mean speed of the lower punch's stroke [m/s]
+    StrokeProfile profile = StrokeProfile::kLinear;  ///< constant speed, or a half cosine
+    double relaxationMaxTime = 0.5;  ///< the tablet must come to rest within this [s]
+};
+
+/// The diametral (Brazilian) test of the relaxed tablet (docs/model.md §13).
+struct BreakingTestConfig {
+    bool enabled = false;
+    int orientations = 3;         ///< tests per tablet, turned about its axis by k·180°/n [-]
+    double platenSpeed = 0.01;    ///< speed of the upper platen [m/s]
+    double forceDrop = 0.5;       ///< broken once the force falls this fraction below its peak [-]
+    double maxStrain = 0.08;      ///< or gives up after this travel / diameter [-]
+    double gap = 0.02e-3;         ///< the upper platen starts this far above the tablet [m]
+    double rowInterval = 1e-4;    ///< rows of breaking.csv [s]
+    double frameInterval = 1e-3;  ///< VTK frames during a test [s]; 0 = its events only
+    double fragmentMinMass = 0.02;  ///< a fragment holds at least this share of the mass [-]
+};
+
 /// Bonds (docs/model.md §4): whether they form, and their law.
 struct BondConfig {
     bool enabled = true;
@@ -141,6 +165,8 @@ struct RunConfig {
     DieConfig die;
     FillConfig fill;
     CompressionConfig compression;
+    EjectionConfig ejection;
+    BreakingTestConfig breakingTest;
     BondConfig bonds;
     TimeConfig time;
     OutputConfig output;

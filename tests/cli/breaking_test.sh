@@ -1,0 +1,110 @@
+#!/bin/bash
+# breaking_test.sh TABLETSIM SOURCE WORKDIR — the phases after the cycle on a small tablet
+# (tests/cli/configs/breaking_case.toml): ejection, relaxation and two diametral tests.
+#   - the summary's breaking force is breaking.csv's peak (press-equivalent = simulated / 0.001),
+#     σ_t is Fell–Newton's 2F/(πDt) of the summary's F, D and t, the peak ejection force is
+#     ejection.csv's;
+#   - the relaxed tablet is at rest: the "relaxed" frame's translational kinetic energy per
+#     particle, from its velocities and radii, is below fill.ke_threshold;
+#   - 1 and 2 threads give the same bytes; a run stopped in the ejection (exit 5) and resumed
+#     from the end-of-cycle checkpoint ends byte for byte as the uninterrupted one;
+#   - a platen speed whose inertial number exceeds 1e-3 exits 2 naming the key and a speed.
+set -u
+bin=$1 src=$2 work=$3
+config=$src/tests/cli/configs/breaking_case.toml
+rm -rf "$work" && mkdir -p "$work"
+status=0
+fail() { echo "FAIL: $*"; status=1; }
+
+"$bin" run "$config" --out "$work/one" --quiet --threads 1 2> "$work/one.log" || { cat "$work/one.log"; echo "FAIL: run failed"; exit 1; }
+"$bin" run "$config" --out "$work/two" --quiet --threads 2 2> /dev/null || { echo "FAIL: 2-thread run failed"; exit 1; }
+
+for f in breaking.csv breaking_bonds.csv ejection.csv series.csv broken_bonds.csv events.json particles.pvd bonds.pvd walls.pvd; do
+    [ -f "$work/one/$f" ] || fail "$f missing"
+    cmp -s "$work/one/$f" "$work/two/$f" || fail "$f differs between 1 and 2 threads"
+done
+for d in particles bonds walls; do
+    diff -rq "$work/one/$d" "$work/two/$d" > /dev/null || fail "$d/ differs between 1 and 2 threads"
+done
+strip() { grep -v -E 'wall_time|"threads"' "$1"; }
+diff <(strip "$work/one/summary.json") <(strip "$work/two/summary.json") > /dev/null || fail "summary.json differs between 1 and 2 threads"
+
+/usr/bin/python3 - "$work/one" <<'PY' || status=1
+import csv, json, math, sys
+run = sys.argv[1]
+s = json.load(open(f"{run}/summary.json"))
+rows = list(csv.DictReader(open(f"{run}/breaking.csv")))
+ok = True
+def check(cond, what):
+    global ok
+    if not cond:
+        print("FAIL:", what); ok = False
+tests = s["breaking_tests"]
+check(len(tests) == 2, f"{len(tests)} tests, expected 2 orientations")
+peaks = []
+for t in tests:
+    mine = [r for r in rows if float(r["orientation_deg"]) == t["orientation_deg"]]
+    check(len(mine) > 10, f"orientation {t['orientation_deg']}: {len(mine)} rows")
+    peak = max(float(r["platen_force"]) for r in mine)
+    check(abs(peak - t["breaking_force_simulated_N"]) <= 1e-9 * peak,
+          f"summary's breaking force {t['breaking_force_simulated_N']} is not breaking.csv's peak {peak}")
+    check(abs(t["breaking_force_N"] - peak / 0.001) <= 1e-6 * t["breaking_force_N"], "press-equivalent force is not simulated / force_scale")
+    check(peak > 0, "no platen force")
+    peaks.append(t["breaking_force_N"])
+mean = sum(peaks) / len(peaks)
+check(abs(s["breaking_force_N"] - mean) <= 1e-9 * mean, "breaking_force_N is not the mean over orientations")
+sd = math.sqrt(sum((p - mean) ** 2 for p in peaks) / (len(peaks) - 1))
+check(abs(s["breaking_force_sd_N"] - sd) <= 1e-6 * max(sd, 1e-12), "breaking_force_sd_N is not the sample sd")
+D, t = s["tablet_diameter_m"], s["tablet_thickness_m"]
+check(abs(s["tensile_strength_MPa"] - 2 * mean / (math.pi * D * t) / 1e6) <= 1e-9 * s["tensile_strength_MPa"], "σ_t is not 2F/(πDt)")
+check(4.9e-3 < D < 8e-3 and 2.9e-3 < t < 6e-3, f"ejected tablet {D*1e3:.3f} × {t*1e3:.3f} mm")
+ej = list(csv.DictReader(open(f"{run}/ejection.csv")))
+peak_ej = max(float(r["lower_force"]) for r in ej)
+# (the peak is taken every step, the table's rows every millisecond)
+check(peak_ej <= s["ejection_force_max_simulated_N"] <= 1.02 * peak_ej, "peak ejection force is not ejection.csv's")
+check(float(ej[-1]["lower_punch_z"]) == 6e-3 or abs(float(ej[-1]["lower_punch_z"]) - 6e-3) < 1e-12, "the lower punch does not end at the die table")
+check(s["inertial_number_max"] < 1e-3, "inertial number above 1e-3")
+sys.exit(0 if ok else 1)
+PY
+
+# The relaxed frame: at rest by the fill's criterion, from the frame's own velocities.
+relaxed=$(/usr/bin/python3 -c "import json; e=[x for x in json.load(open('$work/one/events.json'))['events'] if x['event']=='relaxed']; print('%06d' % e[0]['frame'])")
+pvpython - "$work/one/particles/particles_$relaxed.vtp" <<'PY' 2>/dev/null || status=1
+import math, sys
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+from vtkmodules.util.numpy_support import vtk_to_numpy
+r = vtkXMLPolyDataReader(); r.SetFileName(sys.argv[1]); r.Update()
+pd = r.GetOutput().GetPointData()
+v = vtk_to_numpy(pd.GetArray("velocity")); rad = vtk_to_numpy(pd.GetArray("radius"))
+mass = 1530.0 * 4.0 / 3.0 * math.pi * rad ** 3
+ke = float((0.5 * mass * (v ** 2).sum(axis=1)).mean())
+if not ke < 1e-13:
+    print(f"FAIL: relaxed frame's kinetic energy per particle {ke:.3g} J, not below 1e-13 J"); sys.exit(1)
+PY
+
+# Stopped in the ejection (at a step between the end of the cycle and the ejected tablet), resumed.
+stop=$(/usr/bin/python3 -c "import json; s=json.load(open('$work/one/summary.json')); print(s['fill_steps'] + s['compression_steps'] + s['ejection_steps'] // 2)")
+"$bin" run "$config" --out "$work/cut" --quiet --stop-after-step "$stop" 2> "$work/cut.log"
+rc=$?
+[ $rc -eq 5 ] || fail "exit $rc when stopped in the ejection, expected 5"
+grep -q "tabletsim resume $work/cut" "$work/cut.log" || fail "no resume hint: $(cat "$work/cut.log")"
+[ -f "$work/cut/summary.json" ] && fail "a stopped run wrote summary.json"
+"$bin" resume "$work/cut" --quiet 2> /dev/null || fail "resume failed"
+for f in breaking.csv breaking_bonds.csv ejection.csv series.csv events.json particles.pvd bonds.pvd walls.pvd; do
+    cmp -s "$work/one/$f" "$work/cut/$f" || fail "$f of the resumed run differs"
+done
+for d in particles bonds walls; do
+    diff -rq "$work/one/$d" "$work/cut/$d" > /dev/null || fail "$d/ of the resumed run differs"
+done
+diff <(strip "$work/one/summary.json") <(strip "$work/cut/summary.json") > /dev/null || fail "summary.json of the resumed run differs"
+
+# A platen fast enough to make the test dynamic is refused with the key and a speed that is not.
+sed 's/^platen_speed = 0.005$/platen_speed = 0.5/' "$config" > "$work/fast.toml"
+"$bin" run "$work/fast.toml" --out "$work/fast" --quiet 2> "$work/fast.log"
+rc=$?
+[ $rc -eq 2 ] || fail "exit $rc for a platen at 0.5 m/s, expected 2"
+grep -q "breaking_test.platen_speed = 0.5 m/s: the test's inertial number is .* above 0.001.*use at most" "$work/fast.log" || fail "message: $(cat "$work/fast.log")"
+[ -f "$work/fast/series.csv" ] || fail "the refused test lost the cycle's series.csv"
+
+[ $status -eq 0 ] && echo "OK: ejection, relaxation and tests consistent, same bytes on 1 and 2 threads and after a resume"
+exit $status
