@@ -68,18 +68,17 @@ Pieces findPieces(const State& state, bool touching) {
     return pieces;
 }
 
-TabletShape measureTablet(const ParticleStore& p, const std::vector<int>& members,
-                          const Vec3& axis) {
+TabletShape measureTablet(const ParticleStore& p, const Vec3& axis) {
     TabletShape shape;
-    if (members.empty()) return shape;
+    if (p.size() == 0) return shape;
     double mass = 0.0;
-    for (int i : members) {
+    for (int i = 0; i < p.size(); ++i) {
         shape.centroid += p.mass[i] * p.position.col(i);
         mass += p.mass[i];
     }
     shape.centroid /= mass;
     double lo = std::numeric_limits<double>::infinity(), hi = -lo, farthest = 0.0;
-    for (int i : members) {
+    for (int i = 0; i < p.size(); ++i) {
         const Vec3 d = p.position.col(i) - shape.centroid;
         const double along = d.dot(axis);
         lo = std::min(lo, along - p.radius[i]);

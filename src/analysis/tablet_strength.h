@@ -22,16 +22,15 @@ struct Pieces {
 /// (`touching` true).
 Pieces findPieces(const State& state, bool touching);
 
-/// Thickness along a unit axis and diameter across it of particles `members` (storage indices):
-/// the extent of the spheres along the axis, and twice the largest distance of a sphere's far
-/// side from the axis through their centroid [m].
+/// Thickness along a unit axis and diameter across it of the particles: the extent of the spheres
+/// along the axis, and twice the largest distance of a sphere's far side from the axis through
+/// their mass centre [m].
 struct TabletShape {
     double thickness = 0.0;        ///< t [m]
     double diameter = 0.0;         ///< D [m]
     Vec3 centroid = Vec3::Zero();  ///< mass centre [m]
 };
-TabletShape measureTablet(const ParticleStore& particles, const std::vector<int>& members,
-                          const Vec3& axis);
+TabletShape measureTablet(const ParticleStore& particles, const Vec3& axis);
 
 /// Tensile strength of a cylinder broken diametrally by force F [N]: σ_t = 2F/(π·D·t) [Pa]
 /// (Fell & Newton 1970, docs/model.md Eq. 7).

@@ -117,13 +117,10 @@ void DieRun::compressStage(const Checkpoint* resume) {
         compactionRecord(comp, mConfig.output.forceScale, mSim.dieRadius()), mSim.state())));
 }
 
-void DieRun::afterCycleStage() {
+void DieRun::afterCycleStage(const RunControl& control) {
     // Fields are (r, h) maps of the tablet in the die: the phases after the cycle have frames only.
     std::vector<FrameSink*> sinks;
     if (mVtk) sinks.push_back(mVtk.get());
-    RunControl control;
-    control.stopRequested = &gStopRequested;
-    control.stopAfterStep = mStopAfterStep;
     AfterCycleReport report;
     try {
         report = ejectAndTest(mSim, sinks, control, std::ref(mProgress));
@@ -178,7 +175,6 @@ nlohmann::json DieRun::runStages(const DieRunInputs& in) {
     control.checkpointInterval = mConfig.output.checkpointInterval;
     control.checkpoint = [this] { writeCheckpointNow(RunPhase::kCompressing); };
     control.stopAfterStep = in.stopAfterStep;
-    mStopAfterStep = in.stopAfterStep;
     mSim.setControl(control);
 
     const bool resumeCycle = resume && resume->phase == RunPhase::kCompressing;
@@ -197,11 +193,8 @@ nlohmann::json DieRun::runStages(const DieRunInputs& in) {
     }
     if (mConfig.ejection.enabled) {
         // The phases after the cycle restart from here when stopped.
-        if (!resumeAfterCycle) {
-            mSummary["compression_warnings"] = mSim.compressionReport().warnings;
-            writeCheckpointNow(RunPhase::kCycled);
-        }
-        afterCycleStage();
+        if (!resumeAfterCycle) writeCheckpointNow(RunPhase::kCycled);
+        afterCycleStage(control);
     }
     mSummary.erase("fill_warnings");
     mSummary.erase("compression_warnings");

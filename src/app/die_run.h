@@ -50,8 +50,9 @@ class DieRun {
     void writeCheckpointNow(RunPhase phase);
     void fillStage(const DieRunInputs& inputs);
     void compressStage(const Checkpoint* resume);
-    /// The ejection, relaxation and breaking tests (scenario/after_cycle.h) and their files.
-    void afterCycleStage();
+    /// The ejection, relaxation and breaking tests (scenario/after_cycle.h) and their files; they
+    /// heed the stop requests of `control` and take no checkpoints of their own.
+    void afterCycleStage(const RunControl& control);
     void warn(const std::vector<std::string>& warnings);
 
     const RunConfig& mConfig;
@@ -63,9 +64,8 @@ class DieRun {
     std::vector<FrameSink*> mSinks;
     nlohmann::json mSummary = nlohmann::json::object();
     std::vector<std::string> mWarnings;
-    std::int64_t mStopAfterStep = -1;  ///< tests: stop as on SIGTERM at this step
-    double mCheckpointTime = -1.0;     ///< simulated time of the last checkpoint written [s]
-    double mWallBefore = 0.0;  ///< wall time of the run before the checkpoint it resumed [s]
+    double mCheckpointTime = -1.0;  ///< simulated time of the last checkpoint written [s]
+    double mWallBefore = 0.0;       ///< wall time of the run before the checkpoint it resumed [s]
     std::chrono::steady_clock::time_point mStart = std::chrono::steady_clock::now();
 };
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "scenario/rest_clock.h"
 #include "scenario/run_guard.h"
 
 namespace tabletsim {
@@ -155,7 +156,6 @@ EjectionReport eject(DieSimulation& sim, const std::vector<FrameSink*>& sinks,
     const double duration = report.stroke / c.ejection.speed;
     s.walls[kUpperPunch].enabled = false;
     s.walls[kUpperPunch].motion.kind = WallMotion::Kind::kFixed;
-    s.walls[kUpperPunch].motion.start = s.walls[kUpperPunch].point.z();
     s.walls[kDieWall].zMax = sim.tableZ();
     lower.motion.kind = c.ejection.profile == StrokeProfile::kLinear ? WallMotion::Kind::kLinear
                                                                      : WallMotion::Kind::kCosine;
@@ -209,25 +209,19 @@ RelaxationReport relax(DieSimulation& sim, const TabletShape& endOfCycle,
     const std::int64_t stepsBefore = s.steps;
     const double t0 = s.time;
     s.walls[kDieWall].enabled = false;
-    Wall& lower = s.walls[kLowerPunch];
-    lower.motion.kind = WallMotion::Kind::kFixed;
-    lower.motion.start = sim.tableZ();
+    s.walls[kLowerPunch].motion.kind = WallMotion::Kind::kFixed;  // (at the table, where it ended)
     initialize(sim.model(), s, ws);
     PhaseStepper stepper(sim.model(), s, ws, c, control, progress, "relaxation");
     const double tEnd = t0 + c.ejection.relaxationMaxTime;
-    double calmSince = -1.0, nextFrame = t0 + c.output.interval;
+    RestClock rest(c.fill.keThreshold, c.fill.settleTime);
+    double nextFrame = t0 + c.output.interval;
     std::vector<int> piece;
     for (;;) {
         stepper.step(tEnd);
         // Which particles the tablet has changes slowly: looked up every 100 steps.
         if (piece.empty() || s.steps % 100 == 0) piece = findPieces(s, /*touching=*/true).label;
         const double perParticle = tabletKineticEnergyPerParticle(s, piece);
-        if (perParticle < c.fill.keThreshold) {
-            if (calmSince < 0.0) calmSince = s.time;
-            if (s.time - calmSince >= c.fill.settleTime) break;
-        } else {
-            calmSince = -1.0;
-        }
+        if (rest.rested(perParticle, s.time)) break;
         if (c.output.interval > 0.0 && s.time >= nextFrame) {
             emit(sinks, s, ws.forces.coordination, "relax", "");
             while (nextFrame <= s.time) nextFrame += c.output.interval;
@@ -248,8 +242,7 @@ RelaxationReport relax(DieSimulation& sim, const TabletShape& endOfCycle,
         if (pieces.label[i] == 0) tablet.push_back(i);
     report.looseParticles = s.particles.size() - static_cast<int>(tablet.size());
     if (report.looseParticles > 0) removeParticles(sim.model(), s, ws, tablet, false);
-    for (int i = 0; i < s.particles.size(); ++i) tablet[i] = i;  // (the tablet's new storage)
-    report.relaxed = measureTablet(s.particles, tablet, Vec3::UnitZ());
+    report.relaxed = measureTablet(s.particles, Vec3::UnitZ());
     const double h = c.compression.minSeparation;
     report.axialRecovery = (report.relaxed.thickness - h) / h;
     report.axialRecoveryFromCycleEnd =
@@ -297,9 +290,7 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
     Workspace ws(sim.workspace().options);
     BreakingTest test;
     test.orientation = degrees;
-    std::vector<int> all(s.particles.size());
-    for (int i = 0; i < s.particles.size(); ++i) all[i] = i;
-    const TabletShape shape = measureTablet(s.particles, all, Vec3::UnitZ());
+    const TabletShape shape = measureTablet(s.particles, Vec3::UnitZ());
     layOnSide(s, shape.centroid, degrees);
     double zLow = std::numeric_limits<double>::infinity(), zHigh = -zLow, dMean = 0.0;
     for (int i = 0; i < s.particles.size(); ++i) {
@@ -332,7 +323,6 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
     lower.point = Vec3(shape.centroid.x(), shape.centroid.y(), zLow);
     lower.normal = Vec3::UnitZ();
     lower.motion = WallMotion{};
-    lower.motion.start = zLow;
     Wall& upper = s.walls[kUpperPunch];
     upper.name = "upper_platen";
     upper.enabled = true;
@@ -426,9 +416,7 @@ AfterCycleReport ejectAndTest(DieSimulation& sim, const std::vector<FrameSink*>&
     const auto wallStart = std::chrono::steady_clock::now();
     const RunConfig& c = sim.config();
     AfterCycleReport report;
-    std::vector<int> all(sim.state().particles.size());
-    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-    const TabletShape endOfCycle = measureTablet(sim.state().particles, all, Vec3::UnitZ());
+    const TabletShape endOfCycle = measureTablet(sim.state().particles, Vec3::UnitZ());
     report.ejection = eject(sim, sinks, control, progress);
     report.relaxation = relax(sim, endOfCycle, sinks, control, progress);
     if (c.breakingTest.enabled) {

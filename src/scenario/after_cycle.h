@@ -85,7 +85,8 @@ struct AfterCycleReport {
 /// Ejects the tablet `sim` has pressed (its cycle complete), lets it relax on the die table and,
 /// where [breaking_test] is on, breaks it once per orientation, each test from the relaxed tablet.
 /// Frames go to `sinks` (phases "eject", "relax", "test"); a stop request throws Interrupted (the
-/// phases restart from the end of the cycle). An inertial number above 1e-3 throws ConfigError.
+/// phases restart from the end of the cycle; `control`'s checkpoints are not taken). An inertial
+/// number above 1e-3 throws ConfigError.
 AfterCycleReport ejectAndTest(DieSimulation& sim, const std::vector<FrameSink*>& sinks,
                               const RunControl& control, const ProgressFn& progress = {});
 

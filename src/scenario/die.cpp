@@ -9,6 +9,7 @@
 #include "analysis/compaction.h"
 #include "core/errors.h"
 #include "scenario/build.h"
+#include "scenario/rest_clock.h"
 #include "scenario/run_guard.h"
 
 namespace tabletsim {
@@ -159,7 +160,7 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
                            const ProgressFn& progress, double& frameClock) {
     const FillConfig& f = mConfig.fill;
     const double tStart = mState.time;
-    double calmSince = -1.0;
+    RestClock rest(f.keThreshold, f.settleTime);
     const double interval = mConfig.output.interval;
     const int n = mState.particles.size();
     for (;;) {
@@ -176,12 +177,7 @@ void DieSimulation::settle(const std::string& phase, const std::vector<FrameSink
         // Translational energy only: a rattler spinning in place (ideal spheres have no rolling or
         // spin resistance) keeps rotational energy forever without moving the bed [choice].
         const double perParticle = kineticEnergy(mState, mWs).translational / n;
-        if (perParticle < f.keThreshold) {
-            if (calmSince < 0.0) calmSince = mState.time;
-            if (mState.time - calmSince >= f.settleTime) return;
-        } else {
-            calmSince = -1.0;
-        }
+        if (rest.rested(perParticle, mState.time)) return;
         if (progress && mState.steps % 2000 == 0)
             progress(phase, mState.time - tStart, f.maxTime, mState.steps);
         if (mState.time - tStart > f.maxTime) {

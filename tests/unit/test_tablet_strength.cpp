@@ -75,7 +75,7 @@ TEST(TabletStrength, ShapeIsTheSpheresExtent) {
     const double r = 0.5e-3;
     s.particles.add(0, Vec3(-2e-3, 0, 0), r, kPelletDensity, 0);
     s.particles.add(1, Vec3(2e-3, 0, 1e-3), r, kPelletDensity, 0);
-    const TabletShape shape = measureTablet(s.particles, {0, 1}, Vec3::UnitZ());
+    const TabletShape shape = measureTablet(s.particles, Vec3::UnitZ());
     EXPECT_NEAR(shape.thickness, 1e-3 + 2 * r, 1e-15);
     EXPECT_NEAR(shape.diameter, 2 * (2e-3 + r), 1e-15);
     EXPECT_NEAR(shape.centroid.z(), 0.5e-3, 1e-15);
