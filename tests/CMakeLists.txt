@@ -226,9 +226,11 @@ endif()
 #                  a device as the diameter file, a name too long), `run` refuses it before writing;
 #   breaking_test  ejection, relaxation and diametral tests: tables and summary agree, the relaxed
 #                  tablet at rest, 1 and 2 threads and a resume give the same bytes, a platen too
-#                  fast for a quasi-static test refused.
+#                  fast for a quasi-static test refused;
+#   series_breaking a series with tests: its table's breaking force and σ_t are the mean ± sd of
+#                  every test at a thickness, beside the measured breaking forces.
 if(TARGET tabletsim)
-  foreach(script run_directory free_scenario check_sees breaking_test)
+  foreach(script run_directory free_scenario check_sees breaking_test series_breaking)
     add_test(NAME cli.${script} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script}.sh
       $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/${script})
     set_tests_properties(cli.${script} PROPERTIES LABELS cli)

@@ -11,7 +11,12 @@ Writes into OUT_DIR:
                          measured Table I (Fig. 7)
   press_curve.png        (with --press-curve) the simulated force–position curve against a press
                          curve: CSV with columns punch_position_mm, upper_force_kN (or force_kN)
-Forces are press-equivalent kN (simulated / force_scale), as in series.csv.
+  breaking_test.png      (a run with breaking.csv) platen force against travel of each diametral
+                         test, the breaking force marked
+  breaking_vs_thickness.png (a series with breaking tests) breaking force per thickness, mean ± sd
+                         over packings and orientations, beside the measured Table I
+Forces are press-equivalent (simulated / force_scale): kN for the punches as in series.csv, N for
+the breaking tests.
 """
 import argparse
 import glob
@@ -115,6 +120,52 @@ def press_curve(runs, curve, out):
     return out
 
 
+def breaking_test(directory, out):
+    path = os.path.join(directory, "breaking.csv")
+    if not os.path.exists(path):
+        return None
+    rows = np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True))
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
+    for angle in np.unique(rows["orientation_deg"]):
+        r = rows[rows["orientation_deg"] == angle]
+        k = int(np.argmax(r["platen_force_press_N"]))
+        line, = ax.plot(1e3 * r["platen_travel"], r["platen_force_press_N"], lw=1,
+                        label="%g°" % angle)
+        ax.plot(1e3 * r["platen_travel"][k], r["platen_force_press_N"][k], "o",
+                color=line.get_color())
+    ax.set_xlabel("upper platen travel [mm]")
+    ax.set_ylabel("platen force [N, press-equivalent]")
+    ax.legend(title="orientation (○ breaking force)", fontsize=8)
+    ax.set_title("Diametral test: force against travel")
+    fig.savefig(out, dpi=120)
+    return out
+
+
+def breaking_vs_thickness(directory, measured, out):
+    table = os.path.join(directory, "series_table.csv")
+    if not os.path.exists(table):
+        return None
+    sim = np.atleast_1d(np.genfromtxt(table, delimiter=",", names=True))
+    if "breaking_force_N" not in sim.dtype.names:
+        return None
+    fig, ax = plt.subplots(figsize=(6, 4.5), constrained_layout=True)
+    if measured:
+        meas = np.atleast_1d(np.genfromtxt(measured, delimiter=",", names=True))
+        if "breaking_force_N" in meas.dtype.names:
+            ax.errorbar(meas["thickness_mm"], meas["breaking_force_N"],
+                        yerr=meas["breaking_force_sd_N"], fmt="s", capsize=3,
+                        label="measured (Table I)")
+    ax.errorbar(sim["thickness_mm"], sim["breaking_force_N"], yerr=sim["breaking_force_sd_N"],
+                fmt="o", capsize=3, label="simulated (mean ± sd over packings and orientations)")
+    ax.set_xlabel("minimum punch separation [mm]")
+    ax.set_ylabel("breaking force [N, press-equivalent when simulated]")
+    ax.invert_xaxis()
+    ax.legend(fontsize=8)
+    ax.set_title("Breaking force against thickness")
+    fig.savefig(out, dpi=120)
+    return out
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("directory")
@@ -131,6 +182,9 @@ def main():
                                        os.path.join(a.out_dir, "sim_vs_measured.png")))
     if a.press_curve:
         written.append(press_curve(runs, a.press_curve, os.path.join(a.out_dir, "press_curve.png")))
+    written.append(breaking_test(a.directory, os.path.join(a.out_dir, "breaking_test.png")))
+    written.append(breaking_vs_thickness(a.directory, a.measured,
+                                         os.path.join(a.out_dir, "breaking_vs_thickness.png")))
     for w in written:
         if w:
             print(w)

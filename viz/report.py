@@ -56,6 +56,17 @@ RESULT_KEYS = [
     ("reformings_per_bond_formed", "re-formings per bond formed"),
     ("first_bonds_mean_r_m", "first 10 % of bonds: mean r [m]"),
     ("first_bonds_mean_h_m", "first 10 % of bonds: mean h [m]"),
+    ("ejection_force_max_N", "peak ejection force [N, press-equivalent]"),
+    ("tablet_thickness_m", "ejected tablet: thickness [m]"),
+    ("tablet_diameter_m", "ejected tablet: diameter [m]"),
+    ("axial_recovery_after_ejection", "axial recovery after ejection (vs h_min)"),
+    ("radial_recovery_after_ejection", "radial recovery after ejection (vs the die)"),
+    ("bonds_broken_in_ejection", "bonds broken in the ejection"),
+    ("breaking_force_N", "breaking force, mean over orientations [N, press-equivalent]"),
+    ("breaking_force_sd_N", "breaking force sd over orientations [N]"),
+    ("tensile_strength_MPa", "tensile strength 2F/(πDt) [MPa]"),
+    ("tests_broken", "tests broken (force fell after its peak)"),
+    ("fragments", "fragments per test"),
     ("wall_time_s", "wall time [s]"),
 ]
 
@@ -204,7 +215,8 @@ def run_report(run, figs, measured_curve):
                heckel_figure(run, summary, os.path.join(figs, "heckel.png")),
                plots.bonds_vs_force(runs, os.path.join(figs, "bonds_vs_force.png")),
                strength_histogram(run, os.path.join(figs, "bond_strength_histogram.png")),
-               rh_figure(run, os.path.join(figs, "rh_map.png"))]
+               rh_figure(run, os.path.join(figs, "rh_map.png")),
+               plots.breaking_test(run, os.path.join(figs, "breaking_test.png"))]
     if measured_curve:
         figures.append(plots.press_curve(runs, measured_curve,
                                          os.path.join(figs, "press_curve.png")))
@@ -228,8 +240,15 @@ def series_report(directory, figs, measured_curve):
             label, fmt(s.get("max_upper_force_press_kN")), s.get("bonds_final"), fmt(s.get("S_t")),
             fmt(s.get("heckel_yield_pressure_MPa")), fmt(s.get("plasticity"))))
     md += ["", "## Figures", ""]
+    measured = None
+    resolved = os.path.join(directory, "config.resolved.toml")
+    if os.path.exists(resolved):
+        with open(resolved, "rb") as f:
+            measured = tomllib.load(f).get("series", {}).get("measured_table") or None
     figures = [plots.force_vs_position(runs, os.path.join(figs, "force_vs_position.png")),
-               plots.bonds_vs_force(runs, os.path.join(figs, "bonds_vs_force.png"))]
+               plots.bonds_vs_force(runs, os.path.join(figs, "bonds_vs_force.png")),
+               plots.breaking_vs_thickness(directory, measured,
+                                           os.path.join(figs, "breaking_vs_thickness.png"))]
     if measured_curve:
         figures.append(plots.press_curve(runs, measured_curve,
                                          os.path.join(figs, "press_curve.png")))

@@ -44,6 +44,48 @@ std::string referenceCells(const std::vector<TableRow>& paper,
     return md.str();
 }
 
+/// Each diametral test's press-equivalent breaking force and σ_t of the tablets at thickness h,
+/// over packings and orientations (docs/model.md §13).
+struct BreakingSample {
+    std::vector<double> force, strength;  ///< [N], [MPa]
+    int tests = 0, broke = 0;
+};
+BreakingSample breakingAt(const std::vector<SeriesTablet>& tablets, double h) {
+    BreakingSample b;
+    for (const SeriesTablet& t : tablets) {
+        if (t.thickness != h || !t.summary.contains("breaking_tests")) continue;
+        for (const nlohmann::json& test : t.summary["breaking_tests"]) {
+            b.force.push_back(test["breaking_force_N"].get<double>());
+            b.strength.push_back(test["tensile_strength_MPa"].get<double>());
+            ++b.tests;
+            b.broke += test["broke"].get<bool>() ? 1 : 0;
+        }
+    }
+    return b;
+}
+
+/// The Markdown table of the breaking tests beside Table I's measured breaking forces.
+std::string breakingCells(const std::vector<SeriesTablet>& tablets,
+                          const std::vector<TableRow>& measured,
+                          const std::vector<double>& thicknesses) {
+    std::ostringstream md;
+    md << "\n| thickness mm | breaking F N | σ_t MPa | tests broken | measured breaking F N |\n"
+          "|---|---|---|---|---|\n";
+    for (double h : thicknesses) {
+        const BreakingSample b = breakingAt(tablets, h);
+        const MeanSd f = meanSd(b.force), st = meanSd(b.strength);
+        md << "| " << thicknessMm(h) << " | " << pm(f.mean, f.sd, 1) << " | "
+           << pm(st.mean, st.sd, 3) << " | " << b.broke << " of " << b.tests << " | ";
+        const TableRow* m = rowAtThickness(measured, 1e3 * h);
+        if (m && m->count("breaking_force_N"))
+            md << pm(m->at("breaking_force_N"), m->at("breaking_force_sd_N"), 0);
+        md << " |\n";
+    }
+    md << "\nBreaking force: press-equivalent peak platen force of each diametral test, mean ± sd "
+          "over packings and orientations.\n";
+    return md.str();
+}
+
 }  // namespace
 
 std::string writeSeriesTable(const std::string& dir, const RunConfig& base,
@@ -57,7 +99,12 @@ std::string writeSeriesTable(const std::string& dir, const RunConfig& base,
     std::ostringstream csv;
     csv << "thickness_mm,n,max_force_kN,max_force_sd_kN,bonds,bonds_sd,S_t_N,S_t_sd_N,S_t_rel,S_t_"
            "rel_sd,heckel_yield_pressure_MPa,heckel_yield_pressure_sd_MPa,plasticity,"
-           "plasticity_sd\n";
+           "plasticity_sd"
+        << (base.breakingTest.enabled
+                ? ",breaking_force_N,breaking_force_sd_N,tensile_strength_MPa,"
+                  "tensile_strength_sd_MPa,tests,tests_broken"
+                : "")
+        << "\n";
     std::ostringstream md;
     md << "# " << base.name << ": " << base.series.seeds.size() << " packings × "
        << base.series.thicknesses.size()
@@ -87,7 +134,14 @@ std::string writeSeriesTable(const std::string& dir, const RunConfig& base,
         const MeanSd py = meanSd(yield), pl = meanSd(plasticity);
         csv << 1e3 * h << "," << f.n << "," << f.mean << "," << f.sd << "," << b.mean << "," << b.sd
             << "," << st.mean << "," << st.sd << "," << sr.mean << "," << sr.sd << "," << py.mean
-            << "," << py.sd << "," << pl.mean << "," << pl.sd << "\n";
+            << "," << py.sd << "," << pl.mean << "," << pl.sd;
+        if (base.breakingTest.enabled) {
+            const BreakingSample bs = breakingAt(tablets, h);
+            const MeanSd bf = meanSd(bs.force), bt = meanSd(bs.strength);
+            csv << "," << bf.mean << "," << bf.sd << "," << bt.mean << "," << bt.sd << ","
+                << bs.tests << "," << bs.broke;
+        }
+        csv << "\n";
         analysis << "| " << thicknessMm(h) << " | " << pm(py.mean, py.sd, 0) << " | "
                  << pm(pl.mean, pl.sd, 3) << " |\n";
         md << "| " << thicknessMm(h) << " | " << pm(f.mean, f.sd, 2) << " | " << pm(b.mean, b.sd, 0)
@@ -95,6 +149,7 @@ std::string writeSeriesTable(const std::string& dir, const RunConfig& base,
            << referenceCells(paper, measured, h);
     }
     md << analysis.str();
+    if (base.breakingTest.enabled) md << breakingCells(tablets, measured, thicknesses);
     md << "\nWall time of the series: " << std::lround(wallTime) << " s with " << runsAtATime
        << " runs at a time.\n";
     writeFileAtomically(dir + "/series_table.csv", csv.str());

@@ -106,5 +106,10 @@ rc=$?
 grep -q "breaking_test.platen_speed = 0.5 m/s: the test's inertial number is .* above 0.001.*use at most" "$work/fast.log" || fail "message: $(cat "$work/fast.log")"
 [ -f "$work/fast/series.csv" ] || fail "the refused test lost the cycle's series.csv"
 
+# The report shows the test: its force–travel figure and the breaking force among the results.
+"$bin" report "$work/one" > /dev/null || fail "report failed"
+[ -s "$work/one/figures/breaking_test.png" ] || fail "report: no figures/breaking_test.png"
+grep -q "breaking force, mean over orientations" "$work/one/report.md" || fail "report.md lacks the breaking force"
+
 [ $status -eq 0 ] && echo "OK: ejection, relaxation and tests consistent, same bytes on 1 and 2 threads and after a resume"
 exit $status

@@ -1,0 +1,36 @@
+#!/bin/bash
+# series_breaking.sh TABLETSIM SOURCE WORKDIR — a series with diametral tests: series_table.csv's
+# breaking force and σ_t per thickness are the mean and sample sd of every test of every packing
+# at that thickness (read from the tablets' summary.json), and series_table.md shows them beside
+# the measured table's breaking forces.
+set -u
+bin=$1 src=$2 work=$3
+rm -rf "$work"
+"$bin" series "$src/tests/cli/configs/tiny_series_breaking.toml" --out "$work" --quiet || { echo "FAIL: series failed"; exit 1; }
+/usr/bin/python3 - "$work" <<'PY'
+import csv, glob, json, statistics, sys
+work = sys.argv[1]
+rows = {round(float(r["thickness_mm"]), 2): r for r in csv.DictReader(open(f"{work}/series_table.csv"))}
+ok = True
+for h in (2.10, 1.90):
+    forces, sigmas, broke = [], [], 0
+    for f in glob.glob(f"{work}/seed*_h{h:.2f}mm/summary.json"):
+        for t in json.load(open(f))["breaking_tests"]:
+            forces.append(t["breaking_force_N"]); sigmas.append(t["tensile_strength_MPa"]); broke += t["broke"]
+    r = rows[h]
+    for name, values in (("breaking_force", forces), ("tensile_strength", sigmas)):
+        unit = "N" if name == "breaking_force" else "MPa"
+        mean, sd = statistics.mean(values), statistics.stdev(values)
+        got_mean, got_sd = float(r[f"{name}_{unit}"]), float(r[f"{name}_sd_{unit}"])
+        if abs(got_mean - mean) > 1e-5 * abs(mean) + 1e-12 or abs(got_sd - sd) > 1e-5 * sd + 1e-12:
+            print(f"FAIL: {h} mm {name}: table {got_mean} ± {got_sd}, tests {mean} ± {sd}"); ok = False
+    if int(r["tests"]) != len(forces) or len(forces) != 4 or int(r["tests_broken"]) != broke:
+        print(f"FAIL: {h} mm: {r['tests']} tests ({r['tests_broken']} broken) in the table, {len(forces)} ({broke}) in the summaries"); ok = False
+sys.exit(0 if ok else 1)
+PY
+status=$?
+grep -q '^| 2.10 | [0-9.]* ± [0-9.]* | [0-9.]* ± [0-9.]* | [0-4] of 4 | 22 ± 4 |$' "$work/series_table.md" || { echo "FAIL: no breaking row at 2.10 mm beside the measured 22 ± 4 N"; cat "$work/series_table.md"; status=1; }
+"$bin" report "$work" > /dev/null || { echo "FAIL: report failed"; status=1; }
+[ -s "$work/figures/breaking_vs_thickness.png" ] || { echo "FAIL: report: no figures/breaking_vs_thickness.png"; status=1; }
+[ $status -eq 0 ] && echo "OK: the series' breaking forces are its tests' mean ± sd"
+exit $status
