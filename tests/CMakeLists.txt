@@ -237,6 +237,18 @@ if(TARGET tabletsim)
   endforeach()
 endif()
 
+# A breaking test's still (viz/stills.py at the first test's end, as viz/render_all draws it): the
+# tablet coloured by fragment (viridis' low end: one piece) between the two platens (grey discs).
+if(TARGET tabletsim AND PVBATCH AND PVPYTHON AND XVFB_RUN AND FFPROBE)
+  set_tests_properties(cli.breaking_test PROPERTIES FIXTURES_SETUP breaking_run)
+  set(BREAK_FIGS ${CMAKE_CURRENT_BINARY_DIR}/breaking_figures)
+  add_test(NAME viz.breaking_still COMMAND bash -c
+    "rm -rf ${BREAK_FIGS} && ${PROJECT_SOURCE_DIR}/viz/pvbatch ${PROJECT_SOURCE_DIR}/viz/stills.py ${CLI_OUT}/breaking_test/one ${BREAK_FIGS} --event test_end \
+     && ${CHECK_PNG} ${BREAK_FIGS}/tablet_test_end.png --colormap viridis --colormap-range 0,0.15 --min-colormap-fraction 0.05 \
+     && ${CHECK_PNG} ${BREAK_FIGS}/tablet_test_end.png --rgb 217,219,220 --min-rgb-fraction 0.05")
+  set_tests_properties(viz.breaking_still PROPERTIES FIXTURES_REQUIRED breaking_run LABELS viz)
+endif()
+
 # Guards and setup checks (docs/cli.md): a diverging run stops with exit 4 and keeps its frames;
 # compression far below the bed's solid height is refused, near it only warned about.
 if(TARGET tabletsim)

@@ -5,7 +5,10 @@
 
 Writes OUT_DIR/tablet_<event>.png (cut-away die, spheres coloured by bonds per particle, bonds
 as tubes coloured by F_BMax), bonds_<event>.png (the bond network alone) and, when the run has
-fields, field_<event>.png (a slice of the bond-strength density through the axis).
+fields, field_<event>.png (a slice of the bond-strength density through the axis). At an event of
+a breaking test (test_start, peak_force, broken, test_end: the first test's) the spheres are
+coloured by fragment, the bonds broken since the frame before drawn red, and the view frames the
+tablet between its platens.
 """
 import argparse
 import os
@@ -23,7 +26,10 @@ def main():
     p.add_argument("--event", default="max_compression")
     p.add_argument("--width", type=int, default=1600)
     p.add_argument("--height", type=int, default=1200)
+    p.add_argument("--color", help="particle array to colour by (default: bonds; fragment at a "
+                   "breaking test's events)")
     a = p.parse_args()
+    testing = a.event in ts.TEST_EVENTS
     if not os.path.exists(os.path.join(a.run_dir, "particles.pvd")):
         sys.exit("stills.py: %s has no particles.pvd; is it a run directory written with "
                  "output.frames = true?" % a.run_dir)
@@ -32,11 +38,19 @@ def main():
     os.makedirs(a.out_dir, exist_ok=True)
 
     view = ts.setup_view(a.width, a.height)
-    scene = ts.build_scene(a.run_dir, view, show_field=True)
+    color = a.color or ("fragment" if testing else "bonds")
+    scene = ts.build_scene(a.run_dir, view, color_particles_by=color, show_field=not testing,
+                           show_broken=testing)
     view.ViewTime = t
-    ts.frame_bed(view, a.run_dir, t, scene)
+    if testing:
+        ts.frame_particles(view, scene, t)
+        ts.rescale_particles_to_data(scene, color, t)
+        scene["label"].Text = "%s: %s" % (a.event.replace("_", " "), ts.breaking_label(a.run_dir))
+    else:
+        ts.frame_bed(view, a.run_dir, t, scene)
+        scene["label"].Text = "%s: %s" % (a.event.replace("_", " "),
+                                          ts.PressCurve(a.run_dir).label(t))
     ts.rescale_to_data(scene, t)
-    scene["label"].Text = "%s: %s" % (a.event.replace("_", " "), ts.PressCurve(a.run_dir).label(t))
     written = []
 
     def shot(name):

@@ -31,7 +31,8 @@ def event_time(run_dir, name, default=None):
     return default
 
 
-INTEGER_ARRAYS = ("bonds", "coordination", "id", "phase")  # per-particle counts and labels
+INTEGER_ARRAYS = ("bonds", "coordination", "id", "phase", "fragment")  # counts and labels
+TEST_EVENTS = ("test_start", "peak_force", "broken", "test_end")  # a breaking test's events
 
 
 def integer_labels(bar):
@@ -99,7 +100,7 @@ def cut_away(source):
 
 
 def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, show_field=False,
-                field_view=None):
+                field_view=None, show_broken=False):
     """Sets up every source and representation; returns a dict of the pipeline objects. The field
     slice goes into field_view when given (with the die walls), else into view."""
     scene = {}
@@ -154,6 +155,19 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
         GetScalarBar(blut, view).WindowLocation = "Upper Right Corner"
         scene["bonds"] = bonds
         scene["tubes"] = tubes
+        if show_broken:  # the bonds broken since the frame before, in red
+            broken = Threshold(Input=bonds)
+            broken.Scalars = ["CELLS", "broken"]
+            broken.LowerThreshold = 0.5
+            broken.UpperThreshold = 1.0
+            cracks = Tube(Input=ExtractSurface(Input=cut_away(broken)))
+            cracks.Radius = 0.08e-3
+            cracks.NumberofSides = 8
+            cd = Show(cracks, view)
+            cd.ColorArrayName = [None, ""]
+            cd.DiffuseColor = [0.85, 0.1, 0.1]
+            cd.AmbientColor = [0.85, 0.1, 0.1]
+            scene["cracks"] = cracks
 
     walls = PVDReader(FileName=os.path.join(run_dir, "walls.pvd"))
     wd = Show(cut_away(walls), view)
@@ -213,6 +227,51 @@ def rescale_to_data(scene, time):
             if a is not None:
                 lo, hi = a.GetRange()
                 GetColorTransferFunction(array).RescaleTransferFunction(lo, max(hi, lo * 1.0001 + 1e-30))
+
+
+def frame_particles(view, scene, time):
+    """Frames the particles as they are at `time` (a breaking test: the tablet on its side)."""
+    from paraview.simple import UpdatePipeline
+    UpdatePipeline(time=time, proxy=scene["particles"])
+    x0, x1, y0, y1, z0, z1 = scene["particles"].GetDataInformation().GetBounds()
+    centre = [0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1)]
+    size = max(x1 - x0, z1 - z0)
+    view.CameraFocalPoint = centre
+    # Slightly from above: the platens, flat discs, show as ellipses rather than edge-on lines.
+    view.CameraPosition = [centre[0], centre[1] - 6.0 * size, centre[2] + 1.6 * size]
+    view.CameraViewUp = [0.0, 0.0, 1.0]
+    view.CameraParallelProjection = 1
+    aspect = view.ViewSize[0] / float(view.ViewSize[1])
+    view.CameraParallelScale = 0.75 * max(size / aspect, z1 - z0)  # room for the platens
+
+
+def rescale_particles_to_data(scene, array, time):
+    """The particles' colour range from their data at `time`."""
+    from paraview.simple import UpdatePipeline
+    UpdatePipeline(time=time, proxy=scene["particles"])
+    a = scene["particles"].GetPointDataInformation().GetArray(array)
+    if a is not None:
+        lo, hi = a.GetRange()
+        hi = max(hi, lo + 1.0)
+        lut = GetColorTransferFunction(array)
+        lut.RescaleTransferFunction(lo, hi)
+        if array in INTEGER_ARRAYS and hi - lo <= 12:  # one label per value
+            bar = GetScalarBar(lut, GetActiveViewOrCreate("RenderView"))
+            bar.UseCustomLabels = 1
+            bar.CustomLabels = [float(v) for v in range(int(lo), int(hi) + 1)]
+            bar.AddRangeLabels = 0
+
+
+def breaking_label(run_dir):
+    """The first test's orientation and breaking force, from summary.json."""
+    path = os.path.join(run_dir, "summary.json")
+    tests = read_json(path).get("breaking_tests", []) if os.path.exists(path) else []
+    if not tests:
+        return "diametral test"
+    t = tests[0]
+    return "test at %g°, breaking force %.1f N (press-equivalent), %d bonds broken, %d " \
+        "fragment(s)" % (t["orientation_deg"], t["breaking_force_N"], t["bonds_broken"],
+                         t["fragments"])
 
 
 def frame_bed(view, run_dir, time, scene):
