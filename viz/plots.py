@@ -80,24 +80,37 @@ def bonds_vs_force(runs, out):
     return out
 
 
-def sim_vs_measured(directory, measured, out):
+def per_thickness(directory, measured, column, ylabel, title, out):
+    """series_table.csv's `column` ± its sd per thickness beside the measured table's (Table I);
+    None where the series has no such column."""
     table = os.path.join(directory, "series_table.csv")
     if not os.path.exists(table):
         return None
     sim = np.atleast_1d(np.genfromtxt(table, delimiter=",", names=True))
-    meas = np.atleast_1d(np.genfromtxt(measured, delimiter=",", names=True))
+    sd = column.replace("_kN", "_sd_kN").replace("_N", "_sd_N")
+    if column not in sim.dtype.names:
+        return None
     fig, ax = plt.subplots(figsize=(6, 4.5), constrained_layout=True)
-    ax.errorbar(meas["thickness_mm"], meas["max_force_kN"], yerr=meas["max_force_sd_kN"],
-                fmt="s", capsize=3, label="measured (Table I)")
-    ax.errorbar(sim["thickness_mm"], sim["max_force_kN"], yerr=sim["max_force_sd_kN"], fmt="o",
-                capsize=3, label="simulated (mean ± sd over packings)")
+    if measured:
+        meas = np.atleast_1d(np.genfromtxt(measured, delimiter=",", names=True))
+        if column in meas.dtype.names:
+            ax.errorbar(meas["thickness_mm"], meas[column], yerr=meas[sd], fmt="s", capsize=3,
+                        label="measured (Table I)")
+    ax.errorbar(sim["thickness_mm"], sim[column], yerr=sim[sd], fmt="o", capsize=3,
+                label="simulated (mean ± sd)")
     ax.set_xlabel("minimum punch separation [mm]")
-    ax.set_ylabel("max upper punch force [kN, press-equivalent when simulated]")
+    ax.set_ylabel(ylabel)
     ax.invert_xaxis()
-    ax.legend()
-    ax.set_title("Simulated and measured force at equal punch position (cf. Fig. 7)")
+    ax.legend(fontsize=8)
+    ax.set_title(title)
     fig.savefig(out, dpi=120)
     return out
+
+
+def sim_vs_measured(directory, measured, out):
+    return per_thickness(directory, measured, "max_force_kN",
+                         "max upper punch force [kN, press-equivalent when simulated]",
+                         "Simulated and measured force at equal punch position (cf. Fig. 7)", out)
 
 
 def press_curve(runs, curve, out):
@@ -142,28 +155,10 @@ def breaking_test(directory, out):
 
 
 def breaking_vs_thickness(directory, measured, out):
-    table = os.path.join(directory, "series_table.csv")
-    if not os.path.exists(table):
-        return None
-    sim = np.atleast_1d(np.genfromtxt(table, delimiter=",", names=True))
-    if "breaking_force_N" not in sim.dtype.names:
-        return None
-    fig, ax = plt.subplots(figsize=(6, 4.5), constrained_layout=True)
-    if measured:
-        meas = np.atleast_1d(np.genfromtxt(measured, delimiter=",", names=True))
-        if "breaking_force_N" in meas.dtype.names:
-            ax.errorbar(meas["thickness_mm"], meas["breaking_force_N"],
-                        yerr=meas["breaking_force_sd_N"], fmt="s", capsize=3,
-                        label="measured (Table I)")
-    ax.errorbar(sim["thickness_mm"], sim["breaking_force_N"], yerr=sim["breaking_force_sd_N"],
-                fmt="o", capsize=3, label="simulated (mean ± sd over packings and orientations)")
-    ax.set_xlabel("minimum punch separation [mm]")
-    ax.set_ylabel("breaking force [N, press-equivalent when simulated]")
-    ax.invert_xaxis()
-    ax.legend(fontsize=8)
-    ax.set_title("Breaking force against thickness")
-    fig.savefig(out, dpi=120)
-    return out
+    return per_thickness(directory, measured, "breaking_force_N",
+                         "breaking force [N, press-equivalent when simulated]",
+                         "Breaking force against thickness (sd over packings and orientations)",
+                         out)
 
 
 def main():

@@ -99,6 +99,17 @@ def cut_away(source):
     return clip
 
 
+def bond_tubes(bonds, broken, radius):
+    """Tubes of the cut-away half's live bonds, or of those broken since the frame before."""
+    chosen = Threshold(Input=bonds)
+    chosen.Scalars = ["CELLS", "broken"]
+    chosen.LowerThreshold, chosen.UpperThreshold = (0.5, 1.0) if broken else (0.0, 0.5)
+    tubes = Tube(Input=ExtractSurface(Input=cut_away(chosen)))
+    tubes.Radius = radius
+    tubes.NumberofSides = 8
+    return tubes
+
+
 def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, show_field=False,
                 field_view=None, show_broken=False):
     """Sets up every source and representation; returns a dict of the pipeline objects. The field
@@ -133,13 +144,7 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
     bonds_path = os.path.join(run_dir, "bonds.pvd")
     if os.path.exists(bonds_path):
         bonds = PVDReader(FileName=bonds_path)
-        live = Threshold(Input=bonds)
-        live.Scalars = ["CELLS", "broken"]
-        live.LowerThreshold = 0.0
-        live.UpperThreshold = 0.5
-        tubes = Tube(Input=ExtractSurface(Input=cut_away(live)))
-        tubes.Radius = 0.05e-3
-        tubes.NumberofSides = 8
+        tubes = bond_tubes(bonds, broken=False, radius=0.05e-3)
         td = Show(tubes, view)
         ColorBy(td, ("CELLS", "F_BMax"))
         blut = GetColorTransferFunction("F_BMax")
@@ -156,13 +161,7 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
         scene["bonds"] = bonds
         scene["tubes"] = tubes
         if show_broken:  # the bonds broken since the frame before, in red
-            broken = Threshold(Input=bonds)
-            broken.Scalars = ["CELLS", "broken"]
-            broken.LowerThreshold = 0.5
-            broken.UpperThreshold = 1.0
-            cracks = Tube(Input=ExtractSurface(Input=cut_away(broken)))
-            cracks.Radius = 0.08e-3
-            cracks.NumberofSides = 8
+            cracks = bond_tubes(bonds, broken=True, radius=0.08e-3)
             cd = Show(cracks, view)
             cd.ColorArrayName = [None, ""]
             cd.DiffuseColor = [0.85, 0.1, 0.1]
