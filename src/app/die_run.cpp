@@ -132,6 +132,7 @@ void DieRun::afterCycleStage(const RunControl& control) {
                           mDir);
     }
     mProgress.done();
+    warn(report.relaxation.warnings);
     const double forceScale = mConfig.output.forceScale;
     writeEjectionTable(mDir + "/ejection.csv", report.ejection, forceScale);
     mSummary.update(ejectionSummary(report, mConfig, forceScale));

@@ -108,6 +108,7 @@ nlohmann::json ejectionSummary(const AfterCycleReport& r, const RunConfig& c, do
             {"bonds_relaxed", x.bonds},
             {"S_t_relaxed", x.strength},
             {"relaxation_time_s", x.simulatedTime},
+            {"relaxed_at_rest", x.atRest},
             {"relaxation_steps", x.steps},
             {"after_cycle_wall_time_s", r.wallTime}};
 }

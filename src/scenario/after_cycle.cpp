@@ -226,14 +226,20 @@ RelaxationReport relax(DieSimulation& sim, const TabletShape& endOfCycle,
             emit(sinks, s, ws.forces.coordination, "relax", "");
             while (nextFrame <= s.time) nextFrame += c.output.interval;
         }
-        if (s.time >= tEnd)
-            throw ModelError(
+        if (s.time >= tEnd) {
+            // A tablet that creeps on just above the threshold is measured and tested as it is: a
+            // study should not lose every other tablet to one [choice].
+            report.atRest = false;
+            report.warnings.push_back(
                 "relaxation: the ejected tablet did not come to rest within "
                 "ejection.relaxation_max_time = " +
                 fmt(c.ejection.relaxationMaxTime) +
                 " s (translational kinetic energy per particle of the tablet " + fmt(perParticle) +
                 " J, threshold fill.ke_threshold = " + fmt(c.fill.keThreshold) +
-                " J); raise ejection.relaxation_max_time");
+                " J); it is measured and tested as it is. Raise ejection.relaxation_max_time to "
+                "let it settle");
+            break;
+        }
     }
     emit(sinks, s, ws.forces.coordination, "relax", "relaxed");
     const Pieces pieces = findPieces(s, /*touching=*/true);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "analysis/tablet_strength.h"
@@ -43,8 +44,10 @@ struct RelaxationReport {
     double radialRecovery = 0.0;             ///< (D − D_die)/D_die [-]
     int looseParticles = 0;  ///< touching and bonded to nothing of the tablet: left out of tests
     std::int64_t bondsBroken = 0;
-    int bonds = 0;               ///< live bonds of the relaxed tablet
-    double strength = 0.0;       ///< S_t of the relaxed tablet (Eq. 6) [N]
+    int bonds = 0;          ///< live bonds of the relaxed tablet
+    double strength = 0.0;  ///< S_t of the relaxed tablet (Eq. 6) [N]
+    bool atRest = true;     ///< came to rest within ejection.relaxation_max_time
+    std::vector<std::string> warnings;
     double simulatedTime = 0.0;  ///< [s]
     std::int64_t steps = 0;
 };

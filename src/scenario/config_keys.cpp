@@ -362,14 +362,16 @@ const std::vector<Key<EjectionConfig>> kEjectionKeys{
     {"profile",
      "",
      kAnyValue,
-     "`linear`: constant speed; `cosine`: a half cosine (starts and ends at rest)",
+     "`cosine`: a half cosine that starts and ends at rest (peak speed π/2 × `speed`); `linear`: "
+     "constant speed, which starts with a jolt that shows in the ejection force",
      "",
      choiceField<EjectionConfig, StrokeProfile, &EjectionConfig::profile>,
      {"linear", "cosine"}},
     {"relaxation_max_time",
      "s",
      kPositive,
-     "the ejected tablet must come to rest (the fill's criterion) within this",
+     "the ejected tablet is given this long to come to rest (the fill's criterion); a tablet "
+     "that has not is measured and tested as it is, with a warning",
      "seconds of simulated time",
      field<EjectionConfig, &EjectionConfig::relaxationMaxTime>,
      {},

@@ -72,8 +72,9 @@ enum class StrokeProfile { kLinear, kCosine };
 struct EjectionConfig {
     bool enabled = false;
     double speed = 0.05;  ///< mean speed of the lower punch's stroke [m/s]
-    StrokeProfile profile = StrokeProfile::kLinear;  ///< constant speed, or a half cosine
-    double relaxationMaxTime = 0.5;  ///< the tablet must come to rest within this [s]
+    StrokeProfile profile =
+        StrokeProfile::kCosine;      ///< a half cosine (from rest to rest), or constant speed
+    double relaxationMaxTime = 0.5;  ///< time the tablet is given to come to rest [s]
 };
 
 /// The diametral (Brazilian) test of the relaxed tablet (docs/model.md §13).

@@ -8,7 +8,8 @@
 #     particle, from its velocities and radii, is below fill.ke_threshold;
 #   - 1 and 2 threads give the same bytes; a run stopped in the ejection (exit 5) and resumed
 #     from the end-of-cycle checkpoint ends byte for byte as the uninterrupted one;
-#   - a platen speed whose inertial number exceeds 1e-3 exits 2 naming the key and a speed.
+#   - a platen speed whose inertial number exceeds 1e-3 exits 2 naming the key and a speed;
+#   - a tablet not at rest within ejection.relaxation_max_time is tested as it is, with a warning.
 set -u
 bin=$1 src=$2 work=$3
 config=$src/tests/cli/configs/breaking_case.toml
@@ -105,6 +106,12 @@ rc=$?
 [ $rc -eq 2 ] || fail "exit $rc for a platen at 0.5 m/s, expected 2"
 grep -q "breaking_test.platen_speed = 0.5 m/s: the test's inertial number is .* above 0.001.*use at most" "$work/fast.log" || fail "message: $(cat "$work/fast.log")"
 [ -f "$work/fast/series.csv" ] || fail "the refused test lost the cycle's series.csv"
+
+# A tablet given too little time to come to rest is measured and tested as it is, with a warning.
+sed 's/^speed = 0.1 .*$/speed = 0.1\nrelaxation_max_time = 0.001/' "$config" > "$work/restless.toml"
+"$bin" run "$work/restless.toml" --out "$work/restless" --quiet --from-fill "$work/one/fill_state.h5" 2> "$work/restless.log" || fail "a restless tablet stopped the run: $(cat "$work/restless.log")"
+grep -q "did not come to rest within ejection.relaxation_max_time = 0.001 s.*measured and tested as it is" "$work/restless.log" || fail "no warning: $(cat "$work/restless.log")"
+/usr/bin/python3 -c "import json,sys; s=json.load(open('$work/restless/summary.json')); sys.exit(0 if s['relaxed_at_rest'] is False and len(s['breaking_tests']) == 2 and any('come to rest' in w for w in s['warnings']) else 1)" || fail "summary of the restless tablet"
 
 # The report shows the test: its force–travel figure and the breaking force among the results.
 "$bin" report "$work/one" > /dev/null || fail "report failed"
