@@ -15,6 +15,7 @@ add_library(tabletsim_core STATIC
   engine/kernels/kernels_avx2.cpp
   engine/kernels/kernels_avx512.cpp
   engine/guards.cpp
+  engine/contact_network.cpp
   scenario/run_config.cpp
   scenario/config_keys.cpp
   scenario/build.cpp
@@ -29,6 +30,8 @@ add_library(tabletsim_core STATIC
   analysis/fields.cpp
   analysis/compaction.cpp
   analysis/tablet_strength.cpp
+  analysis/contact_stress.cpp
+  analysis/punch_pressure.cpp
 )
 target_include_directories(tabletsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tabletsim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE NLopt::nlopt)

@@ -19,6 +19,7 @@ add_executable(unit_tests
   unit/test_optimizer.cpp
   unit/test_calibration.cpp
   unit/test_tablet_strength.cpp
+  unit/test_contact_stress.cpp
 )
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(unit_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)
@@ -179,7 +180,12 @@ if(TARGET tabletsim AND PVBATCH AND PVPYTHON AND XVFB_RUN AND FFPROBE)
      && ! grep -q 'Could not determine array range' ${CMAKE_CURRENT_BINARY_DIR}/viz_full_state.log && ${PANEL_CHECKS}")
   add_test(NAME viz.state_gui_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viz/gui_open_run.sh
     ${PROJECT_SOURCE_DIR} ${VIZ_FULL} ${CMAKE_CURRENT_BINARY_DIR}/viz_gui)
-  set_tests_properties(viz.state_full_cycle viz.state_gui_script PROPERTIES
+  # The analysis arrays of the whole cycle at max compression: stresses against the punch forces,
+  # punch pressure maps and rings against the punches' forces, the contact network against the
+  # coordination and the walls' forces, bond overlap and load ratio, units in every file.
+  add_test(NAME viz.analysis_arrays COMMAND /usr/bin/python3
+    ${CMAKE_CURRENT_SOURCE_DIR}/viz/check_analysis_arrays.py ${VIZ_FULL})
+  set_tests_properties(viz.state_full_cycle viz.state_gui_script viz.analysis_arrays PROPERTIES
     FIXTURES_REQUIRED viz_full LABELS viz TIMEOUT 300)
   set_tests_properties(viz.render_all PROPERTIES PROCESSORS 2)
 else()
@@ -207,7 +213,7 @@ endif()
 # file, nothing half-written under a final name, and `resume` finishes once there is space; once
 # with frames (a frame is the write that fails) and once without (a checkpoint is).
 if(TARGET tabletsim)
-  foreach(case_size disk_full_case:1600k disk_full_no_frames:300k)
+  foreach(case_size disk_full_case:3100k disk_full_no_frames:300k)
     string(REPLACE ":" ";" pair ${case_size})
     list(GET pair 0 case)
     list(GET pair 1 size)

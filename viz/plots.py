@@ -15,6 +15,8 @@ Writes into OUT_DIR:
                          test, the breaking force marked
   breaking_vs_thickness.png (a series with breaking tests) breaking force per thickness, mean ± sd
                          over packings and orientations, beside the measured Table I
+  punch_pressure.png     (a run) the punch faces' pressure at max compression: each punch's mean
+                         over rings about the axis, and the upper punch's map of contact patches
 Forces are press-equivalent (simulated / force_scale): kN for the punches as in series.csv, N for
 the breaking tests.
 """
@@ -161,6 +163,62 @@ def breaking_vs_thickness(directory, measured, out):
                          out)
 
 
+def punch_pressure(directory, out):
+    """The punch faces at max compression (punch_pressure/*.vti, docs/outputs.md)."""
+    events_path = os.path.join(directory, "events.json")
+    if not os.path.exists(events_path) or not os.path.exists(
+            os.path.join(directory, "punch_pressure.pvd")):
+        return None
+    import json
+    events = {e["event"]: e for e in json.load(open(events_path))["events"]}
+    if "max_compression" not in events:
+        return None
+    path = os.path.join(directory, "punch_pressure",
+                        "punch_pressure_%06d.vti" % events["max_compression"]["frame"])
+    if not os.path.exists(path):
+        return None
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkIOXML import vtkXMLImageDataReader
+    reader = vtkXMLImageDataReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    fd = image.GetFieldData()
+    name = fd.GetAbstractArray("RunName").GetValue(0)
+    scale = fd.GetArray("ForceScale").GetValue(0)
+    inner = 1e3 * vtk_to_numpy(fd.GetArray("ring_inner_radius"))
+    outer = 1e3 * vtk_to_numpy(fd.GetArray("ring_outer_radius"))
+    radius = outer[-1]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.4), constrained_layout=True)
+    for punch, colour in (("upper_punch", "C0"), ("lower_punch", "C1")):
+        rings = vtk_to_numpy(fd.GetArray(punch + "_ring_pressure"))
+        force = fd.GetArray(punch + "_force").GetValue(0) / scale  # N at the press
+        mean = force / (np.pi * (1e-3 * radius) ** 2) * 1e-6
+        label = punch.replace("_", " ")
+        left.stairs(rings, np.append(inner, outer[-1]), color=colour, lw=1.5,
+                    label="%s (%.3g kN)" % (label, 1e-3 * force))
+        left.axhline(mean, color=colour, ls="--", lw=0.8)
+    left.set_xlabel("distance from the axis r [mm]")
+    left.set_ylabel("mean pressure over the ring [MPa, press-equivalent]")
+    left.set_xlim(0, radius)
+    left.legend(title="dashed: force / die area", fontsize=8)
+    left.set_title("Ring averages")
+    nx, ny, _ = image.GetDimensions()
+    pmap = vtk_to_numpy(image.GetPointData().GetArray("upper_punch_pressure")).reshape(ny, nx)
+    shown = right.imshow(pmap, origin="lower", extent=(-radius, radius, -radius, radius),
+                         cmap="magma", interpolation="nearest")
+    right.add_patch(plt.Circle((0, 0), radius, fill=False, color="0.5", lw=0.8))
+    right.set_xlabel("x [mm]")
+    right.set_ylabel("y [mm]")
+    right.set_title("Upper punch face: contact patches")
+    fig.colorbar(shown, ax=right, label="pressure [MPa, press-equivalent]")
+    fig.suptitle("%s: punch pressure at max compression (t = %.3f s)"
+                 % (name, events["max_compression"]["time"]))
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("directory")
@@ -180,6 +238,7 @@ def main():
     written.append(breaking_test(a.directory, os.path.join(a.out_dir, "breaking_test.png")))
     written.append(breaking_vs_thickness(a.directory, a.measured,
                                          os.path.join(a.out_dir, "breaking_vs_thickness.png")))
+    written.append(punch_pressure(a.directory, os.path.join(a.out_dir, "punch_pressure.png")))
     for w in written:
         if w:
             print(w)

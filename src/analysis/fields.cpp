@@ -3,7 +3,9 @@
 #include "analysis/fields.h"
 
 #include <algorithm>
+#include <bitset>
 #include <cmath>
+#include <cstdint>
 
 namespace tabletsim {
 
@@ -19,6 +21,14 @@ class KernelSplatter {
           mSigma(sigma),
           mNorm(1.0 / (std::pow(2.0 * kPi, 1.5) * sigma * sigma * sigma)) {}
 
+    /// With a mask (1 inside the region, 0 outside), the kernel is cut to the voxels inside and
+    /// renormalized over them, so the deposit integrates to weight; a centre whose kernel reaches
+    /// no voxel inside deposits nothing.
+    KernelSplatter(const VoxelGrid& grid, double sigma, const std::vector<double>* mask)
+        : KernelSplatter(grid, sigma) {
+        mMask = mask;
+    }
+
     void add(const Vec3& centre, double weight, std::vector<double>& values) {
         int lo[3], hi[3];
         const int n[3] = {mGrid.nx, mGrid.ny, mGrid.nz};
@@ -33,13 +43,28 @@ class KernelSplatter {
                 mW[d].push_back(std::exp(-x * x / (2.0 * mSigma * mSigma)));
             }
         }
-        const double scale = weight * mNorm;
+        double scale = weight * mNorm;
+        if (mMask) {
+            double inside = 0.0;  // Σ W over the voxels inside, as a share of the whole kernel
+            forEachVoxel(lo, hi, [&](std::size_t v, double w) { inside += (*mMask)[v] * w; });
+            if (inside <= 0.0) return;
+            scale = weight / (inside * mGrid.voxelVolume());
+        }
+        forEachVoxel(lo, hi, [&](std::size_t v, double w) {
+            values[v] += mMask ? (*mMask)[v] * scale * w : scale * w;
+        });
+    }
+
+  private:
+    /// f(voxel index, separable weight) over the box lo … hi.
+    template <class F>
+    void forEachVoxel(const int lo[3], const int hi[3], F f) const {
         for (int k = lo[2]; k <= hi[2]; ++k) {
-            const double wz = scale * mW[2][k - lo[2]];
+            const double wz = mW[2][k - lo[2]];
             for (int j = lo[1]; j <= hi[1]; ++j) {
                 const double wyz = wz * mW[1][j - lo[1]];
-                double* row = &values[mGrid.index(0, j, k)];
-                for (int i = lo[0]; i <= hi[0]; ++i) row[i] += wyz * mW[0][i - lo[0]];
+                const std::size_t row = mGrid.index(0, j, k);
+                for (int i = lo[0]; i <= hi[0]; ++i) f(row + i, wyz * mW[0][i - lo[0]]);
             }
         }
     }
@@ -47,8 +72,106 @@ class KernelSplatter {
   private:
     const VoxelGrid& mGrid;
     double mSigma, mNorm;
+    const std::vector<double>* mMask = nullptr;
     std::vector<double> mW[3];
 };
+
+/// Sample points of a voxel, at the centres of its 4 × 4 × 8 sub-cells: never on a face of the
+/// grid's voxels (the die's floor lies on one), finer along z, across which a thin tablet has few
+/// voxels.
+constexpr int kSamplesXY = 4, kSamplesZ = 8, kSamplesPerVoxel = kSamplesXY * kSamplesXY * kSamplesZ;
+
+/// f(sample number, position) for every sample point of voxel (i, j, k).
+template <class F>
+void forEachSample(const VoxelGrid& g, int i, int j, int k, F f) {
+    const double h = g.voxelSize;
+    const Vec3 corner = g.centre(i, j, k) - Vec3::Constant(0.5 * h);
+    for (int s = 0; s < kSamplesPerVoxel; ++s)
+        f(s, corner + h * Vec3((s % kSamplesXY + 0.5) / kSamplesXY,
+                               ((s / kSamplesXY) % kSamplesXY + 0.5) / kSamplesXY,
+                               (s / (kSamplesXY * kSamplesXY) + 0.5) / kSamplesZ));
+}
+
+/// χ: the share of each voxel's sample points that lie inside the region and inside at least
+/// one sphere, the voxelized union of the spheres (an overlap counts once) within the tablet.
+std::vector<double> unionOfSpheres(const ParticleStore& p, const VoxelGrid& g,
+                                   const TabletRegion& region) {
+    using Bits = std::bitset<kSamplesPerVoxel>;
+    std::vector<Bits> covered(g.size());
+    const double h = g.voxelSize;
+    const int n[3] = {g.nx, g.ny, g.nz};
+    for (int q = 0; q < p.size(); ++q) {
+        const Vec3 c = p.position.col(q);
+        const double r = p.radius[q];
+        int lo[3], hi[3];
+        for (int d = 0; d < 3; ++d) {
+            lo[d] = std::max(0, static_cast<int>(std::floor((c[d] - r - g.origin[d]) / h + 0.5)));
+            hi[d] =
+                std::min(n[d] - 1, static_cast<int>(std::ceil((c[d] + r - g.origin[d]) / h - 0.5)));
+        }
+        for (int k = lo[2]; k <= hi[2]; ++k)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+                for (int i = lo[0]; i <= hi[0]; ++i) {
+                    Bits bits;
+                    forEachSample(g, i, j, k, [&](int s, const Vec3& x) {
+                        if ((x - c).squaredNorm() < r * r && region.contains(x)) bits.set(s);
+                    });
+                    covered[g.index(i, j, k)] |= bits;
+                }
+    }
+    std::vector<double> chi(g.size(), 0.0);
+    for (std::size_t v = 0; v < g.size(); ++v)
+        chi[v] = static_cast<double>(covered[v].count()) / kSamplesPerVoxel;
+    return chi;
+}
+
+/// The solid fraction of each voxel from χ and the voxels' shares inside the tablet m: the
+/// Gaussian's average of the solid share over the tablet, Σ W·χ / Σ W·m (separable, truncated at
+/// 4σ), times the voxel's own share m — within [0, m], as χ ≤ m. The average does not keep the
+/// total (by ~2 % at a punch face, where the solid is sparser than inside), so the result is
+/// scaled to Σ χ, the solid volume, and then held to m (a bound the scaling would break only for
+/// a voxel within that scaling of being full; none did in the runs measured); 0 outside.
+std::vector<double> smoothedSolidFraction(const VoxelGrid& g, const std::vector<double>& chi,
+                                          const std::vector<double>& mask, double sigma) {
+    const int reach = static_cast<int>(std::floor(kTruncation * sigma / g.voxelSize));
+    std::vector<double> w(2 * reach + 1);
+    for (int o = -reach; o <= reach; ++o) {
+        const double x = o * g.voxelSize;
+        w[o + reach] = std::exp(-x * x / (2.0 * sigma * sigma));
+    }
+    auto convolve = [&](std::vector<double> a) {
+        const int n[3] = {g.nx, g.ny, g.nz};
+        std::vector<double> b(g.size());
+        for (int axis = 0; axis < 3; ++axis) {
+            for (int k = 0; k < g.nz; ++k)
+                for (int j = 0; j < g.ny; ++j)
+                    for (int i = 0; i < g.nx; ++i) {
+                        const int at[3] = {i, j, k};
+                        double sum = 0.0;
+                        for (int o = -reach; o <= reach; ++o) {
+                            int c[3] = {i, j, k};
+                            c[axis] = at[axis] + o;
+                            if (c[axis] < 0 || c[axis] >= n[axis]) continue;
+                            sum += w[o + reach] * a[g.index(c[0], c[1], c[2])];
+                        }
+                        b[g.index(i, j, k)] = sum;
+                    }
+            a.swap(b);
+        }
+        return a;
+    };
+    const std::vector<double> num = convolve(chi), den = convolve(mask);
+    std::vector<double> out(g.size(), 0.0);
+    double solid = 0.0, smoothed = 0.0;
+    for (std::size_t v = 0; v < g.size(); ++v) {
+        if (mask[v] > 0.0 && den[v] > 0.0) out[v] = mask[v] * num[v] / den[v];
+        solid += chi[v];
+        smoothed += out[v];
+    }
+    const double scale = smoothed > 0.0 ? solid / smoothed : 0.0;
+    for (std::size_t v = 0; v < g.size(); ++v) out[v] = std::min(mask[v], scale * out[v]);
+    return out;
+}
 
 double meanDiameter(const ParticleStore& p) {
     double sum = 0.0;
@@ -62,7 +185,8 @@ double kernelSigma(double fullWidthHalfMax) {
     return fullWidthHalfMax / (2.0 * std::sqrt(2.0 * std::log(2.0)));
 }
 
-BondFields coarseGrain(const State& state, const FieldSettings& settings) {
+BondFields coarseGrain(const State& state, const FieldSettings& settings,
+                       const TabletRegion* region) {
     const ParticleStore& p = state.particles;
     const double d = meanDiameter(p);
     BondFields f;
@@ -80,7 +204,12 @@ BondFields coarseGrain(const State& state, const FieldSettings& settings) {
             hi = hi.cwiseMax(p.position.col(i) + Vec3::Constant(p.radius[i]));
         }
     }
-    const double margin = kTruncation * sigma + h;
+    double margin = kTruncation * sigma + h;
+    if (region) {  // the region alone: nothing is deposited outside it
+        lo = Vec3(region->axisX - region->radius, region->axisY - region->radius, region->floorZ);
+        hi = Vec3(region->axisX + region->radius, region->axisY + region->radius, region->topZ);
+        margin = 0.0;
+    }
     VoxelGrid& g = f.grid;
     g.voxelSize = h;
     int n[3];
@@ -98,7 +227,33 @@ BondFields coarseGrain(const State& state, const FieldSettings& settings) {
     f.bondDensity.assign(g.size(), 0.0);
     f.meanBondStrength.assign(g.size(), 0.0);
     f.solidFraction.assign(g.size(), 0.0);
-    KernelSplatter splat(g, sigma);
+    if (region) {
+        // Each voxel's share of the tablet: its z range's overlap with the region exactly, times
+        // the share of 8 × 8 points of its cross-section inside the bore.
+        f.tabletMask.assign(g.size(), 0.0);
+        constexpr int kSide = 8;
+        for (int k = 0; k < g.nz; ++k) {
+            const double zc = g.centre(0, 0, k).z();
+            const double zShare = std::clamp(
+                (std::min(zc + 0.5 * h, region->topZ) - std::max(zc - 0.5 * h, region->floorZ)) / h,
+                0.0, 1.0);
+            if (zShare == 0.0) continue;
+            for (int j = 0; j < g.ny; ++j)
+                for (int i = 0; i < g.nx; ++i) {
+                    const Vec3 c = g.centre(i, j, k);
+                    int inside = 0;
+                    for (int s = 0; s < kSide * kSide; ++s) {
+                        const double dx =
+                            c.x() + h * ((s % kSide + 0.5) / kSide - 0.5) - region->axisX;
+                        const double dy =
+                            c.y() + h * ((s / kSide + 0.5) / kSide - 0.5) - region->axisY;
+                        inside += dx * dx + dy * dy < region->radius * region->radius;
+                    }
+                    f.tabletMask[g.index(i, j, k)] = zShare * inside / (kSide * kSide);
+                }
+        }
+    }
+    KernelSplatter splat(g, sigma, region ? &f.tabletMask : nullptr);
 
     const std::vector<int> indexOfId = indexById(p);
     const BondStore& bonds = state.bonds;
@@ -108,9 +263,14 @@ BondFields coarseGrain(const State& state, const FieldSettings& settings) {
         splat.add(mid, bonds.breakForce[b], f.bondStrengthDensity);
         splat.add(mid, 1.0, f.bondDensity);
     }
-    for (int i : indexOfId) {
-        if (i < 0) continue;
-        splat.add(p.position.col(i), sphereVolume(p.radius[i]), f.solidFraction);
+    if (region) {
+        f.solidFraction =
+            smoothedSolidFraction(g, unionOfSpheres(p, g, *region), f.tabletMask, sigma);
+    } else {
+        for (int i : indexOfId) {
+            if (i < 0) continue;
+            splat.add(p.position.col(i), sphereVolume(p.radius[i]), f.solidFraction);
+        }
     }
     const double significant = kSignificantBondsPerSigma3 / (sigma * sigma * sigma);
     for (std::size_t v = 0; v < g.size(); ++v)

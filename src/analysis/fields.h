@@ -23,7 +23,19 @@ struct VoxelGrid {
     double voxelVolume() const { return voxelSize * voxelSize * voxelSize; }
 };
 
-/// The four fields of docs/model.md §8 on one grid, each value the field at the voxel centre.
+/// Where the tablet is: inside a vertical die bore of radius R about (axisX, axisY), between the
+/// lower punch (floorZ) and the top (the upper punch, or the bed's top while it is not down) [m].
+struct TabletRegion {
+    double axisX = 0.0, axisY = 0.0;  ///< [m]
+    double radius = 0.0;              ///< [m]
+    double floorZ = 0.0, topZ = 0.0;  ///< [m]
+    bool contains(const Vec3& x) const {
+        const double dx = x.x() - axisX, dy = x.y() - axisY;
+        return dx * dx + dy * dy < radius * radius && x.z() > floorZ && x.z() < topZ;
+    }
+};
+
+/// The fields of docs/model.md §8 on one grid, each value the field at the voxel centre.
 struct BondFields {
     VoxelGrid grid;
     double kernelWidth = 0.0;                 ///< full width at half maximum of the Gaussian W [m]
@@ -31,6 +43,9 @@ struct BondFields {
     std::vector<double> bondDensity;          ///< Σ_b W(x − x_b) [1/m³]
     std::vector<double> meanBondStrength;     ///< their ratio where bond density is significant [N]
     std::vector<double> solidFraction;        ///< Σ_i V_i·W(x − x_i) [-]
+    /// with a region: the share of each voxel inside it (exact along z, 8 × 8 points across), 0
+    /// outside [-]
+    std::vector<double> tabletMask;
 };
 
 /// How to coarse-grain: voxel size and kernel width; ≤ 0 means the default (a quarter and one
@@ -48,10 +63,18 @@ double kernelSigma(double fullWidthHalfMax);
 constexpr double kSignificantBondsPerSigma3 = 1e-3;
 
 /// Coarse-grains the live bonds (at the midpoint of the two centres) and the spheres (their volume
-/// at the centre) with a normalized Gaussian truncated at 4σ. The grid covers every particle plus
-/// the kernel's reach, so each integral over the grid equals its sum (ΣF_BMax, bond count, sphere
-/// volume) up to the truncated tail (< 0.2 %) and the sampling error.
-BondFields coarseGrain(const State& state, const FieldSettings& settings);
+/// at the centre) with a normalized Gaussian truncated at 4σ (docs/model.md §8).
+/// Without a region the grid covers every particle plus the kernel's reach and V_i is the sphere's
+/// volume, so each integral over the grid equals its sum (ΣF_BMax, bond count, sphere volume) up
+/// to the truncated tail (< 0.2 %) and the sampling error.
+/// With a region (the tablet in its die) the grid covers the region alone and nothing lies outside
+/// it: each bond's kernel is weighted by each voxel's share inside the region and renormalized
+/// (each bond integral equals its sum to rounding), and solid_fraction is the solid volume in a
+/// voxel over its volume: the kernel's average over the region of the voxelized union of the
+/// spheres (4 × 4 × 8 samples per voxel; an overlap counts once) times the voxel's share inside. It
+/// lies in [0, 1] and integrates to the solid volume in the die up to the sampling.
+BondFields coarseGrain(const State& state, const FieldSettings& settings,
+                       const TabletRegion* region = nullptr);
 
 /// Σ value·voxel volume over the grid: the integral of a field [field unit · m³].
 double integrate(const VoxelGrid& grid, const std::vector<double>& values);

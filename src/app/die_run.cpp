@@ -30,12 +30,14 @@ DieRun::DieRun(const RunConfig& config, std::string dir, ProgressLine& progress)
     : mConfig(config), mDir(std::move(dir)), mProgress(progress), mSim(config) {
     const OutputConfig& out = config.output;
     if (out.frames) {
-        mVtk = std::make_unique<VtkFrameWriter>(mDir, config.name);
+        mVtk = std::make_unique<VtkFrameWriter>(
+            mDir, FrameFileInfo{config.name, config.output.forceScale});
         mSinks.push_back(mVtk.get());
     }
     if (out.fields) {
         mFields = std::make_unique<FieldFrameWriter>(
-            mDir, config.name, FieldSettings{out.voxelSize, out.kernelWidth}, out.fieldInterval);
+            mDir, FrameFileInfo{config.name, out.forceScale},
+            FieldSettings{out.voxelSize, out.kernelWidth}, out.fieldInterval);
         mSinks.push_back(mFields.get());
     }
 }

@@ -30,7 +30,7 @@ nlohmann::json runFreeCase(const RunConfig& c, const std::string& dir, const Che
     std::unique_ptr<IntervalSink> vtkEvery;
     std::vector<FrameSink*> sinks{&trajectories};
     if (c.output.frames && c.output.interval > 0.0) {
-        vtk = std::make_unique<VtkFrameWriter>(dir, c.name);
+        vtk = std::make_unique<VtkFrameWriter>(dir, FrameFileInfo{c.name, c.output.forceScale});
         vtkEvery = std::make_unique<IntervalSink>(*vtk, c.output.interval);
         if (resume && kept.contains("vtk")) {
             vtk->restore(kept.at("vtk"));

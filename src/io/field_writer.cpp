@@ -26,7 +26,7 @@ namespace tabletsim {
 namespace fs = std::filesystem;
 
 void writeRhMapVti(const std::string& path, const RhMap& map, double time,
-                   const std::string& runName) {
+                   const FrameFileInfo& info) {
     vtkNew<vtkImageData> image;
     // Columns at x = ±r_i: index c = 0 … 2·nr−1 maps to x = (c − nr + ½)·Δ.
     image->SetDimensions(2 * map.nr, map.nh, 1);
@@ -51,8 +51,15 @@ void writeRhMapVti(const std::string& path, const RhMap& map, double time,
     image->GetFieldData()->AddArray(t);
     vtkNew<vtkStringArray> name;
     name->SetName("RunName");
-    name->InsertNextValue(runName);
+    name->InsertNextValue(info.runName);
     image->GetFieldData()->AddArray(name);
+    ArrayUnits units;
+    for (const std::string& n : map.names)
+        units.push_back({n, n == "bond_strength_density" ? "N/m^3 (simulated N)"
+                            : n == "bond_density"        ? "1/m^3"
+                            : n == "solid_fraction"      ? "-"
+                                                         : kSimulatedNewton});
+    addUnits(image, units, info.forceScale);
 
     writeVtkXmlAtomically<vtkXMLImageDataWriter>(image, path);
 }
@@ -71,10 +78,10 @@ void writeRhMapCsv(const std::string& path, const RhMap& map) {
     writeFileAtomically(path, o.str());
 }
 
-FieldFrameWriter::FieldFrameWriter(std::string runDirectory, std::string runName,
+FieldFrameWriter::FieldFrameWriter(std::string runDirectory, FrameFileInfo info,
                                    FieldSettings settings, double interval)
     : mDir(std::move(runDirectory)),
-      mRunName(std::move(runName)),
+      mInfo(std::move(info)),
       mSettings(settings),
       mInterval(interval),
       mMaps(mDir, "rh_maps.pvd") {
@@ -90,13 +97,15 @@ void FieldFrameWriter::write(const Frame& frame) {
     }
     const auto start = std::chrono::steady_clock::now();
     const State& s = frame.state;
-    const BondFields fields = coarseGrain(s, mSettings);
     const Wall& die = s.walls[kDieWall];
     const double floorZ = s.walls[kLowerPunch].point.z();
     double topZ = floorZ;
     for (int i = 0; i < s.particles.size(); ++i)
         topZ = std::max(topZ, s.particles.position(2, i) + s.particles.radius[i]);
     if (s.walls[kUpperPunch].enabled) topZ = std::min(topZ, s.walls[kUpperPunch].point.z());
+    // The tablet of this frame: the fields lie inside it alone (docs/model.md §8).
+    const TabletRegion tablet{die.point.x(), die.point.y(), die.radius, floorZ, topZ};
+    const BondFields fields = coarseGrain(s, mSettings, &tablet);
     const RhMap map =
         azimuthalMap(fields, s, die.point.x(), die.point.y(), die.radius, floorZ, topZ);
 
@@ -112,8 +121,8 @@ void FieldFrameWriter::write(const Frame& frame) {
     const std::string vdb = std::string("fields/bond_strength_") + number + ".vdb";
     const std::string vti = std::string("fields/rh_map_") + number + ".vti";
     const std::string csv = std::string("fields/rh_map_") + number + ".csv";
-    writeFieldsVdb(mDir + "/" + vdb, fields, {mRunName, t, frame.phase, events});
-    writeRhMapVti(mDir + "/" + vti, map, t, mRunName);
+    writeFieldsVdb(mDir + "/" + vdb, fields, {mInfo.runName, t, frame.phase, events});
+    writeRhMapVti(mDir + "/" + vti, map, t, mInfo);
     writeRhMapCsv(mDir + "/" + csv, map);
     mSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (sameInstant) return;

@@ -12,7 +12,7 @@ namespace tabletsim {
 /// Writes the (r, h) map as VTK ImageData mirrored about the axis (x from −R to R, y = h, like the
 /// paper's Fig. 9), one point array per map.
 void writeRhMapVti(const std::string& path, const RhMap& map, double time,
-                   const std::string& runName);
+                   const FrameFileInfo& info);
 
 /// Writes the (r, h) map as CSV: r_m, h_m, then one column per map (r ≥ 0 only).
 void writeRhMapCsv(const std::string& path, const RhMap& map);
@@ -23,7 +23,7 @@ void writeRhMapCsv(const std::string& path, const RhMap& map);
 /// for die runs: it reads the die, lower and upper punch from State::walls.
 class FieldFrameWriter : public FrameSink {
   public:
-    FieldFrameWriter(std::string runDirectory, std::string runName, FieldSettings settings,
+    FieldFrameWriter(std::string runDirectory, FrameFileInfo info, FieldSettings settings,
                      double interval);
     void write(const Frame& frame) override;
     int framesWritten() const { return mFrame; }
@@ -36,7 +36,8 @@ class FieldFrameWriter : public FrameSink {
   private:
     void writeSeriesIndex() const;
 
-    std::string mDir, mRunName;
+    std::string mDir;
+    FrameFileInfo mInfo;
     FieldSettings mSettings;
     double mInterval, mNext = 0.0;
     PvdIndex mMaps;

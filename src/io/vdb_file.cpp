@@ -38,6 +38,7 @@ void initializeOnce() {
 struct GridSpec {
     const char* name;
     const char* units;
+    const char* description;
     const std::vector<double>* values;
 };
 
@@ -108,18 +109,38 @@ void writeFieldsVdb(const std::string& path, const BondFields& f, const FieldFil
                                static_cast<int>(std::lround(g.origin.y() / h)),
                                static_cast<int>(std::lround(g.origin.z() / h)));
     const GridSpec specs[] = {
-        {"bond_strength_density", "N/m^3", &f.bondStrengthDensity},
-        {"bond_density", "1/m^3", &f.bondDensity},
-        {"mean_bond_strength", "N", &f.meanBondStrength},
-        {"solid_fraction", "1", &f.solidFraction},
+        {"bond_strength_density", "N/m^3",
+         "sum over live bonds of F_BMax times the kernel at the bond's midpoint (simulated N)",
+         &f.bondStrengthDensity},
+        {"bond_density", "1/m^3", "sum over live bonds of the kernel at the bond's midpoint",
+         &f.bondDensity},
+        {"mean_bond_strength", "N",
+         "bond_strength_density / bond_density where bonds are significant, else 0 (simulated N)",
+         &f.meanBondStrength},
+        {"solid_fraction", "1",
+         "sum over particles of their overlap-corrected solid volume times the kernel at the "
+         "centre",
+         &f.solidFraction},
+        {"tablet_mask", "1",
+         "1 at voxels inside the tablet (the die bore between the lower punch and the upper punch "
+         "or the bed's top), 0 outside; every other grid is 0 outside",
+         &f.tabletMask},
     };
+    char kernelText[160];
+    std::snprintf(kernelText, sizeof kernelText,
+                  "normalized gaussian, FWHM %.6g m (sigma %.6g m), truncated at 4 sigma%s",
+                  f.kernelWidth, kernelSigma(f.kernelWidth),
+                  f.tabletMask.empty() ? "" : ", cut to the tablet and renormalized there");
     openvdb::GridPtrVec grids;
     for (const GridSpec& s : specs) {
+        if (s.values->empty()) continue;  // (the mask, where the fields have no region)
         openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
         grid->setName(s.name);
         grid->setTransform(transform->copy());
         grid->setGridClass(openvdb::GRID_FOG_VOLUME);
         grid->insertMeta("units", openvdb::StringMetadata(s.units));
+        grid->insertMeta("quantity", openvdb::StringMetadata(s.description));
+        grid->insertMeta("kernel", openvdb::StringMetadata(kernelText));
         auto acc = grid->getAccessor();
         for (int k = 0; k < g.nz; ++k)
             for (int j = 0; j < g.ny; ++j)
@@ -174,6 +195,10 @@ VdbFileSummary readFieldsVdb(const std::string& path) {
             s.name = grid->getName();
             if (const auto u = grid->getMetadata<openvdb::StringMetadata>("units"))
                 s.units = u->value();
+            if (const auto q = grid->getMetadata<openvdb::StringMetadata>("quantity"))
+                s.quantity = q->value();
+            if (const auto k = grid->getMetadata<openvdb::StringMetadata>("kernel"))
+                s.kernel = k->value();
             s.voxelSize = grid->voxelSize()[0];
             s.activeVoxels = static_cast<long long>(grid->activeVoxelCount());
             double sum = 0.0, maxValue = 0.0;

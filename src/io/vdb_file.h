@@ -20,10 +20,10 @@ struct FieldFileInfo {
 
 /// One grid as read back from a .vdb file.
 struct VdbGridSummary {
-    std::string name, units;
-    double voxelSize = 0.0;      ///< [m]
-    long long activeVoxels = 0;  ///< voxels stored
-    double integral = 0.0;       ///< Σ value · voxel volume [unit · m³]
+    std::string name, units, quantity, kernel;  ///< the name and the metadata describing it
+    double voxelSize = 0.0;                     ///< [m]
+    long long activeVoxels = 0;                 ///< voxels stored
+    double integral = 0.0;                      ///< Σ value · voxel volume [unit · m³]
     double maxValue = 0.0;
     std::array<int, 3> indexMin{}, indexMax{};  ///< active bounding box in index space
 };
@@ -33,10 +33,11 @@ struct VdbFileSummary {
     std::vector<VdbGridSummary> grids;
 };
 
-/// Writes the four fields of f as FloatGrids named bond_strength_density, bond_density,
-/// mean_bond_strength and solid_fraction (fog volumes, background 0, only non-zero voxels stored;
-/// a linear transform of the voxel size, index (0,0,0) at the world origin) via a temporary file.
-/// Throws IoError.
+/// Writes the fields of f as FloatGrids named bond_strength_density, bond_density,
+/// mean_bond_strength, solid_fraction and, where f has a tablet region, tablet_mask (fog volumes,
+/// background 0, only non-zero voxels stored; a linear transform of the voxel size, index (0,0,0)
+/// at the world origin; each grid's metadata `units`, `quantity` and `kernel`) via a temporary
+/// file. Throws IoError.
 void writeFieldsVdb(const std::string& path, const BondFields& f, const FieldFileInfo& info);
 
 /// Reads a field file back (for tests and tools). Throws IoError naming the file when it is

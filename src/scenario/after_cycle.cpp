@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "engine/contact_network.h"
 #include "scenario/rest_clock.h"
 #include "scenario/run_guard.h"
 
@@ -60,10 +61,11 @@ class PhaseStepper {
     double mStart = mState.time;
 };
 
-void emit(const std::vector<FrameSink*>& sinks, const State& state, std::vector<int> coordination,
-          const std::string& phase, const std::string& event,
+void emit(const std::vector<FrameSink*>& sinks, const Model& model, const State& state,
+          std::vector<int> coordination, const std::string& phase, const std::string& event,
           const std::vector<int>* fragment = nullptr) {
-    const Frame frame{state, std::move(coordination), phase, event, fragment};
+    const Frame frame{state,    std::move(coordination),     phase, event,
+                      fragment, contactNetwork(model, state)};
     for (FrameSink* s : sinks) s->write(frame);
 }
 
@@ -184,11 +186,11 @@ EjectionReport eject(DieSimulation& sim, const std::vector<FrameSink*>& sinks,
             while (nextRow <= s.time) nextRow += std::max(c.output.seriesInterval, 1e-300);
         }
         if (c.output.interval > 0.0 && s.time >= nextFrame && s.time < tEnd) {
-            emit(sinks, s, ws.forces.coordination, "eject", "");
+            emit(sinks, sim.model(), s, ws.forces.coordination, "eject", "");
             while (nextFrame <= s.time) nextFrame += c.output.interval;
         }
     }
-    emit(sinks, s, ws.forces.coordination, "eject", "ejected");
+    emit(sinks, sim.model(), s, ws.forces.coordination, "eject", "ejected");
     report.bondsBroken = s.bonds.broken - brokenBefore;
     report.simulatedTime = s.time - t0;
     report.steps = s.steps - stepsBefore;
@@ -223,7 +225,7 @@ RelaxationReport relax(DieSimulation& sim, const TabletShape& endOfCycle,
         const double perParticle = tabletKineticEnergyPerParticle(s, piece);
         if (rest.rested(perParticle, s.time)) break;
         if (c.output.interval > 0.0 && s.time >= nextFrame) {
-            emit(sinks, s, ws.forces.coordination, "relax", "");
+            emit(sinks, sim.model(), s, ws.forces.coordination, "relax", "");
             while (nextFrame <= s.time) nextFrame += c.output.interval;
         }
         if (s.time >= tEnd) {
@@ -241,7 +243,7 @@ RelaxationReport relax(DieSimulation& sim, const TabletShape& endOfCycle,
             break;
         }
     }
-    emit(sinks, s, ws.forces.coordination, "relax", "relaxed");
+    emit(sinks, sim.model(), s, ws.forces.coordination, "relax", "relaxed");
     const Pieces pieces = findPieces(s, /*touching=*/true);
     std::vector<int> tablet;
     for (int i = 0; i < s.particles.size(); ++i)
@@ -354,14 +356,14 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
     auto pieces = [&] { return findPieces(s, /*touching=*/false).label; };
     {
         const std::vector<int> fragment = pieces();
-        emit(sinks, s, ws.forces.coordination, "test", "test_start", &fragment);
+        emit(sinks, model, s, ws.forces.coordination, "test", "test_start", &fragment);
     }
     PhaseStepper stepper(model, s, ws, c, control, progress, "breaking test");
     std::optional<HeldFrame> peakFrame;
     std::vector<HeldFrame> afterPeak;
     auto hold = [&] { return HeldFrame{s, ws.forces.coordination, pieces()}; };
     auto emitHeld = [&](const HeldFrame& f, const std::string& event) {
-        emit(sinks, f.state, f.coordination, "test", event, &f.fragment);
+        emit(sinks, model, f.state, f.coordination, "test", event, &f.fragment);
     };
     double impulse = 0.0, rowStart = t0, nextFrame = t0 + bt.frameInterval;
     while (s.time < tEnd) {
@@ -373,7 +375,7 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
                 afterPeak.push_back(hold());
             } else {
                 const std::vector<int> fragment = pieces();
-                emit(sinks, s, ws.forces.coordination, "test", "", &fragment);
+                emit(sinks, model, s, ws.forces.coordination, "test", "", &fragment);
             }
             while (nextFrame <= s.time) nextFrame += bt.frameInterval;
         }
@@ -403,7 +405,7 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
     if (peakFrame) emitHeld(*peakFrame, "peak_force");
     for (const HeldFrame& f : afterPeak) emitHeld(f, "");
     const Pieces fragments = findPieces(s, /*touching=*/false);
-    emit(sinks, s, ws.forces.coordination, "test", test.broke ? "broken" : "test_end",
+    emit(sinks, model, s, ws.forces.coordination, "test", test.broke ? "broken" : "test_end",
          &fragments.label);
     for (double share : fragments.massFraction)
         if (share >= bt.fragmentMinMass) test.fragmentMass.push_back(share);

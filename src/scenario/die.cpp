@@ -8,6 +8,7 @@
 
 #include "analysis/compaction.h"
 #include "core/errors.h"
+#include "engine/contact_network.h"
 #include "scenario/build.h"
 #include "scenario/rest_clock.h"
 #include "scenario/run_guard.h"
@@ -152,7 +153,9 @@ void DieSimulation::generate(int count, double regionHeight) {
 
 void DieSimulation::emit(const std::vector<FrameSink*>& sinks, const std::string& phase,
                          const std::string& event) {
-    const Frame frame{mState, mWs.forces.coordination, phase, event};
+    const Model& model = phase == "fill" ? fillModel() : compactionModel();
+    const Frame frame{mState,  mWs.forces.coordination,      phase, event,
+                      nullptr, contactNetwork(model, mState)};
     for (FrameSink* s : sinks) s->write(frame);
 }
 

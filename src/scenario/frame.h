@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "state/contact_network.h"
 #include "state/state.h"
 
 namespace tabletsim {
@@ -15,6 +16,7 @@ struct Frame {
     const std::string& phase;       ///< "fill", "compress", "eject", "relax", "test", "free"
     const std::string& event;       ///< "" for periodic frames, else e.g. "end_of_fill"
     const std::vector<int>* fragment = nullptr;  ///< breaking tests: piece of each particle
+    ContactNetwork contacts;  ///< every contact's force at this instant (engine/contact_network)
 };
 
 /// Receives frames (VTK writers, trajectory CSV, progress line). Called per frame, never per step.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "engine/contact_network.h"
 #include "scenario/run_guard.h"
 
 namespace tabletsim {
@@ -40,7 +41,8 @@ FreeRunResult runFree(const Model& model, const RunConfig& c, State& s, Workspac
     if (g.started) s.neighborBuilds = builds;
     const std::string phase = "free";
     auto emit = [&](const std::string& event) {
-        const Frame frame{s, ws.forces.coordination, phase, event};
+        const Frame frame{s,       ws.forces.coordination,  phase, event,
+                          nullptr, contactNetwork(model, s)};
         for (FrameSink* sink : sinks) sink->write(frame);
     };
     const double interval = c.free.trajectoryInterval;

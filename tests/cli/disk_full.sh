@@ -29,11 +29,11 @@ left=$(find . -name '*.tmp')
 [ -z "$left" ] || { echo "FAIL: temporary files left: $left"; status=1; }
 [ -e summary.json ] && { echo "FAIL: a stopped run wrote summary.json"; status=1; }
 # Frames and fill_state.h5 under their final names are complete: the uninterrupted run's bytes.
-for f in fill_state.h5 $(find . -path './particles/*' -o -path './bonds/*' -o -path './walls/*'); do
+for f in fill_state.h5 $(find . -path './particles/*' -o -path './bonds/*' -o -path './walls/*' -o -path './contacts/*' -o -path './punch_pressure/*'); do
     cmp -s "$f" "$work/whole/$f" || { echo "FAIL: $f differs from the uninterrupted run's"; status=1; }
 done
 # Every frame an index lists is there.
-for index in $(ls particles.pvd bonds.pvd walls.pvd 2>/dev/null); do
+for index in $(ls particles.pvd bonds.pvd walls.pvd contacts.pvd punch_pressure.pvd 2>/dev/null); do
     for f in $(grep -o 'file="[^"]*"' "$index" | cut -d'"' -f2); do
         [ -f "$f" ] || { echo "FAIL: $index lists $f, which is missing"; status=1; }
     done
@@ -43,7 +43,7 @@ cd "$work"
 cp -a "$work/small/run" "$work/roomy"
 umount "$work/small"
 "$bin" resume "$work/roomy" --quiet 2> "$work/resume.log" || { echo "FAIL: resume failed"; cat "$work/resume.log"; exit 1; }
-for f in series.csv broken_bonds.csv $(cd "$work/whole" && ls particles.pvd bonds.pvd walls.pvd events.json 2>/dev/null); do
+for f in series.csv broken_bonds.csv $(cd "$work/whole" && ls particles.pvd bonds.pvd walls.pvd contacts.pvd punch_pressure.pvd events.json 2>/dev/null); do
     cmp -s "$work/whole/$f" "$work/roomy/$f" || { echo "FAIL: $f of the resumed run differs"; status=1; }
 done
 [ "$(find "$work/whole" -type f | grep -c /particles/)" = "$(find "$work/roomy" -type f | grep -c /particles/)" ] || { echo "FAIL: particles/ holds a different number of frames"; status=1; }

@@ -147,7 +147,7 @@ TEST(Frames, ParticleFramesReadBackWithVtk) {
     c.free.particles[1].angularVelocity = {0.0, 10.0, 0.0};
     State state = buildFreeState(c);
     Workspace ws;
-    VtkFrameWriter writer(dir.string(), c.name);
+    VtkFrameWriter writer(dir.string(), FrameFileInfo{c.name, c.output.forceScale});
     IntervalSink every(writer, 0.005);
     FreeRunProgress progress;
     runFree(freeRunModel(c, state), c, state, ws, {&every}, progress);

@@ -18,6 +18,7 @@
 #include <regex>
 #include <sstream>
 
+#include "analysis/compaction.h"
 #include "core/errors.h"
 #include "io/config.h"
 #include "io/field_writer.h"
@@ -67,8 +68,9 @@ struct SmallDieRun {
             "[output]\ninterval = 0.004\n",
             "small_die.toml");
         sim = std::make_unique<DieSimulation>(config);
-        VtkFrameWriter vtk(dir.string(), config.name);
-        FieldFrameWriter fields(dir.string(), config.name, {}, 0.008);
+        VtkFrameWriter vtk(dir.string(), FrameFileInfo{config.name, config.output.forceScale});
+        FieldFrameWriter fields(dir.string(), FrameFileInfo{config.name, config.output.forceScale},
+                                {}, 0.008);
         sim->fill({&vtk, &fields});
         sim->compress({&vtk, &fields});
         vtkFrames = vtk.framesWritten();
@@ -221,18 +223,32 @@ TEST(DieOutputs, FieldFileReadsBackWithUnitsMetadataAndConservedIntegrals) {
     const std::map<std::string, std::string> units = {{"bond_strength_density", "N/m^3"},
                                                       {"bond_density", "1/m^3"},
                                                       {"mean_bond_strength", "N"},
-                                                      {"solid_fraction", "1"}};
-    ASSERT_EQ(f.grids.size(), 4u);
+                                                      {"solid_fraction", "1"},
+                                                      {"tablet_mask", "1"}};
+    ASSERT_EQ(f.grids.size(), 5u);
     std::map<std::string, VdbGridSummary> byName;
     for (const VdbGridSummary& g : f.grids) {
         EXPECT_EQ(g.units, units.at(g.name)) << g.name;
+        EXPECT_FALSE(g.quantity.empty()) << g.name;
+        EXPECT_NE(g.kernel.find("renormalized"), std::string::npos) << g.name;
         EXPECT_NEAR(g.voxelSize, 0.25 * d, 1e-9 * d) << g.name;
         byName[g.name] = g;
     }
-    // Conservation (issue 4): within 1 % of ΣF_BMax, the bond count and the sphere volume.
-    EXPECT_NEAR(byName.at("bond_strength_density").integral / s.bonds.totalBreakForce(), 1.0, 1e-2);
-    EXPECT_NEAR(byName.at("bond_density").integral / s.bonds.aliveCount(), 1.0, 1e-2);
-    EXPECT_NEAR(byName.at("solid_fraction").integral / volume, 1.0, 1e-2);
+    // Conservation: ΣF_BMax and the bond count to the float32 voxels' rounding; the solid volume
+    // in the die (the lens-corrected sum of docs/model.md §9, which the sampled union of the
+    // spheres exceeds by their triple overlaps) and the die's volume under the top within 0.5 %.
+    EXPECT_NEAR(byName.at("bond_strength_density").integral / s.bonds.totalBreakForce(), 1.0, 1e-4);
+    EXPECT_NEAR(byName.at("bond_density").integral / s.bonds.aliveCount(), 1.0, 1e-4);
+    const double floorZ = s.walls[kLowerPunch].point.z(), radius = s.walls[kDieWall].radius;
+    double topZ = floorZ;
+    for (int i = 0; i < s.particles.size(); ++i)
+        topZ = std::max(topZ, s.particles.position(2, i) + s.particles.radius[i]);
+    if (s.walls[kUpperPunch].enabled) topZ = std::min(topZ, s.walls[kUpperPunch].point.z());
+    EXPECT_NEAR(byName.at("solid_fraction").integral / solidVolumeInDie(s, radius, floorZ, topZ),
+                1.0, 5e-3);
+    EXPECT_NEAR(byName.at("tablet_mask").integral / (kPi * radius * radius * (topZ - floorZ)), 1.0,
+                5e-3);
+    EXPECT_LT(byName.at("solid_fraction").integral, volume);  // the overlaps count once
     // The mean bond strength never exceeds the strongest bond.
     double strongest = 0.0;
     for (int b : s.bonds.byKey()) strongest = std::max(strongest, s.bonds.breakForce[b]);

@@ -54,6 +54,58 @@ TEST(Fields, IntegralsEqualTheSumsTheyCoarseGrain) {
     EXPECT_NEAR(integrate(f.grid, f.bondStrengthDensity) / s.bonds.totalBreakForce(), 1.0, 5e-4);
 }
 
+TEST(Fields, InATabletRegionNothingLiesOutsideAndTheSumsAreKept) {
+    // The random bed's spheres reach up to 0.5 mm past its 2 mm × 3 mm cylinder; the region is
+    // the cylinder of radius 2.5 mm from z = −0.5 to 3.5 mm, which holds them all.
+    const State s = randomBed(300, 400, 7);
+    const TabletRegion region{0.0, 0.0, 2.5e-3, -0.5e-3, 3.5e-3};
+    const BondFields f = coarseGrain(s, {}, &region);
+    const VoxelGrid& g = f.grid;
+    // The grid spans the region and no more (its centres within a voxel of it on each side).
+    EXPECT_LE((g.nx - 1) * g.voxelSize, 5e-3 + 2 * g.voxelSize);
+    EXPECT_LE((g.nz - 1) * g.voxelSize, 4e-3 + 2 * g.voxelSize);
+    int outside = 0;
+    for (std::size_t v = 0; v < g.size(); ++v) {
+        EXPECT_GE(f.tabletMask[v], 0.0);
+        EXPECT_LE(f.tabletMask[v], 1.0);
+        EXPECT_LE(f.solidFraction[v], f.tabletMask[v]);  // never more solid than tablet
+        if (f.tabletMask[v] > 0.0) continue;
+        ++outside;
+        EXPECT_EQ(f.bondStrengthDensity[v], 0.0);
+        EXPECT_EQ(f.bondDensity[v], 0.0);
+        EXPECT_EQ(f.meanBondStrength[v], 0.0);
+        EXPECT_EQ(f.solidFraction[v], 0.0);
+    }
+    EXPECT_GT(outside, 0);  // the box's corners
+    // The mask's volume is the cylinder's, to the sampling of its edge (4 × 4 × 8 per voxel).
+    EXPECT_NEAR(integrate(g, f.tabletMask) / (kPi * 2.5e-3 * 2.5e-3 * 4e-3), 1.0, 2e-3);
+    // Each kernel renormalized inside: the bond integrals are the sums, to rounding.
+    EXPECT_NEAR(integrate(g, f.bondStrengthDensity) / s.bonds.totalBreakForce(), 1.0, 1e-12);
+    EXPECT_NEAR(integrate(g, f.bondDensity) / s.bonds.size(), 1.0, 1e-12);
+    // The solid of a bed whose spheres do not overlap is their volume, to the sampling (each
+    // sphere's surface crosses ~100 voxels of 128 samples).
+    State apart;
+    const ParticleStore& p = s.particles;
+    for (int i = 0; i < p.size(); ++i) {
+        bool clear = true;
+        for (int j = 0; j < apart.particles.size(); ++j)
+            clear &= (p.position.col(i) - apart.particles.position.col(j)).norm() >=
+                     p.radius[i] + apart.particles.radius[j];
+        if (clear) apart.particles.add(p.id[i], p.position.col(i), p.radius[i], 1530.0, 0);
+    }
+    ASSERT_GT(apart.particles.size(), 20);
+    const BondFields a = coarseGrain(apart, {}, &region);
+    EXPECT_NEAR(integrate(a.grid, a.solidFraction) / totalSphereVolume(apart), 1.0, 5e-3);
+    // Two spheres overlapping by half their radius count their lens once: 2V − lens.
+    State pair;
+    const double r = 0.5e-3, d = 0.75e-3;
+    pair.particles.add(0, Vec3(-d / 2, 0, 1e-3), r, 1530.0, 0);
+    pair.particles.add(1, Vec3(d / 2, 0, 1e-3), r, 1530.0, 0);
+    const double x = 2 * r - d, lens = kPi * x * x * (d * d + 4 * d * r) / (12.0 * d);
+    const BondFields u = coarseGrain(pair, {}, &region);
+    EXPECT_NEAR(integrate(u.grid, u.solidFraction) / (2 * sphereVolume(r) - lens), 1.0, 5e-3);
+}
+
 TEST(Fields, DefaultsAreAQuarterAndOneMeanDiameter) {
     const State s = randomBed(100, 10, 3);
     double d = 0.0;

@@ -2,7 +2,9 @@
 
 ParaView 5.11 cannot open .vdb files. This plugin reads them with pyopenvdb (Debian's
 python3-openvdb) and hands ParaView image data: one point array per grid (bond_strength_density,
-bond_density, mean_bond_strength, solid_fraction), points at the voxel centres in metres.
+bond_density, mean_bond_strength, solid_fraction, tablet_mask), points at the voxel centres in
+metres. Each time step's image spans that frame's tablet alone (its grids' voxels), so the pressed
+tablet is not a thin band in the box of the whole fill.
 
 Open either one field file (fields/bond_strength_NNNNNN.vdb) or the run's time series index
 `fields.vdbseries` (ParaView's JSON file-series layout: every file with its simulated time).
@@ -37,23 +39,36 @@ def read_series(path):
     return [path], [float(meta.get("time_s", 0.0))]
 
 
-def file_layout(paths):
-    """Grid names, voxel size and the union of the active index boxes over all files."""
+def index_box(path):
+    """Grid names, voxel size and the union of the active index boxes of one file's grids."""
     import pyopenvdb
     names, voxel, lo, hi = [], None, None, None
-    for p in paths:
-        for g in pyopenvdb.readAllGridMetadata(p):
-            if g.name not in names:
-                names.append(g.name)
-            voxel = g.transform.voxelSize()[0]
-            if int(g.metadata.get("file_voxel_count", 0)) == 0:
-                continue
-            b0, b1 = np.array(g.metadata["file_bbox_min"]), np.array(g.metadata["file_bbox_max"])
-            lo = b0 if lo is None else np.minimum(lo, b0)
-            hi = b1 if hi is None else np.maximum(hi, b1)
+    for g in pyopenvdb.readAllGridMetadata(path):
+        names.append(g.name)
+        voxel = g.transform.voxelSize()[0]
+        if int(g.metadata.get("file_voxel_count", 0)) == 0:
+            continue
+        b0, b1 = np.array(g.metadata["file_bbox_min"]), np.array(g.metadata["file_bbox_max"])
+        lo = b0 if lo is None else np.minimum(lo, b0)
+        hi = b1 if hi is None else np.maximum(hi, b1)
     if lo is None:
         lo = hi = np.zeros(3, dtype=int)
     return names, voxel, lo.astype(int), hi.astype(int)
+
+
+def file_layout(paths):
+    """Grid names (over all files), voxel size, the union of the files' index boxes, and each
+    file's own box."""
+    names, voxel, lo, hi, boxes = [], None, None, None, []
+    for p in paths:
+        file_names, voxel, b0, b1 = index_box(p)
+        names += [n for n in file_names if n not in names]
+        boxes.append((b0, b1))
+        lo = b0 if lo is None else np.minimum(lo, b0)
+        hi = b1 if hi is None else np.maximum(hi, b1)
+    if lo is None:
+        lo = hi = np.zeros(3, dtype=int)
+    return names, voxel, lo, hi, boxes
 
 
 def fill_image(image, path, names, voxel, lo, hi):
@@ -127,7 +142,7 @@ class TabletsimVdbReader(VTKPythonAlgorithmBase):
         info.Remove(sddp.TIME_RANGE())
         if self._layout is None:
             return 1
-        names, voxel, lo, hi = self._layout
+        names, voxel, lo, hi, _ = self._layout
         info.Set(sddp.WHOLE_EXTENT(), int(lo[0]), int(hi[0]), int(lo[1]), int(hi[1]),
                  int(lo[2]), int(hi[2]))
         for t in self._times:
@@ -147,6 +162,7 @@ class TabletsimVdbReader(VTKPythonAlgorithmBase):
             t = info.Get(sddp.UPDATE_TIME_STEP())
             # The last frame at or before the requested time.
             k = max([i for i, ti in enumerate(self._times) if ti <= t * (1 + 1e-12)] or [0])
-        names, voxel, lo, hi = self._layout
+        names, voxel, _, _, boxes = self._layout
+        lo, hi = boxes[k]  # this frame's tablet, inside the union the pipeline was told of
         fill_image(vtkImageData.GetData(outInfoVec), self._files[k], names, voxel, lo, hi)
         return 1
