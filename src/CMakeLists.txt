@@ -32,6 +32,7 @@ add_library(tabletsim_core STATIC
   analysis/tablet_strength.cpp
   analysis/contact_stress.cpp
   analysis/punch_pressure.cpp
+  analysis/comparison.cpp
 )
 target_include_directories(tabletsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tabletsim_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE NLopt::nlopt)
@@ -75,6 +76,7 @@ if(TABLETSIM_WITH_IO)
     io/summary.cpp
     io/series_table.cpp
     io/tables.cpp
+    io/run_comparison.cpp
     io/after_cycle_tables.cpp
     io/press_data.cpp
   )
@@ -85,7 +87,7 @@ if(TABLETSIM_WITH_IO)
             OpenVDB::openvdb ZLIB::ZLIB)
   target_compile_options(tabletsim_io PRIVATE ${TABLETSIM_WARNINGS})
 
-  add_executable(tabletsim app/main.cpp app/commands.cpp app/run_command.cpp app/die_run.cpp app/free_case.cpp
+  add_executable(tabletsim app/main.cpp app/commands.cpp app/compare_command.cpp app/run_command.cpp app/die_run.cpp app/free_case.cpp
     app/series_command.cpp app/calibrate_command.cpp app/progress_line.cpp app/stop_signal.cpp
     app/ranks.cpp)
   target_link_libraries(tabletsim PRIVATE tabletsim_io CLI11::CLI11)

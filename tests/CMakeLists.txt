@@ -20,6 +20,7 @@ add_executable(unit_tests
   unit/test_calibration.cpp
   unit/test_tablet_strength.cpp
   unit/test_contact_stress.cpp
+  unit/test_comparison.cpp
 )
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(unit_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)
@@ -234,9 +235,11 @@ endif()
 #                  tablet at rest, 1 and 2 threads and a resume give the same bytes, a platen too
 #                  fast for a quasi-static test refused;
 #   series_breaking a series with tests: its table's breaking force and σ_t are the mean ± sd of
-#                  every test at a thickness, beside the measured breaking forces.
+#                  every test at a thickness, beside the measured breaking forces;
+#   compare        two runs or series compared quantity by quantity: 1 and 2 threads agree, another
+#                  seed does not, tolerance files decide per quantity, bad input exits 2.
 if(TARGET tabletsim)
-  foreach(script run_directory free_scenario check_sees breaking_test series_breaking)
+  foreach(script run_directory free_scenario check_sees breaking_test series_breaking compare)
     add_test(NAME cli.${script} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script}.sh
       $<TARGET_FILE:tabletsim> ${PROJECT_SOURCE_DIR} ${CLI_OUT}/${script})
     set_tests_properties(cli.${script} PROPERTIES LABELS cli)

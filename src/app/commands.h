@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,5 +48,16 @@ int checkCommand(const std::string& configPath);
 int configReferenceCommand();
 /// Runs viz/report.py (Debian's python3 with matplotlib) on a run or series directory.
 int reportCommand(const std::string& directory, const std::string& measuredCurve);
+
+struct CompareCommandOptions {
+    std::string dirA, dirB;
+    std::optional<double> rtol, atol;  ///< the default tolerance (over the file's [default])
+    std::string tolerancesPath;        ///< TOML of per-quantity tolerances
+    std::string align = "time";        ///< series.csv rows: "time" or "position"
+    int rows = 20;                     ///< rows of the table printed
+};
+/// Two run or series directories compared (docs/cli.md); kExitDifferent when any quantity is
+/// outside its tolerance.
+int compareCommand(const CompareCommandOptions& options);
 
 }  // namespace tabletsim

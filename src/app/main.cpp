@@ -180,6 +180,29 @@ int main(int argc, char** argv) {
     reportCmd->add_option(
         "--measured-curve", measuredCurve,
         "press curve CSV (punch_position_mm, upper_force_kN or force_kN) shown with the run");
+    CompareCommandOptions cmp;
+    CLI::App* compareCmd = app.add_subcommand(
+        "compare",
+        "compare two run or series directories quantity by quantity; exit 1 when any "
+        "is outside its tolerance");
+    compareCmd->add_option("run_a", cmp.dirA, "run or series directory A (the reference)")
+        ->required();
+    compareCmd->add_option("run_b", cmp.dirB, "run or series directory B")->required();
+    compareCmd
+        ->add_option("--rtol", cmp.rtol,
+                     "default relative tolerance (0: the same bits); over the file's")
+        ->check(CLI::NonNegativeNumber);
+    compareCmd->add_option("--atol", cmp.atol, "default absolute tolerance (0)")
+        ->check(CLI::NonNegativeNumber);
+    compareCmd->add_option("--tolerances", cmp.tolerancesPath,
+                           "TOML file of per-quantity tolerances ([default], [\"pattern\"] with "
+                           "rtol, atol, ignore)");
+    compareCmd->add_option(
+        "--align", cmp.align,
+        "series.csv rows matched at equal time, or at equal upper punch position "
+        "on the loading branch: time (default) or position");
+    compareCmd->add_option("--rows", cmp.rows, "rows of the table of worst differences (20)")
+        ->check(CLI::PositiveNumber);
     std::string checkPath;
     CLI::App* checkCmd = app.add_subcommand("check", "validate a config and list every problem");
     checkCmd->add_option("config", checkPath, "TOML config")->required();
@@ -202,6 +225,7 @@ int main(int argc, char** argv) {
             if (*resumeCmd) return resumeCommand(resume);
             if (*reportCmd) return reportCommand(reportDir, measuredCurve);
             if (*checkCmd) return checkCommand(checkPath);
+            if (*compareCmd) return compareCommand(cmp);
             if (*referenceCmd) return configReferenceCommand();
             if (*calCmd) return calibrateCommand(cal, *ranks);
             if (*serCmd) return seriesCommand(ser, *ranks);

@@ -51,6 +51,7 @@ class Interrupted : public Error {
 enum ExitCode : int {
     kExitOk = 0,
     kExitInternal = 1,
+    kExitDifferent = 1,  ///< `compare`: a quantity outside its tolerance (as diff(1) exits 1)
     kExitConfig = 2,
     kExitIo = 3,
     kExitDiverged = 4,

@@ -170,6 +170,77 @@ void writeFieldsVdb(const std::string& path, const BondFields& f, const FieldFil
     writeFileAtomically(path, bytes);
 }
 
+namespace {
+
+/// Every FloatGrid of a checked field file, by name.
+std::map<std::string, openvdb::FloatGrid::Ptr> readGrids(const std::string& path) {
+    if (!std::filesystem::exists(path)) throw IoError(path + ": no such field file");
+    checkVdbLayout(path);
+    std::map<std::string, openvdb::FloatGrid::Ptr> grids;
+    try {
+        openvdb::io::File file(path);
+        file.open();
+        for (auto name = file.beginName(); name != file.endName(); ++name)
+            if (const auto grid =
+                    openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid(name.gridName())))
+                grids[grid->getName()] = grid;
+        file.close();
+    } catch (const openvdb::Exception& e) {
+        throw IoError(path + ": OpenVDB cannot read it (" + e.what() + ")");
+    }
+    return grids;
+}
+
+}  // namespace
+
+std::vector<VdbGridDifference> compareFieldFiles(const std::string& pathA,
+                                                 const std::string& pathB) {
+    initializeOnce();
+    const auto gridsA = readGrids(pathA), gridsB = readGrids(pathB);
+    std::map<std::string, int> names;
+    for (const auto& [name, g] : gridsA) names[name] |= 1;
+    for (const auto& [name, g] : gridsB) names[name] |= 2;
+    std::vector<VdbGridDifference> out;
+    for (const auto& [name, sides] : names) {
+        VdbGridDifference d;
+        d.name = name;
+        d.inA = sides & 1;
+        d.inB = sides & 2;
+        if (sides != 3) {
+            out.push_back(d);
+            continue;
+        }
+        const openvdb::FloatGrid& a = *gridsA.at(name);
+        const openvdb::FloatGrid& b = *gridsB.at(name);
+        const double h = a.voxelSize()[0], hb = b.voxelSize()[0];
+        double squaredA = 0.0, squaredDifference = 0.0;
+        auto accB = b.getConstAccessor();
+        for (auto v = a.cbeginValueOn(); v; ++v) {
+            const double va = *v, vb = accB.getValue(v.getCoord());
+            d.integralA += va;
+            squaredA += va * va;
+            squaredDifference += (vb - va) * (vb - va);
+            d.maxA = std::max(d.maxA, std::abs(va));
+            d.maxDifference = std::max(d.maxDifference, std::abs(vb - va));
+        }
+        auto accA = a.getConstAccessor();
+        for (auto v = b.cbeginValueOn(); v; ++v) {
+            const double vb = *v;
+            d.integralB += vb;
+            if (accA.isValueOn(v.getCoord())) continue;  // counted above
+            squaredDifference += vb * vb;
+            d.maxDifference = std::max(d.maxDifference, std::abs(vb));
+        }
+        // Sums first, each times its own voxel volume: equal grids give equal integrals.
+        d.integralA *= h * h * h;
+        d.integralB *= hb * hb * hb;
+        d.normA = std::sqrt(squaredA);
+        d.normDifference = std::sqrt(squaredDifference);
+        out.push_back(d);
+    }
+    return out;
+}
+
 VdbFileSummary readFieldsVdb(const std::string& path) {
     initializeOnce();
     if (!std::filesystem::exists(path)) throw IoError(path + ": no such field file");

@@ -40,6 +40,23 @@ struct VdbFileSummary {
 /// file. Throws IoError.
 void writeFieldsVdb(const std::string& path, const BondFields& f, const FieldFileInfo& info);
 
+/// One grid of two field files compared voxel by voxel, over the union of their voxels (the
+/// grids of a run share index space: io/vdb_file.cpp).
+struct VdbGridDifference {
+    std::string name;
+    double integralA = 0.0, integralB = 0.0;  ///< Σ value · voxel volume [unit · m³]
+    double normA = 0.0;                       ///< ‖A‖₂ over the voxels
+    double normDifference = 0.0;              ///< ‖B − A‖₂
+    double maxA = 0.0;                        ///< max |A|
+    double maxDifference = 0.0;               ///< max |B − A|
+    bool inA = true, inB = true;              ///< whether each file has the grid
+};
+
+/// The grids of two field files compared (a grid only one file has is listed with in… false).
+/// Throws IoError naming a file that is missing or not a complete OpenVDB file.
+std::vector<VdbGridDifference> compareFieldFiles(const std::string& pathA,
+                                                 const std::string& pathB);
+
 /// Reads a field file back (for tests and tools). Throws IoError naming the file when it is
 /// missing, truncated or not OpenVDB.
 VdbFileSummary readFieldsVdb(const std::string& path);

@@ -1,5 +1,5 @@
 // tests/support/golden.h — golden-file comparison: each quantity carries its own rtol/atol in the
-// file.
+// file, judged by the rule `tabletsim compare` uses (analysis/comparison.h).
 #pragma once
 
 #include <cmath>
@@ -9,11 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "analysis/comparison.h"
+
 namespace tabletsim::testing {
 
-/// The one comparison rule: |actual − expected| ≤ atol + rtol·|expected|.
+/// The one comparison rule: |actual − expected| ≤ atol + rtol·|expected| (compareNumbers).
 inline bool withinTolerance(double actual, double expected, double rtol, double atol) {
-    return std::abs(actual - expected) <= atol + rtol * std::abs(expected);
+    ToleranceTable table({rtol, atol, false});
+    return compareNumbers(table, "value", expected, actual, std::abs(expected)).passes();
 }
 
 /// A measured quantity and the tolerance it is held to when it becomes a golden value.
@@ -55,18 +58,18 @@ inline std::vector<std::string> compareGolden(const std::string& path,
         }
         const auto& g = golden[q.name];
         const std::vector<double> expected = g["values"].get<std::vector<double>>();
-        const double rtol = g["rtol"].get<double>(), atol = g["atol"].get<double>();
+        const ToleranceTable table({g["rtol"].get<double>(), g["atol"].get<double>(), false});
         if (expected.size() != q.values.size()) {
             problems.push_back(q.name + ": " + std::to_string(q.values.size()) +
                                " values, golden has " + std::to_string(expected.size()));
             continue;
         }
-        for (size_t i = 0; i < expected.size(); ++i)
-            if (!withinTolerance(q.values[i], expected[i], rtol, atol))
-                problems.push_back(q.name + "[" + std::to_string(i) +
-                                   "] = " + std::to_string(q.values[i]) + ", golden " +
-                                   std::to_string(expected[i]) + " (rtol " + std::to_string(rtol) +
-                                   ", atol " + std::to_string(atol) + ")");
+        // A is the golden value, B the measured one, as `tabletsim compare GOLDEN NEW` reads.
+        for (size_t i = 0; i < expected.size(); ++i) {
+            const Difference d = compareNumbers(table, q.name + "[" + std::to_string(i) + "]",
+                                                expected[i], q.values[i], std::abs(expected[i]));
+            if (!d.passes()) problems.push_back(describeDifference(d));
+        }
     }
     return problems;
 }
