@@ -149,17 +149,26 @@ if(TARGET tabletsim AND PVBATCH AND PVPYTHON AND XVFB_RUN AND FFPROBE)
   set_tests_properties(viz.run PROPERTIES FIXTURES_SETUP viz_run LABELS viz)
   add_test(NAME viz.plugin_reads_fields COMMAND env PYTHONPATH=${PROJECT_SOURCE_DIR}/viz/python
     ${PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/viz/test_plugin.py ${VIZ_RUN})
-  # Every figure of a run; the stills show the spheres in their colour map (viridis) and the
-  # movie has one frame per particle frame of the run.
+  # Every figure of a run; the stills show the spheres in their colour map (viridis), the bonds
+  # in front of them (inferno) and the punches solid (their grey); the punch-pressure map is
+  # drawn; the movie has one frame per particle frame of the run, its fill frames colour the
+  # spheres by speed (cool-to-warm's blue of pellets at rest) and its inset marks the frame's
+  # point (matplotlib's red).
   add_test(NAME viz.render_all COMMAND bash -c
     "rm -rf ${VIZ_OUT} && ${PROJECT_SOURCE_DIR}/viz/render_all ${VIZ_RUN} ${VIZ_OUT} --measured ${PROJECT_SOURCE_DIR}/examples/paper/table1_measured.csv \
      && ${CHECK_PNG} ${VIZ_OUT}/tablet_max_compression.png --colormap viridis \
+     && ${CHECK_PNG} ${VIZ_OUT}/tablet_max_compression.png --colormap inferno --colormap-range 0.3,0.85 --min-colormap-fraction 0.01 --region 0.1,0.8 \
+     && ${CHECK_PNG} ${VIZ_OUT}/tablet_max_compression.png --rgb 127,128,127 --min-rgb-fraction 0.03 \
+     && ${CHECK_PNG} ${VIZ_OUT}/punch_pressure.png --colormap magma --min-colormap-fraction 0.02 \
      && ${CHECK_PNG} ${VIZ_OUT}/bonds_max_compression.png --min-fraction 0.002 \
      && ${CHECK_PNG} ${VIZ_OUT}/field_max_compression.png --min-fraction 0.1 \
      && ${CHECK_PNG} ${VIZ_OUT}/rh_map.png --min-fraction 0.1 \
      && ${CHECK_PNG} ${VIZ_OUT}/force_vs_position.png --min-fraction 0.01 \
      && ${CHECK_PNG} ${VIZ_OUT}/bonds_vs_force.png --min-fraction 0.01 \
-     && test \"$(${FFPROBE} -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 ${VIZ_OUT}/movie.mp4)\" = \"$(grep -c '<DataSet' ${VIZ_RUN}/particles.pvd)\"")
+     && test \"$(${FFPROBE} -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 ${VIZ_OUT}/movie.mp4)\" = \"$(grep -c '<DataSet' ${VIZ_RUN}/particles.pvd)\" \
+     && ${PROJECT_SOURCE_DIR}/viz/pvbatch ${PROJECT_SOURCE_DIR}/viz/movie.py ${VIZ_RUN} ${VIZ_OUT}/kept.mp4 --keep-frames --every 4 \
+     && ${CHECK_PNG} ${VIZ_OUT}/kept_frames/frame_00000.png --rgb 59,76,192 --min-rgb-fraction 0.0005 \
+     && ${CHECK_PNG} $(ls ${VIZ_OUT}/kept_frames/inset_*.png | tail -1) --rgb 214,39,40 --min-rgb-fraction 0.0005")
   # The shipped state opens a run it was not made from (paths re-pointed) and renders it.
   add_test(NAME viz.state_opens_any_run COMMAND bash -c
     "${PROJECT_SOURCE_DIR}/viz/pvbatch ${PROJECT_SOURCE_DIR}/paraview_states/open_run.py ${VIZ_RUN} --png ${CMAKE_CURRENT_BINARY_DIR}/viz_state.png \
@@ -247,14 +256,15 @@ if(TARGET tabletsim)
 endif()
 
 # A breaking test's still (viz/stills.py at the first test's end, as viz/render_all draws it): the
-# tablet coloured by fragment (viridis' low end: one piece) between the two platens (grey discs).
+# tablet coloured by fragment (viridis' low end: one piece) between the two platens (solid grey
+# discs).
 if(TARGET tabletsim AND PVBATCH AND PVPYTHON AND XVFB_RUN AND FFPROBE)
   set_tests_properties(cli.breaking_test PROPERTIES FIXTURES_SETUP breaking_run)
   set(BREAK_FIGS ${CMAKE_CURRENT_BINARY_DIR}/breaking_figures)
   add_test(NAME viz.breaking_still COMMAND bash -c
     "rm -rf ${BREAK_FIGS} && ${PROJECT_SOURCE_DIR}/viz/pvbatch ${PROJECT_SOURCE_DIR}/viz/stills.py ${CLI_OUT}/breaking_test/one ${BREAK_FIGS} --event test_end \
      && ${CHECK_PNG} ${BREAK_FIGS}/tablet_test_end.png --colormap viridis --colormap-range 0,0.15 --min-colormap-fraction 0.05 \
-     && ${CHECK_PNG} ${BREAK_FIGS}/tablet_test_end.png --rgb 217,219,220 --min-rgb-fraction 0.05")
+     && ${CHECK_PNG} ${BREAK_FIGS}/tablet_test_end.png --rgb 117,118,117 --min-rgb-fraction 0.05")
   set_tests_properties(viz.breaking_still PROPERTIES FIXTURES_REQUIRED breaking_run LABELS viz)
 endif()
 

@@ -1,11 +1,13 @@
 """stills.py — still images of a run at max compression (or another event), offscreen.
 
     xvfb-run -a -s "-screen 0 1920x1080x24 -noreset" pvbatch --force-offscreen-rendering \
-        viz/stills.py RUN_DIR OUT_DIR [--event max_compression] [--width 1600 --height 1200]
+        viz/stills.py RUN_DIR OUT_DIR [--event max_compression] [--width 1600 --height 1000]
 
-Writes OUT_DIR/tablet_<event>.png (cut-away die, spheres coloured by bonds per particle, bonds
-as tubes coloured by F_BMax), bonds_<event>.png (the bond network alone) and, when the run has
-fields, field_<event>.png (a slice of the bond-strength density through the axis). At an event of
+Writes OUT_DIR/tablet_<event>.png (the die cut away along its axis and seen from above the cut,
+the near half removed: spheres coloured by bonds per particle, and in front of them the bonds,
+tubes coloured by F_BMax, of a slab one diameter deep whose spheres are left out; the punches
+solid half discs), bonds_<event>.png (the bond network alone) and, when the run has fields, field_<event>.png (a slice of the bond-strength
+density through the axis). At an event of
 a breaking test (test_start, peak_force, broken, test_end: the first test's) the spheres are
 coloured by fragment, the bonds broken since the frame before drawn red, and the view frames the
 tablet between its platens.
@@ -25,7 +27,7 @@ def main():
     p.add_argument("out_dir")
     p.add_argument("--event", default="max_compression")
     p.add_argument("--width", type=int, default=1600)
-    p.add_argument("--height", type=int, default=1200)
+    p.add_argument("--height", type=int, default=1000)
     p.add_argument("--color", help="particle array to colour by (default: bonds; fragment at a "
                    "breaking test's events)")
     a = p.parse_args()
@@ -40,7 +42,7 @@ def main():
     view = ts.setup_view(a.width, a.height)
     color = a.color or ("fragment" if testing else "bonds")
     scene = ts.build_scene(a.run_dir, view, color_particles_by=color, show_field=not testing,
-                           show_broken=testing)
+                           show_broken=testing, slab=not testing)
     view.ViewTime = t
     if testing:
         ts.frame_particles(view, scene, t)
@@ -48,8 +50,10 @@ def main():
         scene["label"].Text = "%s: %s" % (a.event.replace("_", " "), ts.breaking_label(a.run_dir))
     else:
         ts.frame_bed(view, a.run_dir, t, scene)
-        scene["label"].Text = "%s: %s" % (a.event.replace("_", " "),
-                                          ts.PressCurve(a.run_dir).label(t))
+        if color in ts.INTEGER_ARRAYS:
+            ts.rescale_counts_to_data(scene, color, t)
+        scene["label"].Text = "%s — %s: %s" % (ts.run_name(a.run_dir), a.event.replace("_", " "),
+                                               ts.PressCurve(a.run_dir).label(t))
     ts.rescale_to_data(scene, t)
     written = []
 
@@ -63,7 +67,7 @@ def main():
     if field:
         Hide(field, view)
     shot("tablet")
-    Hide(scene["glyphs"], view)
+    Hide(scene["punch_cut"], view)
     scene["particles_display"].SetScalarBarVisibility(view, False)
     if "tubes" in scene:
         shot("bonds")

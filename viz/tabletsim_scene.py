@@ -2,7 +2,9 @@
 
 Run under pvbatch (offscreen, Xvfb). Builds: particles as sphere glyphs sized by radius in a
 cut-away die (the half nearer the camera removed), bonds as tubes coloured by F_BMax, the die
-surface and punches, and optionally a slice of the OpenVDB bond-strength field through the axis.
+surface (translucent) and the punches (solid discs), and optionally a slice of the OpenVDB
+bond-strength field through the axis. The stills and the movie look at the cut from slightly
+above and to the side (oblique_camera), so the cut face and the punch faces read as surfaces.
 """
 import json
 import os
@@ -32,6 +34,12 @@ def event_time(run_dir, name, default=None):
 
 
 INTEGER_ARRAYS = ("bonds", "coordination", "id", "phase", "fragment")  # counts and labels
+# Colour-bar titles with units; forces and stresses in the frames are simulated (×1/ForceScale at
+# the press).
+PARTICLE_TITLES = {"bonds": "bonds per particle", "coordination": "contacts per particle",
+                   "fragment": "fragment", "contact_force_sum": "contact force sum [N, simulated]",
+                   "pressure": "pressure [Pa, simulated]", "von_mises": "von Mises stress [Pa, "
+                   "simulated]", "speed": "speed [m/s]", "height": "height [mm]"}
 TEST_EVENTS = ("test_start", "peak_force", "broken", "test_end")  # a breaking test's events
 
 
@@ -40,6 +48,16 @@ def integer_labels(bar):
     bar.AutomaticLabelFormat = 0
     bar.LabelFormat = "%.0f"
     bar.RangeLabelFormat = "%.0f"
+
+
+def run_name(run_dir):
+    """The run's name (summary.json, else config.resolved.toml, else the directory's)."""
+    path = os.path.join(run_dir, "summary.json")
+    if os.path.exists(path):
+        name = read_json(path).get("name")
+        if name:
+            return name
+    return os.path.basename(os.path.abspath(run_dir))
 
 
 def event_names(run_dir):
@@ -88,14 +106,15 @@ def setup_view(width, height):
     return view
 
 
-def cut_away(source):
-    """Keeps the half y ≥ 0 (the far half for a camera on −y), whole cells only."""
+def cut_away(source, whole_cells=True, depth=0.0):
+    """Keeps the half y ≥ depth (the far half for a camera on −y): whole cells (particles, bonds),
+    or cut along the plane (the walls' surfaces, so a punch is a half disc)."""
     clip = Clip(Input=source)
     clip.ClipType = "Plane"
-    clip.ClipType.Origin = [0.0, 0.0, 0.0]
+    clip.ClipType.Origin = [0.0, depth, 0.0]
     clip.ClipType.Normal = [0.0, 1.0, 0.0]
     clip.Invert = 0
-    clip.Crinkleclip = 1
+    clip.Crinkleclip = 1 if whole_cells else 0
     return clip
 
 
@@ -111,13 +130,17 @@ def bond_tubes(bonds, broken, radius):
 
 
 def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, show_field=False,
-                field_view=None, show_broken=False):
+                field_view=None, show_broken=False, slab=True):
     """Sets up every source and representation; returns a dict of the pipeline objects. The field
     slice goes into field_view when given (with the die walls), else into view."""
     scene = {}
     particles = PVDReader(FileName=os.path.join(run_dir, "particles.pvd"))
     scene["particles"] = particles
-    clipped = cut_away(particles)
+    # With `slab`, the spheres of a slab one diameter deep behind the cut are left out too, so
+    # the bonds of that slab lie in front of the far spheres instead of inside them.
+    particles.UpdatePipeline()
+    r0, r1 = particles.GetPointDataInformation().GetArray("radius").GetRange()
+    clipped = cut_away(particles, depth=r0 + r1 if slab else 0.0)
     glyphs = Glyph(Input=clipped, GlyphType="Sphere")
     glyphs.ScaleArray = ["POINTS", "radius"]
     glyphs.ScaleFactor = 2.0
@@ -126,7 +149,16 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
     glyphs.GlyphType.ThetaResolution = 16
     glyphs.GlyphType.PhiResolution = 12
     scene["glyphs"] = glyphs
-    gd = Show(glyphs, view)
+    # The spheres cut at the upper punch's face (set_punch_cut): a pellet overlapping the punch
+    # is drawn flattened against it, as the overlap model has it, not poking through.
+    below = Clip(Input=glyphs)
+    below.ClipType = "Plane"
+    below.ClipType.Origin = [0.0, 0.0, 1.0]
+    below.ClipType.Normal = [0.0, 0.0, 1.0]
+    below.Invert = 1
+    below.Crinkleclip = 0
+    scene["punch_cut"] = below
+    gd = Show(below, view)
     ColorBy(gd, ("POINTS", color_particles_by))
     lut = GetColorTransferFunction(color_particles_by)
     lut.ApplyPreset("Viridis (matplotlib)", True)
@@ -135,7 +167,7 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
     lut.AutomaticRescaleRangeMode = "Never"
     gd.SetScalarBarVisibility(view, True)
     bar = GetScalarBar(lut, view)
-    bar.Title = {"bonds": "bonds per particle"}.get(color_particles_by, color_particles_by)
+    bar.Title = PARTICLE_TITLES.get(color_particles_by, color_particles_by)
     bar.ComponentTitle = ""
     if color_particles_by in INTEGER_ARRAYS:
         integer_labels(bar)
@@ -153,7 +185,7 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
             blut.RescaleTransferFunction(*bonds_range)
         blut.AutomaticRescaleRangeMode = "Never" if bonds_range else "Grow and update on 'Apply'"
         td.SetScalarBarVisibility(view, True)
-        GetScalarBar(blut, view).Title = "bond strength F_BMax [N]"
+        GetScalarBar(blut, view).Title = "bond strength F_BMax [N, simulated]"
         GetScalarBar(blut, view).ComponentTitle = ""
         GetScalarBar(blut, view).RangeLabelFormat = "%-#6.2g"
         scene["tubes_display"] = td
@@ -169,10 +201,22 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
             scene["cracks"] = cracks
 
     walls = PVDReader(FileName=os.path.join(run_dir, "walls.pvd"))
-    wd = Show(cut_away(walls), view)
-    wd.ColorArrayName = [None, ""]
-    wd.DiffuseColor = [0.55, 0.6, 0.68]
-    wd.Opacity = 0.25
+    # The die's bore translucent, the punches and platens (planes) solid; runs written before the
+    # walls carried `plane` have the die as wall 0 and planes after it.
+    walls.UpdatePipeline()
+    kind = "plane" if walls.GetCellDataInformation().GetArray("plane") else "wall"
+    planes = (0.5, 1.5) if kind == "plane" else (0.5, 1e9)
+    for name, (lo, hi), opacity, colour in (("die", (-0.5, 0.5), 0.18, [0.55, 0.6, 0.68]),
+                                            ("punches", planes, 1.0, [0.62, 0.64, 0.68])):
+        part = Threshold(Input=walls)
+        part.Scalars = ["CELLS", kind]
+        part.LowerThreshold, part.UpperThreshold = lo, hi
+        wd = Show(cut_away(part, whole_cells=False), view)
+        wd.ColorArrayName = [None, ""]
+        wd.DiffuseColor = colour
+        wd.AmbientColor = colour
+        wd.Opacity = opacity
+        scene[name + "_display"] = wd
     scene["walls"] = walls
 
     series = os.path.join(run_dir, "fields.vdbseries")
@@ -197,7 +241,8 @@ def build_scene(run_dir, view, color_particles_by="bonds", bonds_range=None, sho
         flut = GetColorTransferFunction("bond_strength_density")
         flut.ApplyPreset("Inferno (matplotlib)", True)
         fd.SetScalarBarVisibility(fview, True)
-        GetScalarBar(flut, fview).Title = "bond strength density [N/m³]"
+        GetScalarBar(flut, fview).Title = "bond strength density [N/m³, simulated]"
+        GetScalarBar(flut, fview).WindowLocation = "Upper Right Corner"  # clear of the caption
         GetScalarBar(flut, fview).ComponentTitle = ""
         GetScalarBar(flut, fview).RangeLabelFormat = "%-#6.2g"
         scene["field_display"] = fd
@@ -274,16 +319,66 @@ def breaking_label(run_dir):
 
 
 def frame_bed(view, run_dir, time, scene):
-    """Frames the bed at `time`: the die's width and the height up to the upper punch."""
-    radius, _ = place_camera(view, run_dir)
+    """Frames the bed at `time` from the oblique camera: the die's width and the height up to the
+    upper punch."""
+    radius, height = die_size(run_dir)
     curve = PressCurve(run_dir)
-    if curve.ok and time >= curve.t[0]:
-        top = float(np.interp(time, curve.t, curve.z))
-        view.CameraFocalPoint = [0.0, 0.0, 0.5 * top]
-        aspect = view.ViewSize[0] / float(view.ViewSize[1])
-        view.CameraParallelScale = 0.5 * max(2.0 * radius * 1.25 / aspect, 1.3 * top)
-        if "field_clip" in scene:  # the field inside the tablet only
-            scene["field_clip"].ClipType.Length = [2 * radius, 2 * radius, top]
+    top = float(np.interp(time, curve.t, curve.z)) if curve.ok and time >= curve.t[0] else height
+    oblique_camera(view, radius, 0.0, top)
+    set_punch_cut(scene, run_dir, time)
+    if "field_clip" in scene:  # the field inside the tablet only
+        scene["field_clip"].ClipType.Length = [2 * radius, 2 * radius, top]
+
+
+# The cut-away seen from the −y side, turned 30° about the axis and 22° above the punch faces.
+OBLIQUE_AZIMUTH_DEG, OBLIQUE_ELEVATION_DEG = 30.0, 22.0
+
+
+def oblique_camera(view, radius, z0, z1, margin=1.08):
+    """Parallel projection from the oblique direction, framing the far half of the cylinder of the
+    die's radius between heights z0 and z1 (the half the cut-away keeps), with a margin and room
+    at the right for the colour bars."""
+    az, el = np.radians(OBLIQUE_AZIMUTH_DEG), np.radians(OBLIQUE_ELEVATION_DEG)
+    direction = np.array([-np.sin(az) * np.cos(el), -np.cos(az) * np.cos(el), np.sin(el)])
+    # On screen the kept half spans from its bottom rim's nearest point, R·sin(az)·sin(el) below
+    # the cut's lower edge, to the far rim of the top, R·sin(el) above the cut's upper edge: the
+    # focal point is raised (along z, which projects straight up) to the middle of that span.
+    centre = np.array([0.0, 0.0, 0.5 * (z0 + z1) +
+                       0.5 * radius * np.tan(el) * (1.0 - np.sin(az))])
+    view.CameraFocalPoint = list(centre)
+    view.CameraPosition = list(centre + 10.0 * max(radius, z1 - z0) * direction)
+    view.CameraViewUp = [0.0, 0.0, 1.0]
+    view.CameraParallelProjection = 1
+    h = (z1 - z0) * np.cos(el) + radius * np.sin(el) * (1.0 + np.sin(az))
+    aspect = view.ViewSize[0] / float(view.ViewSize[1])
+    view.CameraParallelScale = 0.5 * margin * max(1.25 * 2.0 * radius / aspect, h)
+
+
+def set_punch_cut(scene, run_dir, time):
+    """Moves the spheres' cut to the upper punch's face at `time` (above everything before the
+    punch comes down)."""
+    curve = PressCurve(run_dir)
+    top = float(np.interp(time, curve.t, curve.z)) if curve.ok and time >= curve.t[0] else 1.0
+    scene["punch_cut"].ClipType.Origin = [0.0, 0.0, top]
+
+
+def rescale_counts_to_data(scene, array, time):
+    """A count's colour range from 0 to its largest value at `time`, one label per value (up to
+    16 of them), so nothing saturates."""
+    from paraview.simple import UpdatePipeline
+    UpdatePipeline(time=time, proxy=scene["particles"])
+    a = scene["particles"].GetPointDataInformation().GetArray(array)
+    if a is None:
+        return
+    hi = max(1.0, a.GetRange()[1])
+    lut = GetColorTransferFunction(array)
+    lut.RescaleTransferFunction(0.0, hi)
+    bar = GetScalarBar(lut, GetActiveViewOrCreate("RenderView"))
+    step = 1 if hi <= 16 else int(np.ceil(hi / 8.0))
+    bar.UseCustomLabels = 1
+    bar.CustomLabels = [float(v) for v in range(0, int(hi) + 1, step)]
+    bar.AddRangeLabels = 1
+    integer_labels(bar)
 
 
 def die_size(run_dir):

@@ -207,6 +207,8 @@ void writeWallsVtp(const std::string& path, const Frame& frame, const FrameFileI
     wallIndex->SetName("wall");
     vtkNew<vtkStringArray> wallName;
     wallName->SetName("wall_name");
+    vtkNew<vtkIntArray> isPlane;
+    isPlane->SetName("plane");
     vtkNew<vtkDoubleArray> normalForce;
     normalForce->SetName("normal_force");
     constexpr int kSegments = 64;
@@ -244,6 +246,7 @@ void writeWallsVtp(const std::string& path, const Frame& frame, const FrameFileI
                 polys->InsertNextCell(4, quad);
                 wallIndex->InsertNextValue(static_cast<int>(wi));
                 wallName->InsertNextValue(w.name);
+                isPlane->InsertNextValue(0);
                 normalForce->InsertNextValue(w.normalForce);
             }
         } else {
@@ -262,6 +265,7 @@ void writeWallsVtp(const std::string& path, const Frame& frame, const FrameFileI
             polys->InsertNextCell(static_cast<vtkIdType>(ring.size()), ring.data());
             wallIndex->InsertNextValue(static_cast<int>(wi));
             wallName->InsertNextValue(w.name);
+            isPlane->InsertNextValue(1);
             normalForce->InsertNextValue(w.normalForce);
         }
     }
@@ -270,6 +274,7 @@ void writeWallsVtp(const std::string& path, const Frame& frame, const FrameFileI
     pd->SetPolys(polys);
     pd->GetCellData()->AddArray(wallIndex);
     pd->GetCellData()->AddArray(wallName);
+    pd->GetCellData()->AddArray(isPlane);
     pd->GetCellData()->AddArray(normalForce);
     // Every wall's name by index (a disabled wall draws no cell but keeps its index).
     vtkNew<vtkStringArray> names;
@@ -279,6 +284,7 @@ void writeWallsVtp(const std::string& path, const Frame& frame, const FrameFileI
     addFieldData(pd, frame, info,
                  {{"wall", "- (index into WallNames)"},
                   {"wall_name", "-"},
+                  {"plane", "- (1 a plane: punch or platen; 0 the die's bore)"},
                   {"normal_force", kSimulatedNewton}});
     writePolyData(pd, path);
 }
