@@ -195,7 +195,12 @@ if(TARGET tabletsim AND PVBATCH AND PVPYTHON AND XVFB_RUN AND FFPROBE)
   # coordination and the walls' forces, bond overlap and load ratio, units in every file.
   add_test(NAME viz.analysis_arrays COMMAND /usr/bin/python3
     ${CMAKE_CURRENT_SOURCE_DIR}/viz/check_analysis_arrays.py ${VIZ_FULL})
-  set_tests_properties(viz.state_full_cycle viz.state_gui_script viz.analysis_arrays PROPERTIES
+  # The fields of the whole cycle through the plugin: nothing outside the tablet, the solid
+  # fraction against the relative density, each time step's image its own tablet's.
+  add_test(NAME viz.plugin_reads_fields_full_cycle COMMAND env PYTHONPATH=${PROJECT_SOURCE_DIR}/viz/python
+    ${PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/viz/test_plugin.py ${VIZ_FULL})
+  set_tests_properties(viz.state_full_cycle viz.state_gui_script viz.analysis_arrays
+    viz.plugin_reads_fields_full_cycle PROPERTIES
     FIXTURES_REQUIRED viz_full LABELS viz TIMEOUT 300)
   set_tests_properties(viz.render_all PROPERTIES PROCESSORS 2)
 else()
