@@ -37,8 +37,10 @@ Constant constantNamed(const std::string& name) {
         if (constantName(static_cast<Constant>(i)) == name) return static_cast<Constant>(i);
     if (name == "K_b")
         throw ConfigError(
-            "calibrate --fit K_b: the bond coefficient is fixed by breaking forces, and this "
-            "version has no simulated breaking test to compare them with; leave K_b out of --fit");
+            "calibrate --fit K_b: the bond coefficient is fixed by breaking forces, which "
+            "calibrate "
+            "does not fit (it fits press curves); leave K_b out of --fit and compare the breaking "
+            "tests of [breaking_test] at a few K_b with the measured forces (docs/model.md §13)");
     throw ConfigError("calibrate --fit " + name +
                       ": not a constant calibration fits; expected a comma-separated list of k, "
                       "a, A, B, wall_friction, e.g. --fit k,a,A,B");

@@ -25,6 +25,16 @@ double eq1(double overlap) {
     return kEq1.k * overlap + kEq1.A * (std::exp(kEq1.a * overlap) - 1.0);
 }
 
+/// The contact network of a hand-built state under Eq. 1 with plastic unloading and friction 0.3,
+/// after initialize() (forces at the state, histories untouched).
+ContactNetwork networkOf(State& s) {
+    const Model model =
+        resolveModel(modelWith(kEq1, Unloading::kPlastic, 0.3), s.particles, s.walls);
+    Workspace ws;
+    initialize(model, s, ws);
+    return contactNetwork(model, s);
+}
+
 }  // namespace
 
 TEST(ContactStress, SphereBetweenTwoPlatesCarriesTheAnalyticAxialStress) {
@@ -36,11 +46,7 @@ TEST(ContactStress, SphereBetweenTwoPlatesCarriesTheAnalyticAxialStress) {
     s.particles.add(0, Vec3(0, 0, r - delta), r, kPelletDensity, 0);
     s.walls.push_back(plane(Vec3::Zero(), Vec3::UnitZ()));
     s.walls.push_back(plane(Vec3(0, 0, 2 * (r - delta)), -Vec3::UnitZ()));
-    const Model model =
-        resolveModel(modelWith(kEq1, Unloading::kPlastic, 0.3), s.particles, s.walls);
-    Workspace ws;
-    initialize(model, s, ws);
-    const ContactNetwork net = contactNetwork(model, s);
+    const ContactNetwork net = networkOf(s);
     ASSERT_EQ(net.contacts.size(), 2u);
     for (const ContactForce& c : net.contacts) {
         EXPECT_EQ(c.idB, -1);
@@ -67,11 +73,7 @@ TEST(ContactStress, PressedPairSharesOneContactPointAndEqualStresses) {
     State s;
     s.particles.add(7, Vec3(-(r - delta / 2), 0, 0), r, kPelletDensity, 0);
     s.particles.add(3, Vec3(r - delta / 2, 0, 0), r, kPelletDensity, 0);
-    const Model model =
-        resolveModel(modelWith(kEq1, Unloading::kPlastic, 0.3), s.particles, s.walls);
-    Workspace ws;
-    initialize(model, s, ws);
-    const ContactNetwork net = contactNetwork(model, s);
+    const ContactNetwork net = networkOf(s);
     ASSERT_EQ(net.contacts.size(), 1u);
     const ContactForce& c = net.contacts[0];
     EXPECT_EQ(c.idA, 3);  // the lower id, whatever the storage order
