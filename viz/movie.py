@@ -58,7 +58,7 @@ def colour_particles(scene, view, what, speed_range, peak):
         bar.WindowLocation = "Lower Left Corner"  # clear of the caption
     else:
         ColorBy(gd, ("POINTS", "bonds"))
-        ts.rescale_counts_to_data(scene, "bonds", peak)
+        ts.rescale_particles_to_data(scene, "bonds", peak, from_zero=True)
     gd.SetScalarBarVisibility(view, True)
     GetScalarBar(speed_lut, view).Visibility = 1 if what == "speed" else 0
     GetScalarBar(GetColorTransferFunction("bonds"), view).Visibility = 0 if what == "speed" else 1

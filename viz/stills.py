@@ -51,7 +51,7 @@ def main():
     else:
         ts.frame_bed(view, a.run_dir, t, scene)
         if color in ts.INTEGER_ARRAYS:
-            ts.rescale_counts_to_data(scene, color, t)
+            ts.rescale_particles_to_data(scene, color, t, from_zero=True)
         scene["label"].Text = "%s — %s: %s" % (ts.run_name(a.run_dir), a.event.replace("_", " "),
                                                ts.PressCurve(a.run_dir).label(t))
     ts.rescale_to_data(scene, t)

@@ -289,21 +289,27 @@ def frame_particles(view, scene, time):
     view.CameraParallelScale = 0.75 * max(size / aspect, z1 - z0)  # room for the platens
 
 
-def rescale_particles_to_data(scene, array, time):
-    """The particles' colour range from their data at `time`."""
+def rescale_particles_to_data(scene, array, time, from_zero=False):
+    """The particles' colour range from their data at `time` (from 0 with from_zero, for counts
+    such as bonds per particle); a count or label gets whole-number labels, one per value up to
+    16 values, so nothing saturates."""
     from paraview.simple import UpdatePipeline
     UpdatePipeline(time=time, proxy=scene["particles"])
     a = scene["particles"].GetPointDataInformation().GetArray(array)
-    if a is not None:
-        lo, hi = a.GetRange()
-        hi = max(hi, lo + 1.0)
-        lut = GetColorTransferFunction(array)
-        lut.RescaleTransferFunction(lo, hi)
-        if array in INTEGER_ARRAYS and hi - lo <= 12:  # one label per value
-            bar = GetScalarBar(lut, GetActiveViewOrCreate("RenderView"))
-            bar.UseCustomLabels = 1
-            bar.CustomLabels = [float(v) for v in range(int(lo), int(hi) + 1)]
-            bar.AddRangeLabels = 0
+    if a is None:
+        return
+    lo, hi = a.GetRange()
+    lo = 0.0 if from_zero else lo
+    hi = max(hi, lo + 1.0)
+    lut = GetColorTransferFunction(array)
+    lut.RescaleTransferFunction(lo, hi)
+    if array in INTEGER_ARRAYS:
+        bar = GetScalarBar(lut, GetActiveViewOrCreate("RenderView"))
+        step = 1 if hi - lo <= 16 else int(np.ceil((hi - lo) / 8.0))
+        bar.UseCustomLabels = 1
+        bar.CustomLabels = [float(v) for v in range(int(lo), int(hi) + 1, step)]
+        bar.AddRangeLabels = 1
+        integer_labels(bar)
 
 
 def breaking_label(run_dir):
@@ -360,25 +366,6 @@ def set_punch_cut(scene, run_dir, time):
     curve = PressCurve(run_dir)
     top = float(np.interp(time, curve.t, curve.z)) if curve.ok and time >= curve.t[0] else 1.0
     scene["punch_cut"].ClipType.Origin = [0.0, 0.0, top]
-
-
-def rescale_counts_to_data(scene, array, time):
-    """A count's colour range from 0 to its largest value at `time`, one label per value (up to
-    16 of them), so nothing saturates."""
-    from paraview.simple import UpdatePipeline
-    UpdatePipeline(time=time, proxy=scene["particles"])
-    a = scene["particles"].GetPointDataInformation().GetArray(array)
-    if a is None:
-        return
-    hi = max(1.0, a.GetRange()[1])
-    lut = GetColorTransferFunction(array)
-    lut.RescaleTransferFunction(0.0, hi)
-    bar = GetScalarBar(lut, GetActiveViewOrCreate("RenderView"))
-    step = 1 if hi <= 16 else int(np.ceil(hi / 8.0))
-    bar.UseCustomLabels = 1
-    bar.CustomLabels = [float(v) for v in range(0, int(hi) + 1, step)]
-    bar.AddRangeLabels = 1
-    integer_labels(bar)
 
 
 def die_size(run_dir):

@@ -6,6 +6,7 @@
 #include <bitset>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 
 namespace tabletsim {
 
@@ -13,23 +14,26 @@ namespace {
 
 constexpr double kTruncation = 4.0;  ///< kernel support: ±4σ along each axis
 
-/// Adds weight·W(x − centre) to every voxel within ±4σ of centre (separable Gaussian).
+/// Adds weight·W(x − centre) to every voxel within ±4σ of centre (separable Gaussian). With a
+/// mask (each voxel's share of the region), the kernel is weighted by it and renormalized over
+/// it, so the deposit integrates to weight; a centre whose kernel reaches no voxel inside
+/// deposits nothing.
 class KernelSplatter {
   public:
-    KernelSplatter(const VoxelGrid& grid, double sigma)
+    KernelSplatter(const VoxelGrid& grid, double sigma, const std::vector<double>* mask = nullptr)
         : mGrid(grid),
           mSigma(sigma),
-          mNorm(1.0 / (std::pow(2.0 * kPi, 1.5) * sigma * sigma * sigma)) {}
+          mNorm(1.0 / (std::pow(2.0 * kPi, 1.5) * sigma * sigma * sigma)),
+          mMask(mask) {}
 
-    /// With a mask (1 inside the region, 0 outside), the kernel is cut to the voxels inside and
-    /// renormalized over them, so the deposit integrates to weight; a centre whose kernel reaches
-    /// no voxel inside deposits nothing.
-    KernelSplatter(const VoxelGrid& grid, double sigma, const std::vector<double>* mask)
-        : KernelSplatter(grid, sigma) {
-        mMask = mask;
-    }
+    /// One quantity deposited at a centre: its weight and the field it goes into.
+    struct Deposit {
+        double weight;
+        std::vector<double>* values;
+    };
 
-    void add(const Vec3& centre, double weight, std::vector<double>& values) {
+    /// Every deposit at one centre, the kernel's footprint and normalization found once.
+    void add(const Vec3& centre, std::initializer_list<Deposit> deposits) {
         int lo[3], hi[3];
         const int n[3] = {mGrid.nx, mGrid.ny, mGrid.nz};
         for (int d = 0; d < 3; ++d) {
@@ -43,16 +47,20 @@ class KernelSplatter {
                 mW[d].push_back(std::exp(-x * x / (2.0 * mSigma * mSigma)));
             }
         }
-        double scale = weight * mNorm;
+        double perWeight = mNorm;
         if (mMask) {
             double inside = 0.0;  // Σ W over the voxels inside, as a share of the whole kernel
             forEachVoxel(lo, hi, [&](std::size_t v, double w) { inside += (*mMask)[v] * w; });
             if (inside <= 0.0) return;
-            scale = weight / (inside * mGrid.voxelVolume());
+            perWeight = 1.0 / (inside * mGrid.voxelVolume());
         }
-        forEachVoxel(lo, hi, [&](std::size_t v, double w) {
-            values[v] += mMask ? (*mMask)[v] * scale * w : scale * w;
-        });
+        for (const Deposit& d : deposits) {
+            const double scale = d.weight * perWeight;
+            std::vector<double>& values = *d.values;
+            forEachVoxel(lo, hi, [&](std::size_t v, double w) {
+                values[v] += mMask ? (*mMask)[v] * scale * w : scale * w;
+            });
+        }
     }
 
   private:
@@ -69,10 +77,9 @@ class KernelSplatter {
         }
     }
 
-  private:
     const VoxelGrid& mGrid;
     double mSigma, mNorm;
-    const std::vector<double>* mMask = nullptr;
+    const std::vector<double>* mMask;
     std::vector<double> mW[3];
 };
 
@@ -260,8 +267,7 @@ BondFields coarseGrain(const State& state, const FieldSettings& settings,
     for (int b : bonds.byKey()) {
         const int ia = indexOfId[bonds.idA[b]], ib = indexOfId[bonds.idB[b]];
         const Vec3 mid = 0.5 * (p.position.col(ia) + p.position.col(ib));
-        splat.add(mid, bonds.breakForce[b], f.bondStrengthDensity);
-        splat.add(mid, 1.0, f.bondDensity);
+        splat.add(mid, {{bonds.breakForce[b], &f.bondStrengthDensity}, {1.0, &f.bondDensity}});
     }
     if (region) {
         f.solidFraction =
@@ -269,7 +275,7 @@ BondFields coarseGrain(const State& state, const FieldSettings& settings,
     } else {
         for (int i : indexOfId) {
             if (i < 0) continue;
-            splat.add(p.position.col(i), sphereVolume(p.radius[i]), f.solidFraction);
+            splat.add(p.position.col(i), {{sphereVolume(p.radius[i]), &f.solidFraction}});
         }
     }
     const double significant = kSignificantBondsPerSigma3 / (sigma * sigma * sigma);

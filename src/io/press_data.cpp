@@ -8,16 +8,11 @@
 
 #include "core/errors.h"
 #include "io/tables.h"
+#include "scenario/config_keys.h"
 
 namespace tabletsim {
 
 namespace {
-
-std::string number(double v) {
-    char text[64];
-    std::snprintf(text, sizeof text, "%.6g", v);
-    return text;
-}
 
 std::string joined(const std::vector<std::string>& names) {
     std::string s;
@@ -39,8 +34,8 @@ CalibrationData readMaxForceTable(const std::string& path) {
         const double h = row.at("thickness_mm"), f = row.at("max_force_kN");
         if (!(h > 0.0) || !std::isfinite(h) || !(f > 0.0) || !std::isfinite(f))
             throw ConfigError(path + ": line " + std::to_string(table.lines[i]) +
-                              ": thickness_mm = " + number(h) + ", max_force_kN = " + number(f) +
-                              ": expected positive numbers (mm, kN)");
+                              ": thickness_mm = " + messageNumber(h) + ", max_force_kN = " +
+                              messageNumber(f) + ": expected positive numbers (mm, kN)");
         data.maxForces.push_back({1e-3 * h, 1e3 * f});
     }
     if (data.maxForces.size() < 2)
@@ -74,7 +69,7 @@ CalibrationData readPressCurve(const std::string& path, double hMin) {
                                   "; every row needs one");
             const double v = row.at(column);
             if (!std::isfinite(v))
-                throw ConfigError(where(i) + ": " + column + " = " + number(v) +
+                throw ConfigError(where(i) + ": " + column + " = " + messageNumber(v) +
                                   ": expected a finite number; remove the row or fill it in");
             return v;
         };
@@ -86,12 +81,12 @@ CalibrationData readPressCurve(const std::string& path, double hMin) {
         if (tablets) {
             const double t = value("tablet");
             if (t != std::floor(t))
-                throw ConfigError(where(i) + ": tablet = " + number(t) +
+                throw ConfigError(where(i) + ": tablet = " + messageNumber(t) +
                                   ": expected a whole number naming the tablet");
             p.tablet = static_cast<int>(t);
         }
         if (p.position <= 0.0)
-            throw ConfigError(where(i) + ": punch_position_mm = " + number(p.position) +
+            throw ConfigError(where(i) + ": punch_position_mm = " + messageNumber(p.position) +
                               ": the punch separation is positive (mm)");
         if (seen.empty() || seen.back() != p.tablet) {
             if (std::find(seen.begin(), seen.end(), p.tablet) != seen.end())
@@ -114,8 +109,8 @@ CalibrationData readPressCurve(const std::string& path, double hMin) {
     for (const CurvePoint& p : data.curve) largest = std::max(largest, p.position);
     if (1e3 * largest < 0.05 * hMinMm)
         throw ConfigError(path + ": column punch_position_mm: the largest value is " +
-                          number(1e3 * largest) + ", far below the config's h_min of " +
-                          number(hMinMm) +
+                          messageNumber(1e3 * largest) + ", far below the config's h_min of " +
+                          messageNumber(hMinMm) +
                           " mm: metres given as millimetres? Multiply the column by 1000");
     for (const char* column : {"upper_force_kN", "lower_force_kN"}) {
         const bool upper = column[0] == 'u';
@@ -129,12 +124,12 @@ CalibrationData readPressCurve(const std::string& path, double hMin) {
         }
         if (most <= 0.0 && least < 0.0)
             throw ConfigError(path + ": column " + column + ": every force is ≤ 0 (" +
-                              number(1e-3 * least) + " at line " +
+                              messageNumber(1e-3 * least) + " at line " +
                               std::to_string(table.lines[leastAt]) +
                               "): compression is positive here; flip the column's sign");
         if (least < -0.02 * most)
-            throw ConfigError(where(leastAt) + ": " + column + " = " + number(1e-3 * least) +
-                              " against a maximum of " + number(1e-3 * most) +
+            throw ConfigError(where(leastAt) + ": " + column + " = " + messageNumber(1e-3 * least) +
+                              " against a maximum of " + messageNumber(1e-3 * most) +
                               " kN: compression is positive, so this is a sign error or a "
                               "tensile spike; fix its sign or remove the row");
         if (upper && most <= 0.0)
@@ -155,22 +150,23 @@ CalibrationData readPressCurve(const std::string& path, double hMin) {
         const double smallest = data.curve[turn].position;
         const std::string at = " (line " + std::to_string(data.curve[turn].row) + ")";
         if (smallest > hMin + reach)
-            throw ConfigError(
-                path + ": " + tablet +
-                " never reaches the config's h_min: its "
-                "smallest punch_position_mm is " +
-                number(1e3 * smallest) + at + ", compression.min_separation is " + number(hMinMm) +
-                " mm; set [compression] min_separation = " + number(smallest) +
-                " in the config, or give the curve down to " + number(hMinMm) + " mm");
+            throw ConfigError(path + ": " + tablet +
+                              " never reaches the config's h_min: its "
+                              "smallest punch_position_mm is " +
+                              messageNumber(1e3 * smallest) + at +
+                              ", compression.min_separation is " + messageNumber(hMinMm) +
+                              " mm; set [compression] min_separation = " + messageNumber(smallest) +
+                              " in the config, or give the curve down to " + messageNumber(hMinMm) +
+                              " mm");
         if (smallest < hMin - reach)
             throw ConfigError(path + ": " + tablet +
                               " goes below the config's h_min: its "
                               "smallest punch_position_mm is " +
-                              number(1e3 * smallest) + at + ", compression.min_separation is " +
-                              number(hMinMm) +
+                              messageNumber(1e3 * smallest) + at +
+                              ", compression.min_separation is " + messageNumber(hMinMm) +
                               " mm (the simulation stops there); set [compression] "
                               "min_separation = " +
-                              number(smallest) + " in the config");
+                              messageNumber(smallest) + " in the config");
         for (std::size_t i = begin + 1; i < end; ++i) {
             CurvePoint& p = data.curve[i];
             const double before = data.curve[i - 1].position;
@@ -181,7 +177,7 @@ CalibrationData readPressCurve(const std::string& path, double hMin) {
                 throw ConfigError(
                     path + ": line " + std::to_string(p.row) + ": punch_position_mm " +
                     (p.branch == Branch::kLoading ? "rises" : "falls") + " from " +
-                    number(1e3 * before) + " to " + number(1e3 * p.position) + " " +
+                    messageNumber(1e3 * before) + " to " + messageNumber(1e3 * p.position) + " " +
                     (p.branch == Branch::kLoading ? "before" : "after") + " " + tablet +
                     "'s smallest position" + at +
                     ": positions must fall while loading and rise while unloading; sort the "

@@ -103,16 +103,16 @@ Curve readCurve(const std::string& path, const CompareOptions& options) {
     for (const TableRow& r : table.rows)
         if (r.count(keyName)) rows.push_back(&r);
     if (options.align == CompareOptions::Align::kPosition) {
-        // The loading branch: rows up to the first smallest position, in descending position.
+        // The loading branch: rows up to the first smallest position, sorted by position.
         std::size_t last = 0;
         for (std::size_t k = 0; k < rows.size(); ++k)
             if (rows[k]->at(keyName) < rows[last]->at(keyName)) last = k;
         rows.resize(rows.empty() ? 0 : last + 1);
-        std::reverse(rows.begin(), rows.end());
         std::stable_sort(rows.begin(), rows.end(), [&](const TableRow* x, const TableRow* y) {
             return x->at(keyName) < y->at(keyName);
         });
-        // (equal positions while the punch rests: keep the first of each)
+        // (equal positions while the punch rests: the stable sort keeps them in time order, and
+        // the first of each stays)
         rows.erase(std::unique(rows.begin(), rows.end(),
                                [&](const TableRow* x, const TableRow* y) {
                                    return x->at(keyName) == y->at(keyName);

@@ -465,15 +465,9 @@ bool writePunchPressureVti(const std::string& path, const Frame& frame, const Fr
     units.push_back({"ring_outer_radius", "m"});
     for (const std::string punch : {"upper_punch", "lower_punch"}) {
         const int w = enabledWall(s, punch);
-        const PunchPressure pp =
-            w >= 0 ? punchPressure(frame.contacts, w, radius, radiusById, kRings, kPixels)
-                   : PunchPressure{radius,
-                                   0.0,
-                                   {},
-                                   std::vector<double>(kRings, 0.0),
-                                   kPixels,
-                                   h,
-                                   std::vector<double>(kPixels * kPixels, 0.0)};
+        // A withdrawn punch touches nothing: the map of no contacts is zero.
+        const PunchPressure pp = punchPressure(w >= 0 ? frame.contacts : ContactNetwork{}, w,
+                                               radius, radiusById, kRings, kPixels);
         vtkNew<vtkDoubleArray> map;
         map->SetName((punch + "_pressure").c_str());
         map->SetNumberOfTuples(kPixels * kPixels);

@@ -45,6 +45,7 @@ class VtkFrameWriter : public FrameSink {
   public:
     VtkFrameWriter(std::string runDirectory, FrameFileInfo info);
     void write(const Frame& frame) override;
+    bool wantsContacts() const override { return true; }
     int framesWritten() const { return mFrame; }
     /// Wall time spent writing frames so far [s].
     double seconds() const { return mSeconds; }

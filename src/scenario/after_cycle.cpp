@@ -11,6 +11,7 @@
 
 #include "core/errors.h"
 #include "engine/contact_network.h"
+#include "scenario/config_keys.h"
 #include "scenario/rest_clock.h"
 #include "scenario/run_guard.h"
 
@@ -18,11 +19,9 @@ namespace tabletsim {
 
 namespace {
 
-std::string fmt(double v, int precision = 4) {
-    std::ostringstream os;
-    os.precision(precision);
-    os << v;
-    return os.str();
+/// A number in this file's messages: 4 significant digits unless told.
+std::string fmt(double v, int significant = 4) {
+    return messageNumber(v, significant);
 }
 
 /// One phase's step loop: the stop request, the step and the divergence guard.
@@ -64,8 +63,10 @@ class PhaseStepper {
 void emit(const std::vector<FrameSink*>& sinks, const Model& model, const State& state,
           std::vector<int> coordination, const std::string& phase, const std::string& event,
           const std::vector<int>* fragment = nullptr) {
-    const Frame frame{state,    std::move(coordination),     phase, event,
-                      fragment, contactNetwork(model, state)};
+    const Frame frame{
+        state,    std::move(coordination),
+        phase,    event,
+        fragment, anyWantsContacts(sinks) ? contactNetwork(model, state) : ContactNetwork{}};
     for (FrameSink* s : sinks) s->write(frame);
 }
 

@@ -55,8 +55,9 @@ std::string fullKey(const std::string& prefix, const char* name) {
     return prefix.empty() ? std::string(name) : prefix + "." + name;
 }
 
-std::string messageNumber(double v) {
+std::string messageNumber(double v, int significant) {
     std::ostringstream os;
+    os.precision(significant);
     os << v;
     return os.str();
 }

@@ -149,8 +149,8 @@ std::string keyNames(const Section<S>& section) {
 /// The full name of a key: "particles.count", "free.particle[0].radius", "seed".
 std::string fullKey(const std::string& prefix, const char* name);
 
-/// A number as messages print it (six significant digits).
-std::string messageNumber(double v);
+/// A number as messages print it (six significant digits, or `significant`).
+std::string messageNumber(double v, int significant = 6);
 
 /// Range checks of every key of `section` in `target`, keys named after `prefix`: one problem per
 /// value out of its range ("key = value: expected …; fix; default …", the default read from

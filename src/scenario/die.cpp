@@ -10,6 +10,7 @@
 #include "core/errors.h"
 #include "engine/contact_network.h"
 #include "scenario/build.h"
+#include "scenario/config_keys.h"
 #include "scenario/rest_clock.h"
 #include "scenario/run_guard.h"
 
@@ -17,11 +18,9 @@ namespace tabletsim {
 
 namespace {
 
-std::string fmt(double v, int precision = 3) {
-    std::ostringstream os;
-    os.precision(precision);
-    os << v;
-    return os.str();
+/// A number in this file's messages: 3 significant digits.
+std::string fmt(double v) {
+    return messageNumber(v, 3);
 }
 
 }  // namespace
@@ -154,8 +153,10 @@ void DieSimulation::generate(int count, double regionHeight) {
 void DieSimulation::emit(const std::vector<FrameSink*>& sinks, const std::string& phase,
                          const std::string& event) {
     const Model& model = phase == "fill" ? fillModel() : compactionModel();
-    const Frame frame{mState,  mWs.forces.coordination,      phase, event,
-                      nullptr, contactNetwork(model, mState)};
+    const Frame frame{
+        mState,  mWs.forces.coordination,
+        phase,   event,
+        nullptr, anyWantsContacts(sinks) ? contactNetwork(model, mState) : ContactNetwork{}};
     for (FrameSink* s : sinks) s->write(frame);
 }
 

@@ -16,7 +16,7 @@ struct Frame {
     const std::string& phase;       ///< "fill", "compress", "eject", "relax", "test", "free"
     const std::string& event;       ///< "" for periodic frames, else e.g. "end_of_fill"
     const std::vector<int>* fragment = nullptr;  ///< breaking tests: piece of each particle
-    ContactNetwork contacts;  ///< every contact's force at this instant (engine/contact_network)
+    ContactNetwork contacts;  ///< every contact's force at this instant, for sinks that draw it
 };
 
 /// Receives frames (VTK writers, trajectory CSV, progress line). Called per frame, never per step.
@@ -25,7 +25,16 @@ class FrameSink {
     virtual ~FrameSink() = default;
     virtual void write(const Frame& frame) = 0;
     virtual void finish() {}
+    /// Whether it reads Frame::contacts (the scenario evaluates the network only then).
+    virtual bool wantsContacts() const { return false; }
 };
+
+/// Whether any of the sinks reads the contact network.
+inline bool anyWantsContacts(const std::vector<FrameSink*>& sinks) {
+    for (const FrameSink* s : sinks)
+        if (s->wantsContacts()) return true;
+    return false;
+}
 
 }  // namespace tabletsim
 
@@ -46,6 +55,7 @@ class IntervalSink : public FrameSink {
         while (mNext <= t) mNext += mInterval;
     }
     void finish() override { mTarget.finish(); }
+    bool wantsContacts() const override { return mTarget.wantsContacts(); }
     /// The next periodic frame's time [s] (a checkpoint keeps it).
     double next() const { return mNext; }
     void setNext(double next) { mNext = next; }

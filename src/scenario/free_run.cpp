@@ -41,8 +41,10 @@ FreeRunResult runFree(const Model& model, const RunConfig& c, State& s, Workspac
     if (g.started) s.neighborBuilds = builds;
     const std::string phase = "free";
     auto emit = [&](const std::string& event) {
-        const Frame frame{s,       ws.forces.coordination,  phase, event,
-                          nullptr, contactNetwork(model, s)};
+        const Frame frame{
+            s,       ws.forces.coordination,
+            phase,   event,
+            nullptr, anyWantsContacts(sinks) ? contactNetwork(model, s) : ContactNetwork{}};
         for (FrameSink* sink : sinks) sink->write(frame);
     };
     const double interval = c.free.trajectoryInterval;
