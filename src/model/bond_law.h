@@ -13,6 +13,12 @@
 
 namespace tabletsim {
 
+/// How a pressed bond pushes back on its way from R_f to R_r (docs/model.md §4).
+enum class BondRepulsion {
+    kElastic,  ///< along Eq. 1's loading curve f, smoothed by L: the work of pressing returns
+    kPlastic,  ///< [choice] along the plastic variant's unloading line from the forming overlap
+};
+
 /// Bond constants. The paper gives B_lim only; F_mb, K_b and k_rel are inputs whose defaults give
 /// the paper's bond counts (docs/calibration.md).
 struct BondParams {
@@ -21,6 +27,7 @@ struct BondParams {
     double relaxation = 0.5;     ///< k_rel of Eq. 2, in [0, 1] [-]
     double reformLimit = 1.05;   ///< B_lim of Eq. 4, ≥ 1 [-]
     double dampingRatio = 0.1;   ///< plastic unloading: bond damping as a fraction of critical [-]
+    BondRepulsion repulsion = BondRepulsion::kElastic;  ///< plastic unloading only
 };
 
 /// Area of the circle in which spheres of radii ri, rj intersect at centre distance d [m²]:
@@ -95,9 +102,15 @@ namespace {
 ///   R_r < r < R_r + w  : F = −f(δ_r + (r − R_r))·(r − R_r)/w  (Eq. 3 mirrored about R_r, with L)
 ///   r ≥ R_r + w        : F = −f(δ_r + (r − R_r))              (Eq. 3)
 /// so F(R_r + x) = −F(R_r − x) and F(R_r) = 0. With w = 0 (k_rel = 0) there is no smoothing zone.
-/// Eq. 1's exponential is reproducibleExp (core/exp.h), the same bits in every vector width.
+/// With `plasticRepulsion` the pressed branch above R_f is instead the smaller of f(S − r)·L and
+/// the plastic variant's unloading line from the forming overlap S − R_f (plasticNormalLane), so
+/// a bond released from its forming distance returns at most the fraction B of the work that
+/// pressed it, as an unbonded contact does [choice, docs/model.md §4]; the pulled branch is
+/// unchanged. Eq. 1's exponential is reproducibleExp (core/exp.h), the same bits in every vector
+/// width.
 [[gnu::always_inline]] inline BondForce bondForceLane(const ContactLaw& law, double touching,
-                                                      double rf, double rr, double r) {
+                                                      double rf, double rr, double r,
+                                                      bool plasticRepulsion = false) {
     const double w = rr - rf;
     const bool compressed = r <= rr;
     // Overlap at which f is evaluated: S − r below R_r, its mirror δ_r + (r − R_r) above.
@@ -109,7 +122,14 @@ namespace {
     const double distanceFromRest = std::abs(r - rr);
     const bool smoothed = (w > 0.0) & (distanceFromRest < w) & ((r > rf) | !compressed);
     const double L = distanceFromRest / w;
-    return {smoothed ? sign * f * L : sign * f, smoothed ? fPrime * L + f / w : fPrime, fPrime};
+    const double force = smoothed ? sign * f * L : sign * f;
+    const double stiffness = smoothed ? fPrime * L + f / w : fPrime;
+    if (!plasticRepulsion) return {force, stiffness, fPrime};
+    const double formOverlap = touching - rf;
+    const NormalForce line =
+        plasticNormalLane(law, touching - r, formOverlap, e, reproducibleExp(law.a * formOverlap));
+    const bool unloads = compressed & (r > rf) & (line.force < force);
+    return {unloads ? line.force : force, unloads ? line.stiffness : stiffness, fPrime};
 }
 
 /// A bonded pair of touching distance S and bond (R_f, R_r, F_BMax) at centre distance r > 0 along
@@ -117,14 +137,17 @@ namespace {
 /// [m/s], effective mass mEff [kg] and tangential history ξ = (h0, h1, h2) [m]: the bond force of
 /// §4 instead of the collision, with B' as for collisions where `paperSwitch` (1 while |r − R_r|
 /// grows, B while it shrinks), or else (plastic unloading) B' = 1 and a viscous term −c·ṙ,
-/// c = ζ·2·√(m_eff·k_eff). Friction acts while r < S, capped by μ·|F|. A bond that transmits more
+/// c = ζ·2·√(m_eff·k_eff), and the pressed branch of bondForceLane's `plasticRepulsion` (the
+/// caller's reading of bond.repulsion: a constant in the vector kernel, which sweeps each choice
+/// in its own loop). Friction acts while r < S, capped by μ·|F|. A bond that transmits more
 /// tension than F_BMax breaks (bondBreaks) and carries nothing this step. Branch-free: every
 /// condition is a select.
 [[gnu::always_inline]] inline BondedPair bondedPairLane(
-    const ContactLaw& law, const BondParams& bond, bool paperSwitch, double mu, double touching,
-    double rf, double rr, double breakForce, double r, double nx, double ny, double nz, double vx,
-    double vy, double vz, double mEff, double h0, double h1, double h2, double dt) {
-    const BondForce bf = bondForceLane(law, touching, rf, rr, r);
+    const ContactLaw& law, const BondParams& bond, bool paperSwitch, bool plasticRepulsion,
+    double mu, double touching, double rf, double rr, double breakForce, double r, double nx,
+    double ny, double nz, double vx, double vy, double vz, double mEff, double h0, double h1,
+    double h2, double dt) {
+    const BondForce bf = bondForceLane(law, touching, rf, rr, r, plasticRepulsion);
     const double rRate = -((vx * nx + vy * ny) + vz * nz);  // dr/dt
     const bool movingAwayFromRest = (r - rr) * rRate >= 0.0;
     const double applied = !paperSwitch || movingAwayFromRest ? bf.force : bf.force * law.B;
@@ -154,8 +177,9 @@ namespace {
 
 /// bondForceLane for a bond's shape.
 [[gnu::always_inline]] inline BondForce bondForce(const ContactLaw& law, double touching,
-                                                  const BondShape& b, double r) {
-    return bondForceLane(law, touching, b.formDistance, b.relaxedDistance, r);
+                                                  const BondShape& b, double r,
+                                                  bool plasticRepulsion = false) {
+    return bondForceLane(law, touching, b.formDistance, b.relaxedDistance, r, plasticRepulsion);
 }
 
 }  // namespace

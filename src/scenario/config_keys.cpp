@@ -474,6 +474,15 @@ const std::vector<Key<BondConfig>> kBondKeys{
      "plastic unloading only: viscous bond damping as a fraction of critical",
      "a fraction of critical damping",
      field<BondConfig, &BondConfig::law, &BondParams::dampingRatio>},
+    {"repulsion",
+     "",
+     kAnyValue,
+     "plastic unloading only: a pressed bond pushes back along Eq. 1's loading curve "
+     "(`elastic`) or along the plastic unloading line from its forming overlap (`plastic`, "
+     "docs/model.md §4)",
+     "",
+     choiceField<BondConfig, BondRepulsion, &BondConfig::law, &BondParams::repulsion>,
+     {"elastic", "plastic"}},
 };
 
 const std::vector<Key<TimeConfig>> kTimeKeys{

@@ -177,6 +177,16 @@ void checkFreePlacement(const RunConfig& c, Problems& problems) {
                  "; raise the interval, or free.max_output_mb if you mean it");
 }
 
+/// The plastic bond repulsion is the plastic variant's unloading line: the paper variant has its
+/// own (B').
+void checkBonds(const RunConfig& c, Problems& problems) {
+    if (c.bonds.law.repulsion == BondRepulsion::kPlastic && c.unloading == Unloading::kPaper)
+        fail(problems, "bonds.repulsion",
+             "bonds.repulsion = \"plastic\" with unloading = \"paper\": the paper variant's "
+             "bonds unload through its B' switch; set unloading = \"plastic\", or bonds.repulsion "
+             "= \"elastic\"");
+}
+
 /// The phases after the cycle need what comes before them: the ejection the whole cycle, the
 /// breaking test the ejected tablet and its bonds.
 void checkAfterCycle(const RunConfig& c, Problems& problems) {
@@ -382,6 +392,7 @@ std::vector<ConfigProblem> validate(const RunConfig& config) {
         checkRanges(materialSection(), "materials." + m.name, m, fallback, c, problems);
         checkMaterial(c, m, problems);
     }
+    checkBonds(c, problems);
     if (c.scenario == Scenario::kFree) {
         checkFree(c, problems);
         if (problems.empty()) checkFreePlacement(c, problems);

@@ -75,6 +75,42 @@ TEST(BondLaw, ContinuousZeroAtRestAndPointSymmetric) {
             << "x = " << x;
 }
 
+// bonds.repulsion = "plastic": above R_f the pressed branch is the plastic variant's unloading
+// line from (S − R_f, f(S − R_f)) to zero at the residual overlap δ_p = δ_f − 2·B·W(δ_f)/f(δ_f),
+// zero from there to R_r; the branch below R_f and the pulled one are the elastic law's. Released
+// from R_f, the bond gives back B·W(δ_f), the work an unbonded contact returns.
+TEST(BondLaw, PlasticRepulsionUnloadsAlongTheContactLineAndReturnsBOfTheWork) {
+    const BondShape b = shapeAt(0.5, S - 8e-5);
+    const double rf = b.formDistance, rr = b.relaxedDistance, w = rr - rf, df = S - rf;
+    const double ff = kLaw.force(df), span = 2.0 * kLaw.B * kLaw.work(df) / ff;
+    ASSERT_LT(span, 0.2 * w);  // (the line reaches zero well before R_r for these constants)
+    auto plastic = [&](double r) { return bondForce(kLaw, S, b, r, true); };
+    for (double r : {rf - 1e-5, rf - 1e-7, rr + 0.3 * w, rr + 2.0 * w})
+        EXPECT_EQ(plastic(r).force, bondForce(kLaw, S, b, r).force) << r;
+    for (double x : {0.1, 0.5, 0.9})
+        EXPECT_NEAR(plastic(rf + x * span).force, ff * (1.0 - x), 1e-9 * ff) << x;
+    EXPECT_NEAR(plastic(rf + 1e-13).force, ff, 1e-6 * ff);  // continuous at R_f
+    for (double r : {rf + 1.01 * span, 0.5 * (rf + rr), rr - 1e-9})
+        EXPECT_EQ(plastic(r).force, 0.0);
+    EXPECT_NEAR(plastic(rf + 0.5 * span).stiffness, ff / span, 1e-9 * ff / span);
+    // The work given back from R_f to R_r, trapezoids on 200 000 intervals.
+    const int n = 200000;
+    double work = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const double r0 = rf + w * i / n, r1 = rf + w * (i + 1) / n;
+        work += 0.5 * (plastic(r0).force + plastic(r1).force) * (r1 - r0);
+    }
+    EXPECT_NEAR(work / kLaw.work(df), kLaw.B, 1e-6);
+    // The elastic repulsion gives back several times more (0.46·W here): it springs the pair apart.
+    double elastic = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const double r0 = rf + w * i / n, r1 = rf + w * (i + 1) / n;
+        elastic +=
+            0.5 * (bondForce(kLaw, S, b, r0).force + bondForce(kLaw, S, b, r1).force) * (r1 - r0);
+    }
+    EXPECT_GT(elastic / kLaw.work(df), 4.0 * kLaw.B);
+}
+
 TEST(BondLaw, NoSmoothingZoneWhenKrelIsZero) {
     const BondShape b = shapeAt(0.0, S - 8e-5);
     const double rr = b.relaxedDistance, dr = S - rr;

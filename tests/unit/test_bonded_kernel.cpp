@@ -27,10 +27,11 @@ constexpr double kReformLimit = 1.05;  // B_lim of Eq. 4
 constexpr double kMu = 0.3, kDt = 2e-7;
 
 /// The bond law's constants of the batch.
-BondParams bondParams() {
+BondParams bondParams(BondRepulsion repulsion = BondRepulsion::kElastic) {
     BondParams params;
     params.reformLimit = kReformLimit;
     params.dampingRatio = 0.1;
+    params.repulsion = repulsion;
     return params;
 }
 
@@ -52,6 +53,7 @@ struct Batch {
     std::vector<int> pair, first, second, bond;
     std::vector<double> x, v, w, radius, mass, rf, rr, breakForce, history;
     std::vector<Branch> branch;
+    BondRepulsion repulsion = BondRepulsion::kElastic;
     BondedKernelInput input() const {
         return {pair.data(),
                 {first.data(), second.data(), x.data(), v.data(), w.data(), radius.data(),
@@ -61,7 +63,7 @@ struct Batch {
                 rr.data(),
                 breakForce.data(),
                 kLaw,
-                bondParams(),
+                bondParams(repulsion),
                 kMu,
                 kDt};
     }
@@ -221,37 +223,43 @@ TEST(BondedKernel, GivesTheBondLawOnEveryBranch) {
 
 // The generic loop against the scalar path's bondedPairForce, entry by entry, bit for bit: the
 // force, n × F_t, the applied force, the stiffness, the new ξ, the break and re-forming flags.
+// Both repulsions of the pressed branch (bonds.repulsion).
 TEST(BondedKernel, GivesTheScalarPathsBits) {
-    const int n = 7 * 40 + 3;
-    const Batch b = makeBatch(n);
-    const BondedKernelOutput o = run(KernelIsa::kGeneric, b, 0, n);
-    const ParticleStore p = b.particles();
-    Model model = tabletsim::testing::modelWith(kLaw, Unloading::kPlastic, kMu);
-    model.bond = bondParams();
-    model = resolveModel(model, p, {});
-    for (int c = 0; c < n; ++c) {
-        const int i = 2 * c, j = 2 * c + 1, bond = b.bond[c];
-        const Vec3 d = p.position.col(j) - p.position.col(i);
-        const double dist = std::sqrt(d.squaredNorm());
-        ContactHistory h{Vec3(&b.history[4 * c]), 0.0};
-        const ContactResult r = bondedPairForce(
-            model, p, i, j, BondShape{b.rf[bond], b.rr[bond], 0.0, b.breakForce[bond]}, d, dist,
-            kDt, h);
-        EXPECT_TRUE(same(o.dist[c], dist)) << c;
-        EXPECT_TRUE(same(o.fx[c], r.force.x()) && same(o.fy[c], r.force.y()) &&
-                    same(o.fz[c], r.force.z()))
-            << c;
-        EXPECT_TRUE(same(o.ax[c], r.torqueAxis.x()) && same(o.ay[c], r.torqueAxis.y()) &&
-                    same(o.az[c], r.torqueAxis.z()))
-            << c;
-        EXPECT_TRUE(same(o.applied[c], r.normalForce)) << c;
-        EXPECT_TRUE(same(o.stiffness[c], r.stiffness)) << c;
-        EXPECT_TRUE(same(o.mEff[c], r.effectiveMass)) << c;
-        EXPECT_TRUE(same(o.xi0[c], h.tangential.x()) && same(o.xi1[c], h.tangential.y()) &&
-                    same(o.xi2[c], h.tangential.z()))
-            << c;
-        EXPECT_EQ(o.broke[c], r.bondBroke ? 1.0 : 0.0) << c;
-        EXPECT_EQ(o.reforms[c], r.bondReforms ? 1.0 : 0.0) << c;
+    for (BondRepulsion repulsion : {BondRepulsion::kElastic, BondRepulsion::kPlastic}) {
+        SCOPED_TRACE(repulsion == BondRepulsion::kPlastic ? "plastic repulsion"
+                                                          : "elastic repulsion");
+        const int n = 7 * 40 + 3;
+        Batch b = makeBatch(n);
+        b.repulsion = repulsion;
+        const BondedKernelOutput o = run(KernelIsa::kGeneric, b, 0, n);
+        const ParticleStore p = b.particles();
+        Model model = tabletsim::testing::modelWith(kLaw, Unloading::kPlastic, kMu);
+        model.bond = bondParams(repulsion);
+        model = resolveModel(model, p, {});
+        for (int c = 0; c < n; ++c) {
+            const int i = 2 * c, j = 2 * c + 1, bond = b.bond[c];
+            const Vec3 d = p.position.col(j) - p.position.col(i);
+            const double dist = std::sqrt(d.squaredNorm());
+            ContactHistory h{Vec3(&b.history[4 * c]), 0.0};
+            const ContactResult r = bondedPairForce(
+                model, p, i, j, BondShape{b.rf[bond], b.rr[bond], 0.0, b.breakForce[bond]}, d, dist,
+                kDt, h);
+            EXPECT_TRUE(same(o.dist[c], dist)) << c;
+            EXPECT_TRUE(same(o.fx[c], r.force.x()) && same(o.fy[c], r.force.y()) &&
+                        same(o.fz[c], r.force.z()))
+                << c;
+            EXPECT_TRUE(same(o.ax[c], r.torqueAxis.x()) && same(o.ay[c], r.torqueAxis.y()) &&
+                        same(o.az[c], r.torqueAxis.z()))
+                << c;
+            EXPECT_TRUE(same(o.applied[c], r.normalForce)) << c;
+            EXPECT_TRUE(same(o.stiffness[c], r.stiffness)) << c;
+            EXPECT_TRUE(same(o.mEff[c], r.effectiveMass)) << c;
+            EXPECT_TRUE(same(o.xi0[c], h.tangential.x()) && same(o.xi1[c], h.tangential.y()) &&
+                        same(o.xi2[c], h.tangential.z()))
+                << c;
+            EXPECT_EQ(o.broke[c], r.bondBroke ? 1.0 : 0.0) << c;
+            EXPECT_EQ(o.reforms[c], r.bondReforms ? 1.0 : 0.0) << c;
+        }
     }
 }
 
@@ -314,16 +322,18 @@ TEST(BondedKernel, StepLimitLeavesOutCoincidentCentres) {
 // that starts and ends off the vector width, on whole vectors and on fewer entries than a vector.
 TEST(BondedKernel, EveryInstructionSetGivesTheSameBits) {
     const int n = 7 * 40 + 3;
-    const Batch b = makeBatch(n);
+    Batch b = makeBatch(n);
     int variants = 0;
-    for (const auto [begin, end] : {std::pair{0, n}, {5, n - 6}, {3, 35}, {5, 14}}) {
-        const std::vector<double> reference = flatten(run(KernelIsa::kGeneric, b, begin, end));
-        for (KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
-            if (!kernelIsaAvailable(isa)) continue;
-            ++variants;
-            EXPECT_TRUE(bitwiseEqual(flatten(run(isa, b, begin, end)), reference))
-                << static_cast<int>(isa) << " entries " << begin << "–" << end;
+    for (BondRepulsion repulsion : {BondRepulsion::kElastic, BondRepulsion::kPlastic})
+        for (const auto [begin, end] : {std::pair{0, n}, {5, n - 6}, {3, 35}, {5, 14}}) {
+            b.repulsion = repulsion;
+            const std::vector<double> reference = flatten(run(KernelIsa::kGeneric, b, begin, end));
+            for (KernelIsa isa : {KernelIsa::kAvx2, KernelIsa::kAvx512}) {
+                if (!kernelIsaAvailable(isa)) continue;
+                ++variants;
+                EXPECT_TRUE(bitwiseEqual(flatten(run(isa, b, begin, end)), reference))
+                    << static_cast<int>(isa) << " entries " << begin << "–" << end;
+            }
         }
-    }
     if (variants == 0) GTEST_SKIP() << "this processor runs the generic loop only";
 }

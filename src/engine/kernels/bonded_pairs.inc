@@ -1,9 +1,13 @@
 // engine/kernels/bonded_pairs.inc — the bonded kernel (KernelTable::bondedPairs), included by
 // variant.inc once per instruction set: each lane evaluates the geometry as the scalar
-// bondedPairForce computes it and the bonded pair through the same bondedPairLane (engine/contact.h,
-// model/bond_law.h), then the step limit's massPerStiffness, so every variant gives the scalar
-// path's bits. Branch-free: every condition is a select.
-void bondedPairs(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end) {
+// bondedPairForce computes it and the bonded pair through the same bondedPairLane
+// (engine/contact.h, model/bond_law.h), then the step limit's massPerStiffness, so every variant
+// gives the scalar path's bits. Branch-free: every condition is a select.
+/// One sweep over [begin, end) with the pressed branch's repulsion fixed at compile time, so the
+/// elastic sweep evaluates no unloading line (bonds.repulsion, bond_law.h); returns the step
+/// limit's least m_eff/k_eff.
+template <bool PlasticRepulsion>
+double bondedSweep(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end) {
     const int* __restrict pairOf = in.pair;
     const int* __restrict first = in.arrays.first;
     const int* __restrict second = in.arrays.second;
@@ -53,9 +57,9 @@ void bondedPairs(const BondedKernelInput& in, BondedKernelOutput& out, int begin
             const double mEff = mi * mj / (mi + mj);
             // Plastic unloading: B' = 1 and the bond's viscous damping (bondedPairLane).
             const BondedPair lane = bondedPairLane(
-                law, bond, false, mu, touching, formDistance[b], relaxedDistance[b], breakForce[b],
-                r, nx, ny, nz, vRel.x, vRel.y, vRel.z, mEff, history[4 * c], history[4 * c + 1],
-                history[4 * c + 2], dt);
+                law, bond, false, PlasticRepulsion, mu, touching, formDistance[b],
+                relaxedDistance[b], breakForce[b], r, nx, ny, nz, vRel.x, vRel.y, vRel.z, mEff,
+                history[4 * c], history[4 * c + 1], history[4 * c + 2], dt);
             const double stiffness = lane.stiffness;
             xi0Out[e] = lane.xi0;
             xi1Out[e] = lane.xi1;
@@ -79,5 +83,11 @@ void bondedPairs(const BondedKernelInput& in, BondedKernelOutput& out, int begin
             minMassPerStiffness = (r != 0.0) & (q < minMassPerStiffness) ? q : minMassPerStiffness;
         }
     }
-    out.minMassPerStiffness = minMassPerStiffness;
+    return minMassPerStiffness;
+}
+
+void bondedPairs(const BondedKernelInput& in, BondedKernelOutput& out, int begin, int end) {
+    out.minMassPerStiffness = in.bond.repulsion == BondRepulsion::kPlastic
+                                  ? bondedSweep<true>(in, out, begin, end)
+                                  : bondedSweep<false>(in, out, begin, end);
 }
