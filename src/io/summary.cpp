@@ -141,6 +141,7 @@ nlohmann::json breakingSummary(const AfterCycleReport& r, double forceScale) {
                          {"fragment_mass_fractions", t.fragmentMass},
                          {"test_time_s", t.simulatedTime},
                          {"test_steps", t.steps}});
+        if (t.broke) tests.back()["time_of_break_s"] = t.timeOfBreak;
     }
     const double mean = sum / n;
     const double sd =

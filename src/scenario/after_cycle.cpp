@@ -367,12 +367,16 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
         emit(sinks, model, f.state, f.coordination, "test", event, &f.fragment);
     };
     double impulse = 0.0, rowStart = t0, nextFrame = t0 + bt.frameInterval;
-    while (s.time < tEnd) {
+    // After the drop the platen travels on by after_break_strain·D (within its stroke): the rows
+    // and frames show the force past the drop and the crack, which starts inside the tablet,
+    // running on [choice, docs/model.md §13]; the breaking force stays the peak before the drop.
+    double stop = tEnd;
+    while (s.time < stop) {
         const double before = s.time;
-        stepper.step(tEnd);
+        stepper.step(stop);
         impulse += s.walls[kUpperPunch].normalForce * (s.time - before);
         if (bt.frameInterval > 0.0 && s.time >= nextFrame) {
-            if (peakFrame) {
+            if (peakFrame && !test.broke) {
                 afterPeak.push_back(hold());
             } else {
                 const std::vector<int> fragment = pieces();
@@ -380,7 +384,7 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
             }
             while (nextFrame <= s.time) nextFrame += bt.frameInterval;
         }
-        if (s.time - rowStart < bt.rowInterval && s.time < tEnd) continue;
+        if (s.time - rowStart < bt.rowInterval && s.time < stop) continue;
         BreakingRow row;
         row.time = s.time;
         row.travel = start - s.walls[kUpperPunch].point.z();
@@ -390,6 +394,7 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
         test.rows.push_back(row);
         impulse = 0.0;
         rowStart = s.time;
+        if (test.broke) continue;
         if (row.force > test.peakForce) {
             test.peakForce = row.force;
             test.travelAtPeak = row.travel;
@@ -400,14 +405,22 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
             peakFrame = hold();
         } else if (row.bondsBroken > 0 && row.force < (1.0 - bt.forceDrop) * test.peakForce) {
             test.broke = true;
-            break;
+            test.timeOfBreak = s.time;
+            if (peakFrame) emitHeld(*peakFrame, "peak_force");
+            for (const HeldFrame& f : afterPeak) emitHeld(f, "");
+            peakFrame.reset();
+            afterPeak.clear();
+            const std::vector<int> fragment = pieces();
+            emit(sinks, model, s, ws.forces.coordination, "test", "broken", &fragment);
+            stop = std::min(tEnd, s.time + bt.afterBreakStrain * shape.diameter / bt.platenSpeed);
+            nextFrame = s.time + bt.frameInterval;
         }
     }
     if (peakFrame) emitHeld(*peakFrame, "peak_force");
     for (const HeldFrame& f : afterPeak) emitHeld(f, "");
     const Pieces fragments = findPieces(s, /*touching=*/false);
-    emit(sinks, model, s, ws.forces.coordination, "test", test.broke ? "broken" : "test_end",
-         &fragments.label);
+    if (!test.broke || s.time > test.timeOfBreak)
+        emit(sinks, model, s, ws.forces.coordination, "test", "test_end", &fragments.label);
     for (double share : fragments.massFraction)
         if (share >= bt.fragmentMinMass) test.fragmentMass.push_back(share);
     test.bondsBroken = s.bonds.broken - brokenBefore;

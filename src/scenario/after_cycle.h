@@ -68,6 +68,7 @@ struct BreakingTest {
     double travelAtPeak = 0.0;    ///< [m]
     double timeOfPeak = 0.0;      ///< [s]
     bool broke = false;           ///< the force fell by force_drop after its peak
+    double timeOfBreak = 0.0;     ///< when it fell [s] (broke only)
     double planeStrength = 0.0;   ///< Σ F_BMax across the loaded diametral plane at the start [N]
     double inertialNumber = 0.0;  ///< of the platen speed at the plane's mean strength (Eq. 8)
     std::int64_t bondsBroken = 0;

@@ -39,7 +39,8 @@ std::string Range::expected() const {
     const bool openTop = hi == std::numeric_limits<double>::infinity();
     if (openTop && lo == 0.0 && loOpen) return "a positive number";
     if (openTop) return std::string(loOpen ? "> " : "≥ ") + messageNumber(lo);
-    return "a value in [" + messageNumber(lo) + ", " + messageNumber(hi) + "]";
+    return std::string("a value in ") + (loOpen ? "(" : "[") + messageNumber(lo) + ", " +
+           messageNumber(hi) + (hiOpen ? ")" : "]");
 }
 
 std::string Range::text() const {
@@ -48,7 +49,8 @@ std::string Range::text() const {
         return "";
     if (hi == std::numeric_limits<double>::infinity())
         return std::string(loOpen ? "> " : "≥ ") + docNumber(lo);
-    return "[" + docNumber(lo) + ", " + docNumber(hi) + "]";
+    return std::string(loOpen ? "(" : "[") + docNumber(lo) + ", " + docNumber(hi) +
+           (hiOpen ? ")" : "]");
 }
 
 std::string fullKey(const std::string& prefix, const char* name) {
@@ -422,6 +424,15 @@ const std::vector<Key<BreakingTestConfig>> kBreakingTestKeys{
      field<BreakingTestConfig, &BreakingTestConfig::maxStrain>,
      {},
      testing},
+    {"after_break_strain",
+     "",
+     {0.0, 1.0, false, true, true},
+     "after the force has dropped, the platen travels on this share of the diameter (the force "
+     "past the drop, the crack running on) before the test ends and the fragments are counted",
+     "a fraction of the diameter in [0, 1), e.g. 0.02; 0 = end the test at the drop",
+     field<BreakingTestConfig, &BreakingTestConfig::afterBreakStrain>,
+     {},
+     testing},
     {"gap",
      "m",
      kNonNegative,
@@ -441,7 +452,8 @@ const std::vector<Key<BreakingTestConfig>> kBreakingTestKeys{
     {"frame_interval",
      "s",
      kNonNegative,
-     "VTK frames during a test (its events `test_start`, `peak_force`, `broken` always)",
+     "VTK frames during a test (its events `test_start`, `peak_force`, `broken`, `test_end` "
+     "always)",
      "seconds of simulated time; 0 = the events only",
      field<BreakingTestConfig, &BreakingTestConfig::frameInterval>,
      {},

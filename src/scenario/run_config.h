@@ -80,14 +80,15 @@ struct EjectionConfig {
 /// The diametral (Brazilian) test of the relaxed tablet (docs/model.md §13).
 struct BreakingTestConfig {
     bool enabled = false;
-    int orientations = 3;         ///< tests per tablet, turned about its axis by k·180°/n [-]
-    double platenSpeed = 0.01;    ///< speed of the upper platen [m/s]
-    double forceDrop = 0.5;       ///< broken once the force falls this fraction below its peak [-]
-    double maxStrain = 0.08;      ///< or gives up after this travel / diameter [-]
-    double gap = 0.02e-3;         ///< the upper platen starts this far above the tablet [m]
-    double rowInterval = 1e-4;    ///< rows of breaking.csv [s]
-    double frameInterval = 1e-3;  ///< VTK frames during a test [s]; 0 = its events only
-    double fragmentMinMass = 0.02;  ///< a fragment holds at least this share of the mass [-]
+    int orientations = 3;       ///< tests per tablet, turned about its axis by k·180°/n [-]
+    double platenSpeed = 0.01;  ///< speed of the upper platen [m/s]
+    double forceDrop = 0.5;     ///< broken once the force falls this fraction below its peak [-]
+    double maxStrain = 0.08;    ///< or gives up after this travel / diameter [-]
+    double afterBreakStrain = 0.02;  ///< travel / diameter after the drop [-]
+    double gap = 0.02e-3;            ///< the upper platen starts this far above the tablet [m]
+    double rowInterval = 1e-4;       ///< rows of breaking.csv [s]
+    double frameInterval = 1e-3;     ///< VTK frames during a test [s]; 0 = its events only
+    double fragmentMinMass = 0.02;   ///< a fragment holds at least this share of the mass [-]
 };
 
 /// Bonds (docs/model.md §4): whether they form, and their law.

@@ -1,7 +1,8 @@
 #!/bin/bash
 # breaking_test.sh TABLETSIM SOURCE WORKDIR — the phases after the cycle on a small tablet
 # (tests/cli/configs/breaking_case.toml): ejection, relaxation and two diametral tests.
-#   - the summary's breaking force is breaking.csv's peak (press-equivalent = simulated / 0.001),
+#   - the summary's breaking force is breaking.csv's peak before the drop (press-equivalent =
+#     simulated / 0.001); after the drop the platen travels on 2 % of D or to its stroke's end;
 #     σ_t is Fell–Newton's 2F/(πDt) of the summary's F, D and t, the peak ejection force is
 #     ejection.csv's;
 #   - the relaxed tablet is at rest: the "relaxed" frame's translational kinetic energy per
@@ -41,11 +42,25 @@ def check(cond, what):
     if not cond:
         print("FAIL:", what); ok = False
 tests = s["breaking_tests"]
+events = json.load(open(f"{run}/events.json"))["events"]
 check(len(tests) == 2, f"{len(tests)} tests, expected 2 orientations")
+check(any(t["broke"] for t in tests), "no test broke")
 peaks = []
 for t in tests:
     mine = [r for r in rows if float(r["orientation_deg"]) == t["orientation_deg"]]
     check(len(mine) > 10, f"orientation {t['orientation_deg']}: {len(mine)} rows")
+    if t["broke"]:
+        # The platen travels on after_break_strain (0.02) of D after the drop, or to the end of
+        # its stroke (max_strain·D + gap), and the breaking force is the peak before the drop.
+        tb, v, D = t["time_of_break_s"], 0.005, s["tablet_diameter_m"]
+        after = float(mine[-1]["t"]) - tb
+        stroke_done = float(mine[-1]["platen_travel"]) >= 0.1 * D + 2e-5 - v * 1e-4
+        check(after <= 0.02 * D / v + 1e-4 and (after >= 0.02 * D / v - 1e-4 or stroke_done),
+              f"orientation {t['orientation_deg']}: the test ran {after:.4g} s after the drop, "
+              f"expected {0.02 * D / v:.4g} s or to the end of the stroke")
+        mine = [r for r in mine if float(r["t"]) <= tb + 1e-12]
+        names = [e["event"] for e in events if tb - 1e-12 <= e["time"]]
+        check(names[:2] == ["broken", "test_end"], f"events after the drop: {names[:2]}")
     peak = max(float(r["platen_force"]) for r in mine)
     check(abs(peak - t["breaking_force_simulated_N"]) <= 1e-9 * peak,
           f"summary's breaking force {t['breaking_force_simulated_N']} is not breaking.csv's peak {peak}")
