@@ -6,8 +6,10 @@ In the GUI (one line; viz/paraview loads the OpenVDB plugin):
 Offscreen, to an image (checks that every source found its data):
     viz/pvbatch paraview_states/open_run.py RUN_DIR [--png OUT.png] [--event NAME | --time T]
                 [--state OTHER.pvsm]
-It opens at max compression unless told otherwise; the time range, clip boxes and colour ranges
-come from the run, not from the run the state was made from.
+It opens at max compression unless told otherwise, with tablet.pvsm; at an event of a breaking
+test (test_start, peak_force, broken, test_end: the first test's) with breaking.pvsm, the tablet
+between its platens coloured by fragment. The time range, clip boxes, camera of the breaking view
+and colour ranges come from the run, not from the run the state was made from.
 """
 import argparse
 import os
@@ -31,11 +33,22 @@ PLUGIN = os.path.join(VIZ, "plugins", "tabletsim_vdb_reader.py")
 sys.path.insert(0, VIZ)
 
 
+def default_state(event):
+    """breaking.pvsm at a breaking test's event, tablet.pvsm otherwise."""
+    import tabletsim_scene as ts
+    return os.path.join(HERE, "breaking.pvsm" if event in ts.TEST_EVENTS else "tablet.pvsm")
+
+
 def open_run(run_dir, state, event="max_compression", at_time=None):
     from paraview.simple import GetSources, LoadPlugin, LoadState
     if not os.path.exists(os.path.join(run_dir, "particles.pvd")):
         sys.exit("open_run.py: %s has no particles.pvd; point TABLETSIM_RUN (or the argument) at "
                  "a run directory written with output.frames = true" % run_dir)
+    if os.path.basename(state) == "breaking.pvsm" and \
+            not os.path.exists(os.path.join(run_dir, "breaking.csv")):
+        sys.exit("open_run.py: %s has no breaking test (no breaking.csv), which breaking.pvsm "
+                 "shows; run it with [breaking_test] enabled = true, or open another event"
+                 % run_dir)
     LoadPlugin(PLUGIN, remote=False, ns=globals())
     LoadState(state, data_directory=os.path.abspath(run_dir), restrict_to_data_directory=True)
     # A state whose files are missing loads an empty scene without an error: check that every
@@ -45,7 +58,9 @@ def open_run(run_dir, state, event="max_compression", at_time=None):
     for (name, _), source in GetSources().items():
         if not hasattr(source, "FileName"):
             continue
-        path = os.path.realpath(str(source.FileName))
+        files = source.FileName  # (one name, or a list for the CSV reader)
+        files = str(files) if isinstance(files, str) else str(list(files)[0])
+        path = os.path.realpath(files)
         if not (path.startswith(root + os.sep) and os.path.exists(path)):
             missing.append("%s (%s)" % (name, source.FileName))
         elif path.endswith("particles.pvd"):
@@ -53,8 +68,22 @@ def open_run(run_dir, state, event="max_compression", at_time=None):
             if source.GetDataInformation().GetNumberOfPoints() == 0:
                 missing.append("%s (no particles)" % name)
     fit_clips(run_dir)
-    show_time(run_dir, event, at_time)
+    t = show_time(run_dir, event, at_time)
+    if os.path.basename(state) == "breaking.pvsm":
+        frame_tablet(t)
     return missing
+
+
+def frame_tablet(t):
+    """The breaking view's camera on the tablet as it is at t (where the run laid it)."""
+    import tabletsim_scene as ts
+    from paraview.simple import GetRenderViews, GetSources, Render
+    particles = [s for s in GetSources().values()
+                 if str(getattr(s, "FileName", "")).endswith("particles.pvd")]
+    for view in GetRenderViews():
+        ts.frame_particles(view, {"particles": particles[0]}, t)
+        view.CameraParallelScale *= 1.35  # (room for the colour bars above and below)
+        Render(view)
 
 
 def fit_clips(run_dir):
@@ -97,8 +126,9 @@ def show_time(run_dir, event, at_time):
             rep.RescaleTransferFunctionToDataRange(False, True)
             if array[1] in ts.INTEGER_ARRAYS:  # counts: from 0 to the largest, whole numbers
                 lut = GetColorTransferFunction(array[1])
-                lut.RescaleTransferFunction(0.0, max(1.0, lut.RGBPoints[-4]))
-                ts.integer_labels(GetScalarBar(lut, view))
+                hi = max(1.0, lut.RGBPoints[-4])
+                lut.RescaleTransferFunction(0.0, hi)
+                ts.whole_number_labels(GetScalarBar(lut, view), 0.0, hi)
         if view.InteractionMode == "2D":
             view.ResetCamera()
         Render(view)
@@ -108,8 +138,8 @@ def show_time(run_dir, event, at_time):
 def main():
     if "TABLETSIM_RUN" in os.environ and len(sys.argv) <= 1:  # the GUI's --script
         at = os.environ.get("TABLETSIM_TIME")
-        empty = open_run(os.environ["TABLETSIM_RUN"], os.path.join(HERE, "tablet.pvsm"),
-                         os.environ.get("TABLETSIM_EVENT", "max_compression"),
+        event = os.environ.get("TABLETSIM_EVENT", "max_compression")
+        empty = open_run(os.environ["TABLETSIM_RUN"], default_state(event), event,
                          float(at) if at else None)
         if empty:
             print("open_run.py: no data for %s" % ", ".join(empty))
@@ -123,9 +153,10 @@ def main():
     p.add_argument("--png")
     p.add_argument("--event", default="max_compression", help="an event of events.json")
     p.add_argument("--time", type=float, help="a simulated time [s] (instead of --event)")
-    p.add_argument("--state", default=os.path.join(HERE, "tablet.pvsm"))
+    p.add_argument("--state", help="a state file (default: tablet.pvsm, or breaking.pvsm at a "
+                   "breaking test's event)")
     a = p.parse_args()
-    empty = open_run(a.run_dir, a.state, a.event, a.time)
+    empty = open_run(a.run_dir, a.state or default_state(a.event), a.event, a.time)
     if empty:
         sys.exit("open_run.py: the state found no data for %s in %s"
                  % (", ".join(empty), a.run_dir))

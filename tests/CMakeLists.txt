@@ -273,6 +273,19 @@ if(TARGET tabletsim AND PVBATCH AND PVPYTHON AND XVFB_RUN AND FFPROBE)
      && ${CHECK_PNG} ${BREAK_FIGS}/tablet_test_end.png --colormap viridis --colormap-range 0,0.15 --min-colormap-fraction 0.05 \
      && ${CHECK_PNG} ${BREAK_FIGS}/tablet_test_end.png --rgb 117,118,117 --min-rgb-fraction 0.05")
   set_tests_properties(viz.breaking_still PROPERTIES FIXTURES_REQUIRED breaking_run LABELS viz)
+  # The shipped breaking state opens the test's run at its break (open_run.py picks breaking.pvsm
+  # at a test's event): the tablet by fragment (viridis) between its platens (their grey) in the
+  # left view, the platen force curve (its red) in the chart, and no array-range warning; a run
+  # without a test is refused at a test's event, naming breaking.csv.
+  add_test(NAME viz.state_breaking COMMAND bash -c
+    "${PROJECT_SOURCE_DIR}/viz/pvbatch ${PROJECT_SOURCE_DIR}/paraview_states/open_run.py ${CLI_OUT}/breaking_test/one --event broken --png ${BREAK_FIGS}_state.png > ${BREAK_FIGS}_state.log 2>&1; rc=$?; cat ${BREAK_FIGS}_state.log; test $rc -eq 0 \
+     && ! grep -q 'Could not determine array range' ${BREAK_FIGS}_state.log \
+     && ${CHECK_PNG} ${BREAK_FIGS}_state.png --region 0,0.56 --colormap viridis --colormap-range 0,0.15 --min-colormap-fraction 0.05 \
+     && ${CHECK_PNG} ${BREAK_FIGS}_state.png --region 0,0.56 --rgb 117,118,117 --min-rgb-fraction 0.03 \
+     && ${CHECK_PNG} ${BREAK_FIGS}_state.png --region 0.56,1 --rgb 214,38,41 --min-rgb-fraction 0.002 \
+     && ! ${PROJECT_SOURCE_DIR}/viz/pvbatch ${PROJECT_SOURCE_DIR}/paraview_states/open_run.py ${VIZ_RUN} --event broken > ${BREAK_FIGS}_refused.log 2>&1 \
+     && grep -q 'no breaking test (no breaking.csv)' ${BREAK_FIGS}_refused.log")
+  set_tests_properties(viz.state_breaking PROPERTIES FIXTURES_REQUIRED "breaking_run;viz_run" LABELS viz)
 endif()
 
 # Guards and setup checks (docs/cli.md): a diverging run stops with exit 4 and keeps its frames;

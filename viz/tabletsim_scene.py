@@ -304,12 +304,17 @@ def rescale_particles_to_data(scene, array, time, from_zero=False):
     lut = GetColorTransferFunction(array)
     lut.RescaleTransferFunction(lo, hi)
     if array in INTEGER_ARRAYS:
-        bar = GetScalarBar(lut, GetActiveViewOrCreate("RenderView"))
-        step = 1 if hi - lo <= 16 else int(np.ceil((hi - lo) / 8.0))
-        bar.UseCustomLabels = 1
-        bar.CustomLabels = [float(v) for v in range(int(lo), int(hi) + 1, step)]
-        bar.AddRangeLabels = 1
-        integer_labels(bar)
+        whole_number_labels(GetScalarBar(lut, GetActiveViewOrCreate("RenderView")), lo, hi)
+
+
+def whole_number_labels(bar, lo, hi):
+    """A count's or label's bar from lo to hi: one label per whole number up to 16 values, else
+    about eight, so no label repeats a rounded value."""
+    step = 1 if hi - lo <= 16 else int(np.ceil((hi - lo) / 8.0))
+    bar.UseCustomLabels = 1
+    bar.CustomLabels = [float(v) for v in range(int(lo), int(hi) + 1, step)]
+    bar.AddRangeLabels = 1
+    integer_labels(bar)
 
 
 def breaking_label(run_dir):
