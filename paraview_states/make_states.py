@@ -18,8 +18,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "viz"))
 import tabletsim_scene as ts  # noqa: E402
 from paraview.simple import (AddCameraLink, AssignViewToLayout, ColorBy, CreateView, CSVReader,  # noqa: E402
-                             GetColorTransferFunction, GetLayout, GetScalarBar, GetTimeKeeper, PVDReader,
-                             ResetSession,                             SaveState, Show)
+                             GetColorTransferFunction, GetLayout, GetScalarBar, GetTimeKeeper,
+                             PVDReader, ResetSession, SaveState, Show)
 
 
 def tablet_state(run_dir):
