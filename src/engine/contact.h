@@ -92,12 +92,12 @@ namespace {
                                         p.radius[i], p.radius[j], n.x(), n.y(), n.z());
     const int mi = p.material[i], mj = p.material[j];
     const double mEff = effectiveMass(p.mass[i], p.mass[j]);
-    const BondedPair b = bondedPairLane(
-        model.pairLaw(mi, mj), model.bond, model.unloading == Unloading::kPaper,
-        model.unloading == Unloading::kPlastic && model.bond.repulsion == BondRepulsion::kPlastic,
-        model.pairFriction(mi, mj), p.radius[i] + p.radius[j], shape.formDistance,
-        shape.relaxedDistance, shape.breakForce, dist, n.x(), n.y(), n.z(), v.x, v.y, v.z, mEff,
-        h.tangential.x(), h.tangential.y(), h.tangential.z(), dt);
+    const BondedPair b =
+        bondedPairLane(model.pairLaw(mi, mj), model.bond, model.unloading == Unloading::kPaper,
+                       model.bond.repulsion == BondRepulsion::kPlastic, model.pairFriction(mi, mj),
+                       p.radius[i] + p.radius[j], shape.formDistance, shape.relaxedDistance,
+                       shape.breakForce, dist, n.x(), n.y(), n.z(), v.x, v.y, v.z, mEff,
+                       h.tangential.x(), h.tangential.y(), h.tangential.z(), dt);
     h.tangential = Vec3(b.xi0, b.xi1, b.xi2);
     ContactResult out;
     out.force = Vec3(b.fx, b.fy, b.fz);

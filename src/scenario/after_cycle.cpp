@@ -366,6 +366,13 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
     auto emitHeld = [&](const HeldFrame& f, const std::string& event) {
         emit(sinks, model, f.state, f.coordination, "test", event, &f.fragment);
     };
+    // The frames held since the peak, now that it is known to have been one.
+    auto releaseHeld = [&] {
+        if (peakFrame) emitHeld(*peakFrame, "peak_force");
+        for (const HeldFrame& f : afterPeak) emitHeld(f, "");
+        peakFrame.reset();
+        afterPeak.clear();
+    };
     double impulse = 0.0, rowStart = t0, nextFrame = t0 + bt.frameInterval;
     // After the drop the platen travels on by after_break_strain·D (within its stroke): the rows
     // and frames show the force past the drop and the crack, which starts inside the tablet,
@@ -376,7 +383,7 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
         stepper.step(stop);
         impulse += s.walls[kUpperPunch].normalForce * (s.time - before);
         if (bt.frameInterval > 0.0 && s.time >= nextFrame) {
-            if (peakFrame && !test.broke) {
+            if (peakFrame) {
                 afterPeak.push_back(hold());
             } else {
                 const std::vector<int> fragment = pieces();
@@ -406,18 +413,14 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
         } else if (row.bondsBroken > 0 && row.force < (1.0 - bt.forceDrop) * test.peakForce) {
             test.broke = true;
             test.timeOfBreak = s.time;
-            if (peakFrame) emitHeld(*peakFrame, "peak_force");
-            for (const HeldFrame& f : afterPeak) emitHeld(f, "");
-            peakFrame.reset();
-            afterPeak.clear();
+            releaseHeld();
             const std::vector<int> fragment = pieces();
             emit(sinks, model, s, ws.forces.coordination, "test", "broken", &fragment);
             stop = std::min(tEnd, s.time + bt.afterBreakStrain * shape.diameter / bt.platenSpeed);
             nextFrame = s.time + bt.frameInterval;
         }
     }
-    if (peakFrame) emitHeld(*peakFrame, "peak_force");
-    for (const HeldFrame& f : afterPeak) emitHeld(f, "");
+    releaseHeld();
     const Pieces fragments = findPieces(s, /*touching=*/false);
     if (!test.broke || s.time > test.timeOfBreak)
         emit(sinks, model, s, ws.forces.coordination, "test", "test_end", &fragments.label);
