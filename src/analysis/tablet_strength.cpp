@@ -1,4 +1,4 @@
-// analysis/tablet_strength.cpp — pieces, tablet shape and bond strength across a plane.
+// analysis/tablet_strength.cpp — pieces, tablet shape, and the bonds across a plane.
 #include "analysis/tablet_strength.h"
 
 #include <algorithm>
@@ -90,17 +90,47 @@ TabletShape measureTablet(const ParticleStore& p, const Vec3& axis) {
     return shape;
 }
 
-double bondStrengthAcrossPlane(const State& state, const Vec3& point, const Vec3& normal) {
+namespace {
+
+/// The live bonds, in key order, whose particles' centres lie on opposite sides of the plane.
+std::vector<int> crossingBonds(const State& state, const Vec3& point, const Vec3& normal) {
     const ParticleStore& p = state.particles;
     const std::vector<int> indexOfId = indexById(p);
     const BondStore& bonds = state.bonds;
-    double sum = 0.0;
+    std::vector<int> crossing;
     for (int b : bonds.byKey()) {
         const double sa = (p.position.col(indexOfId[bonds.idA[b]]) - point).dot(normal);
         const double sb = (p.position.col(indexOfId[bonds.idB[b]]) - point).dot(normal);
-        if ((sa < 0.0) != (sb < 0.0)) sum += bonds.breakForce[b];
+        if ((sa < 0.0) != (sb < 0.0)) crossing.push_back(b);
     }
+    return crossing;
+}
+
+}  // namespace
+
+std::vector<std::uint64_t> bondsAcrossPlane(const State& state, const Vec3& point,
+                                            const Vec3& normal) {
+    std::vector<std::uint64_t> keys;
+    for (int b : crossingBonds(state, point, normal)) keys.push_back(state.bonds.key[b]);
+    return keys;
+}
+
+double bondStrengthAcrossPlane(const State& state, const Vec3& point, const Vec3& normal) {
+    double sum = 0.0;
+    for (int b : crossingBonds(state, point, normal)) sum += state.bonds.breakForce[b];
     return sum;
+}
+
+double shareBroken(const std::vector<std::uint64_t>& plane, const std::vector<BrokenBond>& log) {
+    if (plane.empty()) return 0.0;
+    std::vector<std::uint64_t> broken;
+    for (const BrokenBond& b : log) {
+        const std::uint64_t key = pairKey(b.idA, b.idB);
+        if (std::binary_search(plane.begin(), plane.end(), key)) broken.push_back(key);
+    }
+    std::sort(broken.begin(), broken.end());
+    broken.erase(std::unique(broken.begin(), broken.end()), broken.end());
+    return static_cast<double>(broken.size()) / static_cast<double>(plane.size());
 }
 
 }  // namespace tabletsim

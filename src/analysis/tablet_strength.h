@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "core/vec.h"
@@ -44,8 +45,16 @@ inline double inertialNumber(double strainRate, double diameter, double density,
     return strainRate * diameter * std::sqrt(density / pressure);
 }
 
-/// Σ F_BMax of the live bonds whose particles' centres lie on opposite sides of the plane through
-/// `point` with normal `normal` [N]: the strength a crack along that plane has to overcome.
+/// Keys (pairKey) of the live bonds whose particles' centres lie on opposite sides of the plane
+/// through `point` with normal `normal`, ascending.
+std::vector<std::uint64_t> bondsAcrossPlane(const State& state, const Vec3& point,
+                                            const Vec3& normal);
+
+/// Σ F_BMax of the bonds across that plane [N]: the strength a crack along it has to overcome.
 double bondStrengthAcrossPlane(const State& state, const Vec3& point, const Vec3& normal);
+
+/// Share of `plane` (ascending bond keys) among the bonds of `log` [-]: how much of a plane's
+/// bonds a crack has broken; a pair broken twice counts once.
+double shareBroken(const std::vector<std::uint64_t>& plane, const std::vector<BrokenBond>& log);
 
 }  // namespace tabletsim

@@ -135,6 +135,7 @@ void DieRun::afterCycleStage(const RunControl& control) {
     }
     mProgress.done();
     warn(report.relaxation.warnings);
+    warn(report.testWarnings);
     const double forceScale = mConfig.output.forceScale;
     writeEjectionTable(mDir + "/ejection.csv", report.ejection, forceScale);
     mSummary.update(ejectionSummary(report, mConfig, forceScale));

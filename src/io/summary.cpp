@@ -135,6 +135,8 @@ nlohmann::json breakingSummary(const AfterCycleReport& r, double forceScale) {
                          {"time_of_peak_s", t.timeOfPeak},
                          {"broke", t.broke},
                          {"plane_bond_strength_N", t.planeStrength},
+                         {"plane_bonds_broken_at_peak", t.planeBrokenAtPeak},
+                         {"plane_bonds_broken", t.planeBroken},
                          {"inertial_number", t.inertialNumber},
                          {"bonds_broken", t.bondsBroken},
                          {"fragments", t.fragmentMass.size()},

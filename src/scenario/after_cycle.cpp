@@ -310,6 +310,7 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
     dMean /= std::max(1, s.particles.size());
     // The inertial number at the strength of the loaded plane (the axis and the load span it):
     // the mean tensile stress there when it cracks is its Σ F_BMax over D·t.
+    const std::vector<std::uint64_t> plane = bondsAcrossPlane(s, shape.centroid, Vec3::UnitX());
     test.planeStrength = bondStrengthAcrossPlane(s, shape.centroid, Vec3::UnitX());
     const double pressure = test.planeStrength / (shape.diameter * shape.thickness);
     const double density = c.material("pellet")->material.density;
@@ -373,6 +374,7 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
         peakFrame.reset();
         afterPeak.clear();
     };
+    size_t logAtPeak = logBefore;
     double impulse = 0.0, rowStart = t0, nextFrame = t0 + bt.frameInterval;
     // After the drop the platen travels on by after_break_strain·D (within its stroke): the rows
     // and frames show the force past the drop and the crack, which starts inside the tablet,
@@ -406,6 +408,7 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
             test.peakForce = row.force;
             test.travelAtPeak = row.travel;
             test.timeOfPeak = row.time;
+            logAtPeak = s.bonds.brokenLog.size();
             // Frames held since the last peak precede this one: they are periodic frames.
             for (const HeldFrame& f : afterPeak) emitHeld(f, "");
             afterPeak.clear();
@@ -429,9 +432,41 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
     test.bondsBroken = s.bonds.broken - brokenBefore;
     test.brokenBonds.assign(s.bonds.brokenLog.begin() + static_cast<std::ptrdiff_t>(logBefore),
                             s.bonds.brokenLog.end());
+    // How far a crack ran along the loaded plane: a split breaks all its bonds, a tablet that
+    // flattens breaks them spread over a band (docs/model.md §13).
+    test.planeBroken = shareBroken(plane, test.brokenBonds);
+    test.planeBrokenAtPeak = shareBroken(
+        plane, {test.brokenBonds.begin(),
+                test.brokenBonds.begin() + static_cast<std::ptrdiff_t>(logAtPeak - logBefore)});
     test.simulatedTime = s.time - t0;
     test.steps = s.steps - stepsBefore;
     return test;
+}
+
+/// What a user must know when tests ran to the end of their travel without the force falling:
+/// their "breaking force" is the highest force reached, and the loaded plane's bonds broken tell
+/// whether the tablet was splitting at all.
+std::vector<std::string> unbrokenTestWarnings(const BreakingTestConfig& bt,
+                                              const std::vector<BreakingTest>& tests) {
+    int unbroken = 0;
+    double least = 1.0, most = 0.0;
+    for (const BreakingTest& t : tests) {
+        if (t.broke) continue;
+        ++unbroken;
+        least = std::min(least, t.planeBroken);
+        most = std::max(most, t.planeBroken);
+    }
+    if (unbroken == 0) return {};
+    const auto percent = [](double share) { return fmt(100.0 * share, 2); };
+    return {std::to_string(unbroken) + " of " + std::to_string(tests.size()) +
+            " breaking tests did not break: the platen force did not fall by "
+            "breaking_test.force_drop = " +
+            fmt(bt.forceDrop) + " within breaking_test.max_strain = " + fmt(bt.maxStrain) +
+            " of the diameter, so their breaking force is the highest force reached; " +
+            (least == most ? percent(most) : percent(least) + "–" + percent(most)) +
+            " % of the loaded plane's bonds broke (a split breaks them all), and Eq. 7's σ_t "
+            "assumes a split. Raise breaking_test.max_strain to follow the test further "
+            "(docs/model.md §13)"};
 }
 
 }  // namespace
@@ -453,6 +488,7 @@ AfterCycleReport ejectAndTest(DieSimulation& sim, const std::vector<FrameSink*>&
                 breakOnce(sim, sim.state(), clock, degrees, sinks, control, progress));
             clock += report.tests.back().simulatedTime + c.breakingTest.rowInterval;
         }
+        report.testWarnings = unbrokenTestWarnings(c.breakingTest, report.tests);
     }
     report.wallTime =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();

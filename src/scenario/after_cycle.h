@@ -63,14 +63,16 @@ struct BreakingRow {
 
 /// One diametral test of the relaxed tablet.
 struct BreakingTest {
-    double orientation = 0.0;     ///< turn about the tablet's axis [deg]
-    double peakForce = 0.0;       ///< the breaking force F, simulated [N]
-    double travelAtPeak = 0.0;    ///< [m]
-    double timeOfPeak = 0.0;      ///< [s]
-    bool broke = false;           ///< the force fell by force_drop after its peak
-    double timeOfBreak = 0.0;     ///< when it fell [s] (broke only)
-    double planeStrength = 0.0;   ///< Σ F_BMax across the loaded diametral plane at the start [N]
-    double inertialNumber = 0.0;  ///< of the platen speed at the plane's mean strength (Eq. 8)
+    double orientation = 0.0;    ///< turn about the tablet's axis [deg]
+    double peakForce = 0.0;      ///< the breaking force F, simulated [N]
+    double travelAtPeak = 0.0;   ///< [m]
+    double timeOfPeak = 0.0;     ///< [s]
+    bool broke = false;          ///< the force fell by force_drop after its peak
+    double timeOfBreak = 0.0;    ///< when it fell [s] (broke only)
+    double planeStrength = 0.0;  ///< Σ F_BMax across the loaded diametral plane at the start [N]
+    double planeBrokenAtPeak = 0.0;  ///< share of that plane's bonds broken by the peak [-]
+    double planeBroken = 0.0;        ///< ... and by the test's end [-]
+    double inertialNumber = 0.0;     ///< of the platen speed at the plane's mean strength (Eq. 8)
     std::int64_t bondsBroken = 0;
     std::vector<double> fragmentMass;  ///< mass shares of the fragments, falling [-]
     std::vector<BrokenBond> brokenBonds;
@@ -83,7 +85,8 @@ struct AfterCycleReport {
     EjectionReport ejection;
     RelaxationReport relaxation;
     std::vector<BreakingTest> tests;
-    double wallTime = 0.0;  ///< [s]
+    std::vector<std::string> testWarnings;  ///< tests that did not break, said how
+    double wallTime = 0.0;                  ///< [s]
 };
 
 /// Ejects the tablet `sim` has pressed (its cycle complete), lets it relax on the die table and,

@@ -5,6 +5,8 @@
 #     simulated / 0.001); after the drop the platen travels on 2 % of D or to its stroke's end;
 #     σ_t is Fell–Newton's 2F/(πDt) of the summary's F, D and t, the peak ejection force is
 #     ejection.csv's;
+#   - the share of the loaded plane's bonds broken by the peak and by the end is the frames' and
+#     breaking_bonds.csv's; a test that did not break is warned of, naming the keys;
 #   - the relaxed tablet is at rest: the "relaxed" frame's translational kinetic energy per
 #     particle, from its velocities and radii, is below fill.ke_threshold;
 #   - 1 and 2 threads give the same bytes; a run stopped in the ejection (exit 5) and resumed
@@ -80,6 +82,40 @@ peak_ej = max(float(r["lower_force"]) for r in ej)
 check(peak_ej <= s["ejection_force_max_simulated_N"] <= 1.02 * peak_ej, "peak ejection force is not ejection.csv's")
 check(float(ej[-1]["lower_punch_z"]) == 6e-3 or abs(float(ej[-1]["lower_punch_z"]) - 6e-3) < 1e-12, "the lower punch does not end at the die table")
 check(s["inertial_number_max"] < 1e-3, "inertial number above 1e-3")
+# The loaded plane's bonds broken, from the frames and breaking_bonds.csv: the bonds of the
+# test_start frame whose ends lie on the two sides of the plane x = the mass centre's x (the load
+# along z, the axis along y), and the share of them in the broken-bond log by the peak and in all.
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+from vtkmodules.util.numpy_support import vtk_to_numpy
+def read(path):
+    r = vtkXMLPolyDataReader(); r.SetFileName(path); r.Update(); return r.GetOutput()
+starts = [e["frame"] for e in events if e["event"] == "test_start"]
+logged = list(csv.DictReader(open(f"{run}/breaking_bonds.csv")))
+for t, frame in zip(tests, starts):
+    p = read(f"{run}/particles/particles_{frame:06d}.vtp")
+    x = vtk_to_numpy(p.GetPoints().GetData())[:, 0]
+    w = vtk_to_numpy(p.GetPointData().GetArray("radius")) ** 3
+    xc = float((x * w).sum() / w.sum())
+    side = dict(zip(vtk_to_numpy(p.GetPointData().GetArray("id")).tolist(), (x < xc).tolist()))
+    cd = read(f"{run}/bonds/bonds_{frame:06d}.vtp").GetCellData()
+    ends = zip(vtk_to_numpy(cd.GetArray("id_a")).tolist(), vtk_to_numpy(cd.GetArray("id_b")).tolist())
+    plane = {tuple(sorted(e)) for e in ends if side[e[0]] != side[e[1]]}
+    mine = [r for r in logged if float(r["orientation_deg"]) == t["orientation_deg"]]
+    def share(rows):
+        return len(plane & {tuple(sorted((int(r["id_a"]), int(r["id_b"])))) for r in rows}) / len(plane)
+    at_peak = share([r for r in mine if float(r["t"]) <= t["time_of_peak_s"] + 1e-12])
+    check(len(plane) > 10, f"orientation {t['orientation_deg']}: {len(plane)} bonds across the loaded plane")
+    check(abs(t["plane_bonds_broken_at_peak"] - at_peak) <= 1e-12,
+          f"orientation {t['orientation_deg']}: plane_bonds_broken_at_peak {t['plane_bonds_broken_at_peak']} is not the frames' and log's {at_peak}")
+    check(abs(t["plane_bonds_broken"] - share(mine)) <= 1e-12,
+          f"orientation {t['orientation_deg']}: plane_bonds_broken {t['plane_bonds_broken']} is not the frames' and log's {share(mine)}")
+# A test that did not break is said so, naming the keys that would follow it further.
+unbroken = sum(not t["broke"] for t in tests)
+said = [w for w in s["warnings"] if "breaking tests did not break" in w]
+check(len(said) == (1 if unbroken else 0), f"{unbroken} tests unbroken, warnings: {said}")
+if said:
+    check(said[0].startswith(f"{unbroken} of {len(tests)} breaking tests") and "breaking_test.max_strain = 0.1" in said[0]
+          and "breaking_test.force_drop" in said[0], f"warning: {said[0]}")
 sys.exit(0 if ok else 1)
 PY
 

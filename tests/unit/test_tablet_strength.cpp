@@ -89,6 +89,28 @@ TEST(TabletStrength, BondStrengthAcrossAPlaneSumsTheCutBonds) {
     EXPECT_NEAR(bondStrengthAcrossPlane(s, Vec3(-1.0, 0, 0), Vec3::UnitX()), 0.0, 1e-15);
 }
 
+// The share of a plane's bonds that a crack broke: the plane's bonds are the cut ones (by key),
+// a pair broken twice counts once, bonds off the plane count not at all.
+TEST(TabletStrength, ShareBrokenCountsThePlanesBondsOnce) {
+    State s = chain(5, {{0, 1}, {1, 2}, {3, 2}, {3, 4}});  // 3–2: stored as 2–3
+    const double pitch = 2 * kPelletRadius + 1e-9;
+    EXPECT_EQ(bondsAcrossPlane(s, Vec3(1.5 * pitch, 0, 0), Vec3::UnitX()),
+              (std::vector<std::uint64_t>{pairKey(1, 2)}));
+    EXPECT_EQ(bondsAcrossPlane(s, Vec3(2.5 * pitch, 0, 0), Vec3::UnitX()),
+              (std::vector<std::uint64_t>{pairKey(2, 3)}));
+    EXPECT_TRUE(bondsAcrossPlane(s, Vec3(2.5 * pitch, 1e-3, 0), Vec3::UnitY()).empty());
+    const std::vector<std::uint64_t> wide = {pairKey(1, 2), pairKey(2, 3)};
+    auto broken = [](int a, int b) {
+        return BrokenBond{0.0, static_cast<ParticleId>(a), static_cast<ParticleId>(b), Vec3::Zero(),
+                          1e-3};
+    };
+    EXPECT_EQ(shareBroken(wide, {}), 0.0);
+    EXPECT_EQ(shareBroken(wide, {broken(0, 1), broken(3, 4)}), 0.0);
+    EXPECT_EQ(shareBroken(wide, {broken(1, 2), broken(0, 1), broken(1, 2)}), 0.5);
+    EXPECT_EQ(shareBroken(wide, {broken(2, 3), broken(1, 2)}), 1.0);
+    EXPECT_EQ(shareBroken({}, {broken(2, 3)}), 0.0);
+}
+
 // One pellet pressed against the die wall by a plane and pushed up it by the lower punch: once it
 // slides, the die's axial force is μ times its normal force (Coulomb, docs/model.md §3) — what
 // the ejection force is made of.
