@@ -19,8 +19,14 @@ set(CONFIG_SOURCES ${SRC}/io/config.cpp ${SRC}/scenario/run_config.cpp
   ${SRC}/scenario/config_keys.cpp ${SRC}/scenario/build.cpp ${SRC}/engine/resolve_model.cpp
   ${SRC}/model/contact_law.cpp)
 set(FLAGS -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+# The config loader's sources, compiled once for the two fuzzers that read configs.
+add_library(fuzz_config_sources OBJECT ${CONFIG_SOURCES})
+target_include_directories(fuzz_config_sources PRIVATE ${SRC})
+target_compile_options(fuzz_config_sources PRIVATE -g -O1 -fsanitize=fuzzer-no-link,address,undefined
+  -fno-sanitize-recover=undefined)
+target_link_libraries(fuzz_config_sources PRIVATE Eigen3::Eigen tomlplusplus::tomlplusplus)
 foreach(target config diameters)
-  add_executable(fuzz_${target} fuzz_${target}.cpp ${CONFIG_SOURCES})
+  add_executable(fuzz_${target} fuzz_${target}.cpp $<TARGET_OBJECTS:fuzz_config_sources>)
   target_link_libraries(fuzz_${target} PRIVATE Eigen3::Eigen tomlplusplus::tomlplusplus)
 endforeach()
 add_executable(fuzz_checkpoint fuzz_checkpoint.cpp ${SRC}/io/checkpoint.cpp ${SRC}/io/state_file.cpp
