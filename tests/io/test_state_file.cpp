@@ -259,6 +259,20 @@ TEST(StateFile, AChangedByteInAnyDatasetIsReportedByItsChecksum) {
     fs::remove(damaged);
 }
 
+// A checkpoint made by the checkpoint fuzzer (its header resealed to match, one dataset's chunk
+// index claiming ~4 GB): HDF5 would allocate the claimed size before the chunk's checksum is
+// tested; the reader refuses it first, naming the dataset.
+TEST(Checkpoint, AChunkStoredLargerThanTheFileIsRefusedBeforeHdf5AllocatesIt) {
+    try {
+        readCheckpoint(TABLETSIM_SOURCE_DIR "/tests/io/data/checkpoint_oversized_chunk.h5");
+        ADD_FAILURE() << "the damaged checkpoint was read";
+    } catch (const IoError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("dataset extra/series is stored larger than the file"), std::string::npos)
+            << m;
+    }
+}
+
 TEST(SeriesFile, H5ColumnsMatchTheRowsWritten) {
     const fs::path dir = fs::temp_directory_path() / "tabletsim_series_test";
     fs::create_directories(dir);
