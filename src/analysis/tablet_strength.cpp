@@ -121,7 +121,7 @@ double bondStrengthAcrossPlane(const State& state, const Vec3& point, const Vec3
     return sum;
 }
 
-double shareBroken(const std::vector<std::uint64_t>& plane, const std::vector<BrokenBond>& log) {
+double shareBroken(const std::vector<std::uint64_t>& plane, std::span<const BrokenBond> log) {
     if (plane.empty()) return 0.0;
     std::vector<std::uint64_t> broken;
     for (const BrokenBond& b : log) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/vec.h"
@@ -55,6 +56,6 @@ double bondStrengthAcrossPlane(const State& state, const Vec3& point, const Vec3
 
 /// Share of `plane` (ascending bond keys) among the bonds of `log` [-]: how much of a plane's
 /// bonds a crack has broken; a pair broken twice counts once.
-double shareBroken(const std::vector<std::uint64_t>& plane, const std::vector<BrokenBond>& log);
+double shareBroken(const std::vector<std::uint64_t>& plane, std::span<const BrokenBond> log);
 
 }  // namespace tabletsim

@@ -435,9 +435,8 @@ BreakingTest breakOnce(const DieSimulation& sim, const State& relaxed, double cl
     // How far a crack ran along the loaded plane: a split breaks all its bonds, a tablet that
     // flattens breaks them spread over a band (docs/model.md §13).
     test.planeBroken = shareBroken(plane, test.brokenBonds);
-    test.planeBrokenAtPeak = shareBroken(
-        plane, {test.brokenBonds.begin(),
-                test.brokenBonds.begin() + static_cast<std::ptrdiff_t>(logAtPeak - logBefore)});
+    test.planeBrokenAtPeak =
+        shareBroken(plane, std::span(test.brokenBonds).first(logAtPeak - logBefore));
     test.simulatedTime = s.time - t0;
     test.steps = s.steps - stepsBefore;
     return test;

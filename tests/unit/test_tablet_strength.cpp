@@ -105,10 +105,11 @@ TEST(TabletStrength, ShareBrokenCountsThePlanesBondsOnce) {
                           1e-3};
     };
     EXPECT_EQ(shareBroken(wide, {}), 0.0);
-    EXPECT_EQ(shareBroken(wide, {broken(0, 1), broken(3, 4)}), 0.0);
-    EXPECT_EQ(shareBroken(wide, {broken(1, 2), broken(0, 1), broken(1, 2)}), 0.5);
-    EXPECT_EQ(shareBroken(wide, {broken(2, 3), broken(1, 2)}), 1.0);
-    EXPECT_EQ(shareBroken({}, {broken(2, 3)}), 0.0);
+    using Log = std::vector<BrokenBond>;
+    EXPECT_EQ(shareBroken(wide, Log{broken(0, 1), broken(3, 4)}), 0.0);
+    EXPECT_EQ(shareBroken(wide, Log{broken(1, 2), broken(0, 1), broken(1, 2)}), 0.5);
+    EXPECT_EQ(shareBroken(wide, Log{broken(2, 3), broken(1, 2)}), 1.0);
+    EXPECT_EQ(shareBroken({}, Log{broken(2, 3)}), 0.0);
 }
 
 // One pellet pressed against the die wall by a plane and pushed up it by the lower punch: once it
