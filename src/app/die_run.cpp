@@ -78,7 +78,10 @@ void DieRun::writeCheckpointNow(RunPhase phase) {
 void DieRun::warn(const std::vector<std::string>& warnings) {
     for (const std::string& w : warnings) {
         mWarnings.push_back(w);
-        std::fprintf(stderr, "warning: %s\n", w.c_str());
+        if (mTablet.empty())
+            std::fprintf(stderr, "warning: %s\n", w.c_str());
+        else
+            std::fprintf(stderr, "warning: %s: %s\n", mTablet.c_str(), w.c_str());
     }
 }
 
@@ -147,6 +150,7 @@ void DieRun::afterCycleStage(const RunControl& control) {
 }
 
 nlohmann::json DieRun::run(const DieRunInputs& in) {
+    mTablet = in.tablet;
     try {
         return runStages(in);
     } catch (const IoError& e) {

@@ -25,6 +25,7 @@ struct DieRunInputs {
     const Checkpoint* resume = nullptr;  ///< a checkpoint to continue from (null: start)
     std::int64_t stopAfterStep = -1;     ///< tests: stop as on SIGTERM at this step
     std::string fillFrom;                ///< the saved fill's path, for summary.json (or empty)
+    std::string tablet;  ///< named before each warning printed (a series' tablets), or empty
 };
 
 /// A die run; run() returns its summary keys.
@@ -64,6 +65,7 @@ class DieRun {
     std::vector<FrameSink*> mSinks;
     nlohmann::json mSummary = nlohmann::json::object();
     std::vector<std::string> mWarnings;
+    std::string mTablet;  ///< DieRunInputs::tablet
     double mCheckpointTime = -1.0;  ///< simulated time of the last checkpoint written [s]
     double mWallBefore = 0.0;       ///< wall time of the run before the checkpoint it resumed [s]
     std::chrono::steady_clock::time_point mStart = std::chrono::steady_clock::now();

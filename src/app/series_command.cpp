@@ -87,7 +87,7 @@ std::string pressTablet(const RunConfig& base, const std::string& dir, std::uint
     DieRun run(c, runDir, quiet);
     nlohmann::json summary = {
         {"name", c.name}, {"seed", c.seed}, {"threads", omp_get_max_threads()}};
-    summary.update(run.run({fill.get(), resume.get(), -1, fillPath(dir, seed)}));
+    summary.update(run.run({fill.get(), resume.get(), -1, fillPath(dir, seed), sub}));
     summary["warnings"] = run.warnings();
     summary["status"] = "finished";
     writeFileAtomically(runDir + "/config.resolved.toml", resolvedConfigToml(c, run.resolved()));

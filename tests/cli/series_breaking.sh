@@ -2,14 +2,15 @@
 # series_breaking.sh TABLETSIM SOURCE WORKDIR — a series with diametral tests: series_table.csv's
 # breaking force and σ_t per thickness are the mean and sample sd of every test of every packing
 # at that thickness (read from the tablets' summary.json), and series_table.md shows them beside
-# the measured table's breaking forces.
+# the measured table's breaking forces; each warning a tablet gives is printed with its name.
 set -u
 bin=$1 src=$2 work=$3
 rm -rf "$work"
-"$bin" series "$src/tests/cli/configs/tiny_series_breaking.toml" --out "$work" --quiet || { echo "FAIL: series failed"; exit 1; }
-/usr/bin/python3 - "$work" <<'PY'
-import csv, glob, json, statistics, sys
+"$bin" series "$src/tests/cli/configs/tiny_series_breaking.toml" --out "$work" --quiet 2> "$work.stderr" || { echo "FAIL: series failed"; cat "$work.stderr"; exit 1; }
+/usr/bin/python3 - "$work" "$work.stderr" <<'PY'
+import csv, glob, json, os, statistics, sys
 work = sys.argv[1]
+printed = open(sys.argv[2]).read().splitlines()
 rows = {round(float(r["thickness_mm"]), 2): r for r in csv.DictReader(open(f"{work}/series_table.csv"))}
 ok = True
 for h in (2.10, 1.90):
@@ -26,6 +27,15 @@ for h in (2.10, 1.90):
             print(f"FAIL: {h} mm {name}: table {got_mean} ± {got_sd}, tests {mean} ± {sd}"); ok = False
     if int(r["tests"]) != len(forces) or len(forces) != 4 or int(r["tests_broken"]) != broke:
         print(f"FAIL: {h} mm: {r['tests']} tests ({r['tests_broken']} broken) in the table, {len(forces)} ({broke}) in the summaries"); ok = False
+warned = 0
+for f in glob.glob(f"{work}/seed*/summary.json"):
+    tablet = os.path.basename(os.path.dirname(f))
+    for w in json.load(open(f))["warnings"]:
+        warned += 1
+        if f"warning: {tablet}: {w}" not in printed:
+            print(f"FAIL: {tablet}'s warning was not printed with its name: {w}"); ok = False
+if warned == 0:
+    print("FAIL: no tablet warned (the tests' travel of 0.05·D should leave them unbroken)"); ok = False
 sys.exit(0 if ok else 1)
 PY
 status=$?
