@@ -65,7 +65,7 @@ class DieRun {
     std::vector<FrameSink*> mSinks;
     nlohmann::json mSummary = nlohmann::json::object();
     std::vector<std::string> mWarnings;
-    std::string mTablet;  ///< DieRunInputs::tablet
+    std::string mTablet;            ///< DieRunInputs::tablet
     double mCheckpointTime = -1.0;  ///< simulated time of the last checkpoint written [s]
     double mWallBefore = 0.0;       ///< wall time of the run before the checkpoint it resumed [s]
     std::chrono::steady_clock::time_point mStart = std::chrono::steady_clock::now();
