@@ -113,8 +113,7 @@ def show_time(run_dir, event, at_time):
         at_time = ts.event_time(run_dir, event, None)
         if at_time is None:
             sys.exit("open_run.py: %s has no event %r in events.json; give one of %s, or --time"
-                     % (run_dir, event,
-                        ", ".join(dict.fromkeys(ts.event_names(run_dir))) or "none"))
+                     % (run_dir, event, ", ".join(ts.event_names(run_dir)) or "none"))
     # (the frame at or before that instant: Snap To TimeSteps shows frames only)
     t = max([x for x in times if x <= at_time + 1e-12] or [times[0]])
     scene.AnimationTime = t

@@ -61,9 +61,12 @@ def run_name(run_dir):
 
 
 def event_names(run_dir):
-    """The events events.json records, in order."""
+    """The names of the events events.json records, each once, in the order they first occur
+    (each breaking test records its own test_start, peak_force, …)."""
     path = os.path.join(run_dir, "events.json")
-    return [e["event"] for e in read_json(path)["events"]] if os.path.exists(path) else []
+    if not os.path.exists(path):
+        return []
+    return list(dict.fromkeys(e["event"] for e in read_json(path)["events"]))
 
 
 def frame_times(pvd):

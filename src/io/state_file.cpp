@@ -76,7 +76,13 @@ class H5File {
                           " values, expected " + std::to_string(expectedCount) +
                           "; the file is truncated or not a tabletsim state");
         }
-        checkStorage(set, name, expectedCount);
+        if (!storageFits(set, expectedCount)) {
+            H5Dclose(set);
+            throw IoError(mPath + ": dataset " + name +
+                          " is stored larger than the file or its chunks hold more values than "
+                          "the dataset (the file was changed or damaged); rerun the case, or "
+                          "resume from an intact copy");
+        }
         std::vector<T> out(expectedCount);
         const bool ok = expectedCount == 0 ||
                         H5Dread(set, memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) >= 0;
@@ -101,8 +107,8 @@ class H5File {
   private:
     /// A damaged chunk index or layout can make HDF5 allocate gigabytes before the chunk's
     /// checksum is tested: the chunks must lie within the file and hold no more values than the
-    /// dataset, as this writer makes them.
-    void checkStorage(hid_t set, const char* name, hsize_t count) const {
+    /// dataset (`count`), as this writer makes them.
+    bool storageFits(hid_t set, hsize_t count) const {
         hsize_t fileSize = 0;
         H5Fget_filesize(mId, &fileSize);
         bool ok = H5Dget_storage_size(set) <= fileSize;
@@ -118,12 +124,7 @@ class H5File {
             ok = ok && rank > 0;
         }
         if (plist >= 0) H5Pclose(plist);
-        if (ok) return;
-        H5Dclose(set);
-        throw IoError(mPath + ": dataset " + name +
-                      " is stored larger than the file or its chunks hold more values than the "
-                      "dataset (the file was changed or damaged); rerun the case, or resume from "
-                      "an intact copy");
+        return ok;
     }
     hid_t open(const char* name) const {
         if (H5Lexists(mId, name, H5P_DEFAULT) <= 0)

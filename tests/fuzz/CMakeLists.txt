@@ -18,12 +18,14 @@ set(SRC ${CMAKE_CURRENT_SOURCE_DIR}/../../src)
 set(CONFIG_SOURCES ${SRC}/io/config.cpp ${SRC}/scenario/run_config.cpp
   ${SRC}/scenario/config_keys.cpp ${SRC}/scenario/build.cpp ${SRC}/engine/resolve_model.cpp
   ${SRC}/model/contact_law.cpp)
-set(FLAGS -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
-# The config loader's sources, compiled once for the two fuzzers that read configs.
+set(SANITIZERS address,undefined)
+set(FUZZ_COMPILE_FLAGS -g -O1 -fno-sanitize-recover=undefined)
+# The config loader's sources, compiled once for the two fuzzers that read configs (instrumented
+# for libFuzzer, whose main only the fuzzers link).
 add_library(fuzz_config_sources OBJECT ${CONFIG_SOURCES})
 target_include_directories(fuzz_config_sources PRIVATE ${SRC})
-target_compile_options(fuzz_config_sources PRIVATE -g -O1 -fsanitize=fuzzer-no-link,address,undefined
-  -fno-sanitize-recover=undefined)
+target_compile_options(fuzz_config_sources PRIVATE ${FUZZ_COMPILE_FLAGS}
+  -fsanitize=fuzzer-no-link,${SANITIZERS})
 target_link_libraries(fuzz_config_sources PRIVATE Eigen3::Eigen tomlplusplus::tomlplusplus)
 foreach(target config diameters)
   add_executable(fuzz_${target} fuzz_${target}.cpp $<TARGET_OBJECTS:fuzz_config_sources>)
@@ -35,6 +37,6 @@ target_link_libraries(fuzz_checkpoint PRIVATE Eigen3::Eigen hdf5::hdf5 ZLIB::ZLI
   nlohmann_json::nlohmann_json)
 foreach(target config diameters checkpoint)
   target_include_directories(fuzz_${target} PRIVATE ${SRC})
-  target_compile_options(fuzz_${target} PRIVATE ${FLAGS})
-  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_compile_options(fuzz_${target} PRIVATE ${FUZZ_COMPILE_FLAGS} -fsanitize=fuzzer,${SANITIZERS})
+  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,${SANITIZERS})
 endforeach()
