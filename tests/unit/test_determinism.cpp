@@ -416,8 +416,8 @@ namespace {
 
 /// Pellets of the mean size at `positions` (ids in that order), each given a random velocity
 /// within ±maxSpeed [m/s] per axis (seeded), after `steps` steps without gravity or walls on
-/// `threads` threads with the force pass's team threshold at `teamMinWork`: the printed Eq. 1 law,
-/// plastic unloading, μ = 0.3.
+/// `threads` threads with the force pass's team threshold at `teamMinWork` and every step above it
+/// on the team (teamOptions): the printed Eq. 1 law, plastic unloading, μ = 0.3.
 void stepPressedPellets(const std::vector<Vec3>& positions, const Vec3& maxSpeed,
                         std::uint64_t seed, int threads, int teamMinWork, int steps, State& s,
                         Workspace& ws) {
@@ -425,6 +425,7 @@ void stepPressedPellets(const std::vector<Vec3>& positions, const Vec3& maxSpeed
     omp_set_num_threads(threads);
     Model model = tabletsim::testing::modelWith(ContactLaw{900, 60000, 0.00032, 0.1},
                                                 Unloading::kPlastic, 0.3);
+    ws.options = teamOptions();
     ws.options.teamMinWork = teamMinWork;
     Rng rng(seed);
     for (size_t k = 0; k < positions.size(); ++k) {
