@@ -45,7 +45,11 @@ add_executable(regression_tests
 target_link_libraries(regression_tests PRIVATE tabletsim_core nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(regression_tests PRIVATE TABLETSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(regression_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-gtest_discover_tests(regression_tests PROPERTIES LABELS regression ${THREADED_TEST_PROPERTIES} DISCOVERY_TIMEOUT 60)
+# One thread: these beds lie below the team thresholds (kMinParticlesForTeam,
+# EngineOptions::teamMinWork), so a second thread would only hold a core; that the thread count
+# changes no bit is the determinism tests' to show. COST: the paper case takes ~75 s (see the end).
+gtest_discover_tests(regression_tests PROPERTIES LABELS regression ENVIRONMENT OMP_NUM_THREADS=1
+                     COST 60 DISCOVERY_TIMEOUT 60)
 
 # Command-line behaviour: exit codes and messages (docs/cli.md).
 if(TARGET tabletsim)
@@ -120,15 +124,28 @@ endif()
 # to mpirun, a rank killed) and resumed (docs/cluster.md).
 find_program(MPIRUN mpirun)
 if(TARGET tabletsim AND TABLETSIM_WITH_MPI AND MPI_C_FOUND AND MPIRUN)
-  # (stopping needs tablets longer than mpirun takes to pass a SIGTERM on)
+  # (stopping needs tablets longer than mpirun takes to pass a SIGTERM on; the stopped series
+  # compare against one one-process run of theirs)
+  set(LONG_REFERENCE ${CLI_OUT}/series_mpi_reference_long)
+  add_test(NAME cli.series_mpi_reference_long COMMAND bash -c
+    "rm -rf ${LONG_REFERENCE} && $<TARGET_FILE:tabletsim> series ${CONFIGS}/resume_series_long.toml --out ${LONG_REFERENCE} --quiet 2> /dev/null")
+  set_tests_properties(cli.series_mpi_reference_long PROPERTIES LABELS cli PROCESSORS 2
+    FIXTURES_SETUP series_long_reference)
   foreach(mode_config ranks:resume_series term:resume_series_long kill:resume_series_long
           calibrate:resume_series)
     string(REPLACE ":" ";" pair ${mode_config})
     list(GET pair 0 mode)
     list(GET pair 1 config)
+    set(reference)
+    if(config STREQUAL resume_series_long)
+      set(reference ${LONG_REFERENCE})
+    endif()
     add_test(NAME cli.series_mpi_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/series_mpi.sh
-      $<TARGET_FILE:tabletsim> ${CONFIGS}/${config}.toml ${CLI_OUT}/series_mpi_${mode} ${mode})
+      $<TARGET_FILE:tabletsim> ${CONFIGS}/${config}.toml ${CLI_OUT}/series_mpi_${mode} ${mode} ${reference})
     set_tests_properties(cli.series_mpi_${mode} PROPERTIES LABELS cli PROCESSORS 2)
+    if(reference)
+      set_tests_properties(cli.series_mpi_${mode} PROPERTIES FIXTURES_REQUIRED series_long_reference)
+    endif()
   endforeach()
   # One run on several ranks is refused, not run P times into one directory.
   add_test(NAME cli.mpi_run_refused COMMAND env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
@@ -204,7 +221,6 @@ if(TARGET tabletsim AND PVBATCH AND PVPYTHON AND XVFB_RUN AND FFPROBE)
   set_tests_properties(viz.state_full_cycle viz.state_gui_script viz.analysis_arrays
     viz.plugin_reads_fields_full_cycle PROPERTIES
     FIXTURES_REQUIRED viz_full LABELS viz TIMEOUT 300)
-  set_tests_properties(viz.render_all PROPERTIES PROCESSORS 2)
 else()
   message(WARNING "pvbatch, pvpython, xvfb-run or ffprobe not found: the rendering tests are "
                   "left out. scripts/setup installs them (paraview, python3-paraview, xvfb, ffmpeg).")
@@ -344,3 +360,19 @@ if(TARGET tabletsim)
     "$<TARGET_FILE:tabletsim> run ${CONFIGS}/resume_case.toml --out ${CLI_OUT}/walltime --overwrite --quiet && /usr/bin/python3 -c \"import json,sys; s=json.load(open('${CLI_OUT}/walltime/summary.json')); print(s['compression_wall_time_s'], s['wall_time_s']); sys.exit(0 if 0 < s['compression_wall_time_s'] < s['wall_time_s'] else 1)\"")
   set_tests_properties(cli.checkpoints_keep_wall_time PROPERTIES LABELS cli)
 endif()
+
+# ctest -j starts tests in descending COST. A fresh build has no measured costs (ctest keeps them
+# in Testing/Temporary), so the long tests give theirs, in seconds on a 2-core machine, and the
+# setup of a fixture the time of the tests behind it as well: started first, they do not end the
+# suite running alone on one core.
+foreach(test_cost fuzz.config_loader:115 cli.calibrate_recovery:100 cli.breaking_test:110
+        viz.render_all:80 fuzz.checkpoint_reader:50 viz.run_full_cycle:65 viz.run:60
+        fuzz.diameter_csv:25 viz.state_gui_script:25 viz.state_full_cycle:25
+        viz.breaking_still:21 viz.state_opens_any_run:21 cli.compare:16 cli.run_directory:16)
+  string(REPLACE ":" ";" pair ${test_cost})
+  list(GET pair 0 test)
+  list(GET pair 1 cost)
+  if(TEST ${test})
+    set_tests_properties(${test} PROPERTIES COST ${cost})
+  endif()
+endforeach()

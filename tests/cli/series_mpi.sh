@@ -1,14 +1,16 @@
 #!/bin/bash
-# series_mpi.sh TABLETSIM CONFIG WORKDIR MODE — a series shared by MPI ranks gives the one-process
-# series byte for byte (series_table.csv and every tablet's series.csv):
+# series_mpi.sh TABLETSIM CONFIG WORKDIR MODE [REFERENCE] — a series shared by MPI ranks gives the
+# one-process series byte for byte (series_table.csv and every tablet's series.csv):
 #   MODE ranks: mpirun -n 2, and -n 5 (more ranks than the 4 tablets);
 #   MODE term:  SIGTERM to mpirun mid-study, then `series --resume` (without MPI): the tablets
 #               that were running continue from their checkpoints;
 #   MODE kill:  one rank killed (SIGKILL) mid-study, then `mpirun -n 2 … series --resume`.
 # MODE calibrate: `mpirun -n 2 tabletsim calibrate` (two starts) fits the one-process constants to
 # the bit.
+# REFERENCE (optional, the series modes): a directory holding CONFIG's one-process series, which
+# is then compared against instead of being run again.
 set -u
-bin=$1 config=$2 work=$3 mode=$4
+bin=$1 config=$2 work=$3 mode=$4 one=${5:-}
 if [ "$(id -u)" -eq 0 ]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
 mpi=(mpirun --oversubscribe)
 rm -rf "$work" && mkdir -p "$work"
@@ -27,14 +29,17 @@ sys.exit(0 if ok else 1)
 EOF
     exit $?
 fi
-"$bin" series "$config" --out "$work/one" --quiet 2> /dev/null || { echo "FAIL: one-process series failed"; exit 1; }
-tablets=$(cd "$work/one" && ls -d seed*/)
+if [ -z "$one" ]; then
+    one="$work/one"
+    "$bin" series "$config" --out "$one" --quiet 2> /dev/null || { echo "FAIL: one-process series failed"; exit 1; }
+fi
+tablets=$(cd "$one" && ls -d seed*/)
 
 same_as_one() {  # DIR: the table and every tablet's series.csv equal the one-process run's
     local status=0
-    cmp -s "$work/one/series_table.csv" "$1/series_table.csv" || { echo "FAIL: $1/series_table.csv differs"; status=1; }
+    cmp -s "$one/series_table.csv" "$1/series_table.csv" || { echo "FAIL: $1/series_table.csv differs"; status=1; }
     for t in $tablets; do
-        cmp -s "$work/one/${t}series.csv" "$1/${t}series.csv" || { echo "FAIL: $1/${t}series.csv differs"; status=1; }
+        cmp -s "$one/${t}series.csv" "$1/${t}series.csv" || { echo "FAIL: $1/${t}series.csv differs"; status=1; }
     done
     return $status
 }
