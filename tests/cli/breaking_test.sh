@@ -9,8 +9,11 @@
 #     breaking_bonds.csv's; a test that did not break is warned of, naming the keys;
 #   - the relaxed tablet is at rest: the "relaxed" frame's translational kinetic energy per
 #     particle, from its velocities and radii, is below fill.ke_threshold;
-#   - 1 and 2 threads give the same bytes; a run stopped in the ejection (exit 5) and resumed
-#     from the end-of-cycle checkpoint ends byte for byte as the uninterrupted one;
+#   - 1 and 2 threads give the same bytes (this tablet lies below the force pass's team
+#     threshold, so both step on one thread; a team's bits after the cycle are shown by
+#     Determinism.EjectionRelaxationAndABreakingTestAreTheSameOnOneAndTwoThreads); a run stopped
+#     in the ejection (exit 5) and resumed from the end-of-cycle checkpoint ends byte for byte as
+#     the uninterrupted one;
 #   - a platen speed whose inertial number exceeds 1e-3 exits 2 naming the key and a speed;
 #   - a tablet not at rest within ejection.relaxation_max_time is tested as it is, with a warning.
 set -u

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "core/rng.h"
+#include "scenario/after_cycle.h"
 #include "scenario/die.h"
 #include "support/scenes.h"
 
@@ -410,6 +411,76 @@ TEST(Determinism, BondedCompactionIsTheSameOnOneAndTwoThreads) {
     EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 1)));
     EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 2)));
     EXPECT_TRUE(bitwiseEqual(reference, compressOnThreads(c, fill, 3)));
+}
+
+namespace {
+
+/// The force pass's team threshold for the after-cycle test's tablet: 150 pellets and their pairs
+/// lie below kTeamMinWork, and their test would otherwise step on one thread on any thread count.
+constexpr int kSmallTabletTeamMinWork = 400;
+
+/// A small tablet pressed from `fill`, ejected, relaxed and broken once on `threads` threads: the
+/// state after the test, then the ejection's, the relaxation's and the test's results and rows.
+std::vector<double> afterCycleOnThreads(const RunConfig& c, const State& fill, int threads) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    EngineOptions options = teamOptions();
+    options.teamMinWork = kSmallTabletTeamMinWork;
+    DieSimulation sim(c, options);
+    sim.adoptFill(fill);
+    sim.compress({});
+    const std::int64_t crossingBefore = sim.workspace().forces.crossingPairsEvaluated;
+    const AfterCycleReport r = ejectAndTest(sim, {}, RunControl{});
+    omp_set_num_threads(saved);
+    EXPECT_GT(sim.state().particles.size() + sim.state().pairs.size(), kSmallTabletTeamMinWork)
+        << "the test should step on a team";
+    if (threads > 1)
+        EXPECT_GT(sim.workspace().forces.crossingPairsEvaluated, crossingBefore + 100000)
+            << "after the cycle, too, a team should pass crossing pairs between its threads";
+    EXPECT_EQ(r.tests.size(), 1u);
+    std::vector<double> out = snapshot(sim.state());
+    const EjectionReport& e = r.ejection;
+    out.insert(out.end(), {e.maxPunchForce, e.punchZAtMaxForce, e.maxDieAxialForce,
+                           static_cast<double>(e.bondsBroken), e.simulatedTime});
+    for (const EjectionRow& row : e.rows)
+        out.insert(out.end(), {row.punchForce, row.dieAxialForce, row.dieRadialForce});
+    const RelaxationReport& x = r.relaxation;
+    out.insert(out.end(), {x.relaxed.thickness, x.relaxed.diameter, x.strength,
+                           static_cast<double>(x.bonds), static_cast<double>(x.bondsBroken)});
+    for (const BreakingTest& t : r.tests) {
+        EXPECT_GT(t.bondsBroken, 0) << "the test should break bonds";
+        out.insert(out.end(), {t.peakForce, t.travelAtPeak, static_cast<double>(t.broke),
+                               static_cast<double>(t.bondsBroken), t.planeBroken});
+        out.insert(out.end(), t.fragmentMass.begin(), t.fragmentMass.end());
+        for (const BreakingRow& row : t.rows) out.push_back(row.force);
+        for (const BrokenBond& b : t.brokenBonds) out.insert(out.end(), {b.time, b.breakForce});
+    }
+    return out;
+}
+
+}  // namespace
+
+// The phases after the cycle (docs/model.md §12–13) are the same to the bit on one and two
+// threads: the tablet of tests/cli/configs/breaking_case.toml pressed, pushed out of the die,
+// relaxed on the die table and broken between the platens once, its force pass on a team.
+TEST(Determinism, EjectionRelaxationAndABreakingTestAreTheSameOnOneAndTwoThreads) {
+    RunConfig c;
+    c.particles.count = 150;
+    c.die.diameter = 5e-3;
+    c.die.depth = 6e-3;
+    c.compression.halfPeriod = 0.05;
+    c.compression.minSeparation = 3e-3;
+    c.bonds.law.coefficient = 3e4;
+    c.ejection.enabled = true;
+    c.ejection.speed = 0.1;
+    c.breakingTest.enabled = true;
+    c.breakingTest.orientations = 1;
+    c.breakingTest.platenSpeed = 0.005;
+    c.breakingTest.maxStrain = 0.1;
+    DieSimulation filler(c);
+    filler.fill({});
+    const State fill = filler.state();
+    EXPECT_TRUE(bitwiseEqual(afterCycleOnThreads(c, fill, 1), afterCycleOnThreads(c, fill, 2)));
 }
 
 namespace {
