@@ -315,8 +315,8 @@ if(TARGET tabletsim)
 endif()
 
 # The config loader, the diameter CSV and the checkpoint reader under libFuzzer + ASan + UBSan
-# (tests/fuzz/run_fuzz.sh builds them with clang in build-fuzz/; scripts/setup installs clang and
-# libclang-rt-14-dev); the checkpoint fuzzer starts from a small run's checkpoint and fill. A
+# (tests/fuzz/run_fuzz.sh builds them with clang in build-fuzz/ where scripts/test has not yet;
+# scripts/setup installs clang and libclang-rt-14-dev); the checkpoint fuzzer starts from a small run's checkpoint and fill. A
 # longer run over 10^5 inputs each: bench/fuzz_readers.sh.
 find_program(CLANGXX clang++)
 if(CLANGXX AND TARGET tabletsim)
@@ -365,9 +365,9 @@ endif()
 # in Testing/Temporary), so the long tests give theirs, in seconds on a 2-core machine, and the
 # setup of a fixture the time of the tests behind it as well: started first, they do not end the
 # suite running alone on one core.
-foreach(test_cost fuzz.config_loader:115 cli.calibrate_recovery:100 cli.breaking_test:110
-        viz.render_all:80 fuzz.checkpoint_reader:50 viz.run_full_cycle:65 viz.run:60
-        fuzz.diameter_csv:25 viz.state_gui_script:25 viz.state_full_cycle:25
+foreach(test_cost cli.calibrate_recovery:100 cli.breaking_test:110 viz.render_all:80
+        fuzz.config_loader:65 viz.run_full_cycle:65 viz.run:60 fuzz.checkpoint_reader:30
+        fuzz.diameter_csv:21 viz.state_gui_script:25 viz.state_full_cycle:25
         viz.breaking_still:21 viz.state_opens_any_run:21 cli.compare:16 cli.run_directory:16)
   string(REPLACE ":" ";" pair ${test_cost})
   list(GET pair 0 test)

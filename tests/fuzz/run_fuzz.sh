@@ -6,14 +6,20 @@
 #   checkpoint   on the SEED files (checkpoint.h5 and fill_state.h5 of a small run).
 # With FUZZ_RUNS=N in the environment it runs N inputs instead (bench/fuzz_readers.sh).
 # Exits non-zero on a crash, a hang (> 10 s on one input), a leak or a sanitizer report.
+# tests/fuzz/run_fuzz.sh build — only builds the three (scripts/test, before ctest).
 set -euo pipefail
-target=$1 seconds=$2
-shift 2
+target=$1
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 out="$root/build-fuzz"
 mkdir -p "$out"
 log="$out/build.log"
 cmake -S "$root/tests/fuzz" -B "$out" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo > "$log" 2>&1 || { cat "$log"; exit 1; }
+if [ "$target" = build ]; then
+    cmake --build "$out" >> "$log" 2>&1 || { tail -30 "$log"; exit 1; }
+    exit 0
+fi
+seconds=$2
+shift 2
 cmake --build "$out" --target "fuzz_$target" >> "$log" 2>&1 || { tail -30 "$log"; exit 1; }
 corpus="$out/corpus_$target"
 rm -rf "$corpus" && mkdir -p "$corpus"
