@@ -21,6 +21,20 @@ namespace {
 /// does.
 constexpr int kTeamMinWork = 2000;
 
+/// OpenMP's thread count set for a scope and restored at its end.
+class ThreadCount {
+  public:
+    explicit ThreadCount(int threads) : mSaved(omp_get_max_threads()) {
+        omp_set_num_threads(threads);
+    }
+    ~ThreadCount() { omp_set_num_threads(mSaved); }
+    ThreadCount(const ThreadCount&) = delete;
+    ThreadCount& operator=(const ThreadCount&) = delete;
+
+  private:
+    int mSaved;
+};
+
 /// The engine's options with the team threshold at kTeamMinWork, every step on the team (the
 /// governor, which may choose one thread on a busy machine, has a test of its own).
 EngineOptions teamOptions(EngineOptions::TeamUse use = EngineOptions::TeamUse::kTeam) {
@@ -91,8 +105,7 @@ void expectSlowThreadIdle(const BlockSplit& split, int slow, const char* loop) {
 std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorderMidway,
                          Neighbors neighbors = Neighbors::kVerlet, Split split = Split::kMeasured,
                          EngineOptions::TeamUse use = EngineOptions::TeamUse::kTeam) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
+    const ThreadCount threadCount(threads);
     RunConfig config = smallPour(seed);
     if (neighbors == Neighbors::kSearchEveryStep) config.skin = 1e-12;  // [m]: rebuilds each step
     EngineOptions options = teamOptions(use);
@@ -125,7 +138,6 @@ std::vector<double> pour(std::uint64_t seed, int threads, int steps, bool reorde
         if (sim.state().neighborBuilds != buildsNow)
             searchAtLastBuild = sim.workspace().neighbors.searchSplit;
     }
-    omp_set_num_threads(saved);
     if (split != Split::kMeasured) {
         const int slow = split == Split::kFirstThreadSlow ? 0 : 1;
         expectSlowThreadIdle(sim.workspace().forces.pairSplit, slow, "pair");
@@ -237,8 +249,7 @@ namespace {
 /// counts particles alone), with the drift's split planted as if the thread `slow` (0 or 1; −1:
 /// none) were 1000× slower than the other; checks that that thread ends with no drift blocks.
 std::vector<double> largePour(int threads, int steps, int slow) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
+    const ThreadCount threadCount(threads);
     RunConfig config = smallPour(7);
     config.particles.count = 2500;
     DieSimulation sim(config, teamOptions());
@@ -248,7 +259,6 @@ std::vector<double> largePour(int threads, int steps, int slow) {
         if (slow >= 0) sim.workspace().drift.split.seconds = plantedSeconds(slow);
         step(model, sim.state(), sim.workspace());
     }
-    omp_set_num_threads(saved);
     if (slow >= 0) expectSlowThreadIdle(sim.workspace().drift.split, slow, "drift");
     return snapshot(sim.state());
 }
@@ -309,8 +319,7 @@ namespace {
 /// Walls' force totals and the state after a pour that loses most of its particles midway, so the
 /// engine goes from stepping on a team to stepping on one thread (below kTeamMinWork).
 std::vector<double> pourThenShrink(int threads) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
+    const ThreadCount threadCount(threads);
     DieSimulation sim(smallPour(3), teamOptions());
     sim.startFill();
     const Model model = sim.model();
@@ -327,7 +336,6 @@ std::vector<double> pourThenShrink(int threads) {
             out.push_back(w.contacts);
         }
     }
-    omp_set_num_threads(saved);
     EXPECT_LT(sim.state().particles.size() + sim.state().pairs.size(), kTeamMinWork)
         << "the shrunken bed should step on one thread";
     EXPECT_GT(sim.state().walls[kDieWall].contacts + sim.state().walls[kLowerPunch].contacts, 10);
@@ -350,14 +358,12 @@ namespace {
 /// and the max punch force. vectorKernel false: pairs through the scalar reference loop.
 std::vector<double> compressOnThreads(RunConfig c, const State& fill, int threads,
                                       bool vectorKernel = true) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
+    const ThreadCount threadCount(threads);
     EngineOptions options = teamOptions();
     options.vectorKernels = vectorKernel;
     DieSimulation sim(c, options);
     sim.adoptFill(fill);
     const CompressionReport r = sim.compress({});
-    omp_set_num_threads(saved);
     const State& s = sim.state();
     EXPECT_TRUE(sim.workspace().neighbors.storageInIdOrder)
         << "the pair loop should add each pair's force to its particles as it goes";
@@ -422,8 +428,7 @@ constexpr int kSmallTabletTeamMinWork = 400;
 /// A small tablet pressed from `fill`, ejected, relaxed and broken once on `threads` threads: the
 /// state after the test, then the ejection's, the relaxation's and the test's results and rows.
 std::vector<double> afterCycleOnThreads(const RunConfig& c, const State& fill, int threads) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
+    const ThreadCount threadCount(threads);
     EngineOptions options = teamOptions();
     options.teamMinWork = kSmallTabletTeamMinWork;
     DieSimulation sim(c, options);
@@ -431,7 +436,6 @@ std::vector<double> afterCycleOnThreads(const RunConfig& c, const State& fill, i
     sim.compress({});
     const std::int64_t crossingBefore = sim.workspace().forces.crossingPairsEvaluated;
     const AfterCycleReport r = ejectAndTest(sim, {}, RunControl{});
-    omp_set_num_threads(saved);
     EXPECT_GT(sim.state().particles.size() + sim.state().pairs.size(), kSmallTabletTeamMinWork)
         << "the test should step on a team";
     if (threads > 1)
@@ -492,8 +496,7 @@ namespace {
 void stepPressedPellets(const std::vector<Vec3>& positions, const Vec3& maxSpeed,
                         std::uint64_t seed, int threads, int teamMinWork, int steps, State& s,
                         Workspace& ws) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
+    const ThreadCount threadCount(threads);
     Model model = tabletsim::testing::modelWith(ContactLaw{900, 60000, 0.00032, 0.1},
                                                 Unloading::kPlastic, 0.3);
     ws.options = teamOptions();
@@ -510,7 +513,6 @@ void stepPressedPellets(const std::vector<Vec3>& positions, const Vec3& maxSpeed
     model = resolveModel(model, s.particles, s.walls);
     initialize(model, s, ws);
     for (int k = 0; k < steps; ++k) step(model, s, ws);
-    omp_set_num_threads(saved);
 }
 
 /// A cube of 10 × 10 × 10 pellets on a lattice, each pressed into its six neighbours and given a
@@ -687,8 +689,7 @@ std::map<std::pair<ParticleId, ParticleId>, std::vector<double>> historiesById(c
 /// Pours, then (re)initializes the simulation at the poured state, on `threads` threads, with
 /// the storage shuffled first where `shuffled`; expects every history to keep its bits.
 void expectInitializeKeepsHistories(int threads, bool shuffled) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
+    const ThreadCount threadCount(threads);
     DieSimulation sim(smallPour(5), teamOptions());
     sim.startFill();
     const Model model = sim.model();
@@ -702,7 +703,6 @@ void expectInitializeKeepsHistories(int threads, bool shuffled) {
     const auto before = historiesById(sim.state());
     initialize(model, sim.state(), sim.workspace());
     const auto after = historiesById(sim.state());
-    omp_set_num_threads(saved);
     int walls = 0, sliding = 0;
     for (const auto& [joins, h] : before) {
         walls += joins.second < 0;
