@@ -316,8 +316,8 @@ endif()
 
 # The config loader, the diameter CSV and the checkpoint reader under libFuzzer + ASan + UBSan
 # (tests/fuzz/run_fuzz.sh builds them with clang in build-fuzz/ where scripts/test has not yet;
-# scripts/setup installs clang and libclang-rt-14-dev); the checkpoint fuzzer starts from a small run's checkpoint and fill. A
-# longer run over 10^5 inputs each: bench/fuzz_readers.sh.
+# scripts/setup installs clang and libclang-rt-14-dev); the checkpoint fuzzer starts from a small
+# run's checkpoint and fill. A longer run over 10^5 inputs each: bench/fuzz_readers.sh.
 find_program(CLANGXX clang++)
 if(CLANGXX AND TARGET tabletsim)
   add_test(NAME fuzz.config_loader COMMAND ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.sh config 60)
