@@ -128,7 +128,7 @@ if(TARGET tabletsim AND TABLETSIM_WITH_MPI AND MPI_C_FOUND AND MPIRUN)
   # compare against one one-process run of theirs)
   set(LONG_REFERENCE ${CLI_OUT}/series_mpi_reference_long)
   add_test(NAME cli.series_mpi_reference_long COMMAND bash -c
-    "rm -rf ${LONG_REFERENCE} && $<TARGET_FILE:tabletsim> series ${CONFIGS}/resume_series_long.toml --out ${LONG_REFERENCE} --quiet 2> /dev/null")
+    "rm -rf ${LONG_REFERENCE} && $<TARGET_FILE:tabletsim> series ${CONFIGS}/resume_series_long.toml --out ${LONG_REFERENCE} --quiet")
   set_tests_properties(cli.series_mpi_reference_long PROPERTIES LABELS cli PROCESSORS 2
     FIXTURES_SETUP series_long_reference)
   foreach(mode_config ranks:resume_series term:resume_series_long kill:resume_series_long

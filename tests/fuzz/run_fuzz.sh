@@ -14,13 +14,12 @@ out="$root/build-fuzz"
 mkdir -p "$out"
 log="$out/build.log"
 cmake -S "$root/tests/fuzz" -B "$out" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo > "$log" 2>&1 || { cat "$log"; exit 1; }
-if [ "$target" = build ]; then
-    cmake --build "$out" >> "$log" 2>&1 || { tail -30 "$log"; exit 1; }
-    exit 0
-fi
+only=(--target "fuzz_$target")
+[ "$target" = build ] && only=()
+cmake --build "$out" "${only[@]}" >> "$log" 2>&1 || { tail -30 "$log"; exit 1; }
+[ "$target" = build ] && exit 0
 seconds=$2
 shift 2
-cmake --build "$out" --target "fuzz_$target" >> "$log" 2>&1 || { tail -30 "$log"; exit 1; }
 corpus="$out/corpus_$target"
 rm -rf "$corpus" && mkdir -p "$corpus"
 extra=()
