@@ -489,43 +489,64 @@ TEST(Determinism, EjectionRelaxationAndABreakingTestAreTheSameOnOneAndTwoThreads
 
 namespace {
 
-/// Pellets of the mean size at `positions` (ids in that order), each given a random velocity
-/// within ±maxSpeed [m/s] per axis (seeded), after `steps` steps without gravity or walls on
-/// `threads` threads with the force pass's team threshold at `teamMinWork` and every step above it
-/// on the team (teamOptions): the printed Eq. 1 law, plastic unloading, μ = 0.3.
-void stepPressedPellets(const std::vector<Vec3>& positions, const Vec3& maxSpeed,
-                        std::uint64_t seed, int threads, int teamMinWork, int steps, State& s,
-                        Workspace& ws) {
+/// The pellet scenes' model: the printed Eq. 1 law, plastic unloading, μ = 0.3, no bonds.
+Model pelletSceneModel() {
+    return tabletsim::testing::modelWith(ContactLaw{900, 60000, 0.00032, 0.1}, Unloading::kPlastic,
+                                         0.3);
+}
+
+/// Pellets of the mean size at `positions` with `velocities` [m/s] (ids in that order), after
+/// `steps` steps of `model` without gravity or walls on `threads` threads with the force pass's
+/// team threshold at `teamMinWork` and every step above it on the team (teamOptions).
+void stepPellets(Model model, const std::vector<Vec3>& positions,
+                 const std::vector<Vec3>& velocities, int threads, int teamMinWork, int steps,
+                 State& s, Workspace& ws) {
     const ThreadCount threadCount(threads);
-    Model model = tabletsim::testing::modelWith(ContactLaw{900, 60000, 0.00032, 0.1},
-                                                Unloading::kPlastic, 0.3);
     ws.options = teamOptions();
     ws.options.teamMinWork = teamMinWork;
-    Rng rng(seed);
     for (size_t k = 0; k < positions.size(); ++k) {
         const int i = s.particles.add(static_cast<ParticleId>(k), positions[k],
                                       tabletsim::testing::kPelletRadius,
                                       tabletsim::testing::kPelletDensity, 0);
-        s.particles.velocity.col(i) =
-            Vec3(rng.uniform(-maxSpeed.x(), maxSpeed.x()), rng.uniform(-maxSpeed.y(), maxSpeed.y()),
-                 rng.uniform(-maxSpeed.z(), maxSpeed.z()));
+        s.particles.velocity.col(i) = velocities[k];
     }
     model = resolveModel(model, s.particles, s.walls);
     initialize(model, s, ws);
     for (int k = 0; k < steps; ++k) step(model, s, ws);
 }
 
-/// A cube of 10 × 10 × 10 pellets on a lattice, each pressed into its six neighbours and given a
-/// random velocity, after 200 steps on `threads` threads with the force pass's team threshold at
-/// `teamMinWork`; `teamed`: whether the force pass stepped on a team.
-std::vector<double> latticeCube(int threads, int teamMinWork, bool& teamed) {
+/// stepPellets with pelletSceneModel, each pellet given a random velocity within ±maxSpeed [m/s]
+/// per axis (seeded).
+void stepPressedPellets(const std::vector<Vec3>& positions, const Vec3& maxSpeed,
+                        std::uint64_t seed, int threads, int teamMinWork, int steps, State& s,
+                        Workspace& ws) {
+    Rng rng(seed);
+    std::vector<Vec3> velocities;
+    for (size_t k = 0; k < positions.size(); ++k)
+        velocities.push_back(Vec3(rng.uniform(-maxSpeed.x(), maxSpeed.x()),
+                                  rng.uniform(-maxSpeed.y(), maxSpeed.y()),
+                                  rng.uniform(-maxSpeed.z(), maxSpeed.z())));
+    stepPellets(pelletSceneModel(), positions, velocities, threads, teamMinWork, steps, s, ws);
+}
+
+/// Positions of a cube of 10 × 10 × 10 pellets on a lattice, each pressed 1 % into its six
+/// neighbours; ids run along x, then y, then z [m].
+std::vector<Vec3> latticePositions() {
     const double spacing = 1.98 * tabletsim::testing::kPelletRadius;  // [m]: 1 % overlap
     std::vector<Vec3> positions;
     for (int k = 0; k < 1000; ++k)
         positions.push_back(spacing * Vec3(k % 10, k / 10 % 10, k / 100));
+    return positions;
+}
+
+/// A cube of 10 × 10 × 10 pellets on a lattice, each pressed into its six neighbours and given a
+/// random velocity, after 200 steps on `threads` threads with the force pass's team threshold at
+/// `teamMinWork`; `teamed`: whether the force pass stepped on a team.
+std::vector<double> latticeCube(int threads, int teamMinWork, bool& teamed) {
     State s;
     Workspace ws;
-    stepPressedPellets(positions, Vec3::Constant(0.05), 21, threads, teamMinWork, 200, s, ws);
+    stepPressedPellets(latticePositions(), Vec3::Constant(0.05), 21, threads, teamMinWork, 200, s,
+                       ws);
     EXPECT_EQ(s.pairs.size(), 3 * 900) << "the cube lists its lattice neighbours";
     teamed = !ws.forces.pairSplit.bounds.empty();  // (rebalanced on a team only)
     if (teamed) EXPECT_GT(ws.forces.crossingPairsEvaluated, 0) << "a team in id order scatters";
@@ -550,6 +571,67 @@ TEST(Determinism, TheForcePassTakesATeamFromItsThresholdOn) {
     EXPECT_TRUE(bitwiseEqual(reference, lowered));
     EXPECT_GT(EngineOptions{}.teamMinWork, 3700)
         << "the default should keep such a bed on one thread";
+}
+
+namespace {
+
+/// The lattice cube with bonds (every pressed pair bonds at the first force pass, all of one
+/// shape), set bursting at a uniform strain rate, after 1500 steps on `threads` threads with a team
+/// from kTeamMinWork on: the state, then the break log in its order (time, ids, midpoint, F_BMax).
+/// `mostInOneStep`: the largest number of bonds logged at one time; `spansTheCube`: whether those
+/// include a bond of the cube's lowest layer and one of its highest, which lie in the first and the
+/// last segment of a team.
+std::vector<double> burstCube(int threads, int& mostInOneStep, bool& spansTheCube) {
+    Model model = pelletSceneModel();
+    model.bondsForm = true;
+    model.bond.minForce = 1e-3;      // [N]: below the 1 % overlap's loading force, 7.9e-3 N
+    model.bond.coefficient = 1e5;    // [N/m²]: F_BMax = 1.1e-3 N on the lattice's bonds
+    const double strainRate = 50.0;  // [1/s]: neighbours part at 0.04 m/s
+    const std::vector<Vec3> positions = latticePositions();
+    Vec3 centre = Vec3::Zero();
+    for (const Vec3& x : positions) centre += x / static_cast<double>(positions.size());
+    std::vector<Vec3> velocities;
+    for (const Vec3& x : positions) velocities.push_back(strainRate * (x - centre));
+    State s;
+    Workspace ws;
+    stepPellets(model, positions, velocities, threads, kTeamMinWork, 1500, s, ws);
+    if (threads > 1)
+        EXPECT_GT(ws.forces.crossingPairsEvaluated, 0) << "a team in id order scatters";
+    std::map<double, std::vector<const BrokenBond*>> byTime;
+    for (const BrokenBond& b : s.bonds.brokenLog) byTime[b.time].push_back(&b);
+    mostInOneStep = 0;
+    spansTheCube = false;
+    for (const auto& [time, broken] : byTime) {
+        if (static_cast<int>(broken.size()) <= mostInOneStep) continue;
+        mostInOneStep = static_cast<int>(broken.size());
+        const auto lowest = [](const BrokenBond* b) { return b->idA < 100; };
+        const auto highest = [](const BrokenBond* b) { return b->idB >= 900; };
+        spansTheCube = std::any_of(broken.begin(), broken.end(), lowest) &&
+                       std::any_of(broken.begin(), broken.end(), highest);
+    }
+    EXPECT_EQ(s.bonds.aliveCount(), 0) << "the cube should burst apart, every bond broken";
+    std::vector<double> out = snapshot(s);
+    for (const BrokenBond& b : s.bonds.brokenLog)
+        out.insert(out.end(), {b.time, static_cast<double>(b.idA), static_cast<double>(b.idB),
+                               b.position.x(), b.position.y(), b.position.z(), b.breakForce});
+    return out;
+}
+
+}  // namespace
+
+// Bonds breaking in one step on different threads are logged in pair order, as one thread logs
+// them: a bonded cube bursting apart, its bonds breaking by the hundred in one step across the
+// team's segments (a pair still pressed when its bond breaks bonds again, and breaks again), leaves
+// the same break log, to the bit and in the same order, on one and two threads. Each thread lists
+// its events in its own order, the crossing pairs it took from earlier segments first, so the log
+// comes out in thread order unless the events are sorted after the pass.
+TEST(Determinism, BondsBrokenInOneStepOnATeamAreLoggedInPairOrder) {
+    int mostInOneStep = 0;
+    bool spansTheCube = false;
+    const std::vector<double> reference = burstCube(1, mostInOneStep, spansTheCube);
+    EXPECT_GT(mostInOneStep, 100) << "bonds should break by the hundred in one step";
+    EXPECT_TRUE(spansTheCube) << "in one step, bonds should break in both ends of the cube";
+    EXPECT_TRUE(bitwiseEqual(reference, burstCube(2, mostInOneStep, spansTheCube)));
 }
 
 namespace {
