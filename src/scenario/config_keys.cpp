@@ -472,7 +472,9 @@ const std::vector<Key<BreakingTestConfig>> kBreakingTestKeys{
 const std::vector<Key<BondConfig>> kBondKeys{
     {"enabled", "", kAnyValue, "bonds form at all", "", field<BondConfig, &BondConfig::enabled>},
     {"min_force", "N", kNonNegative,
-     "F_mb: a touching pair bonds when its loading force f(S − r) exceeds this",
+     "F_mb: a touching pair bonds when its loading force f(S − r) exceeds this; the default "
+     "gives the paper's bond counts, higher values steepen the breaking force's rise with "
+     "compaction until the tablet loses its rigidity (docs/model.md §13)",
      "F_mb in N: pairs pressed harder than this bond",
      field<BondConfig, &BondConfig::law, &BondParams::minForce>},
     {"coefficient", "N/m²", kNonNegative, "K_b: F_BMax = K_b·A_s (Eq. 5)",
