@@ -52,6 +52,23 @@ void fillPacking(const RunConfig& base, const std::string& dir, std::size_t k, b
     say(buf);
 }
 
+/// `work()`, its errors prefixed with the tablet `name` (their type, so the exit code, kept): in a
+/// series of many tablets a refused or diverged one must say which it is.
+template <class Work>
+auto namingTablet(const std::string& name, Work&& work) {
+    try {
+        return work();
+    } catch (const ConfigError& e) {
+        throw ConfigError(name + ": " + e.what());
+    } catch (const ModelError& e) {
+        throw ModelError(name + ": " + e.what());
+    } catch (const Diverged& e) {
+        throw Diverged(name + ": " + e.what());
+    } catch (const IoError& e) {
+        throw IoError(name + ": " + e.what());
+    }
+}
+
 /// One tablet into dir/seed<S>_h<h>mm/ from its packing's fill; its summary.json's text. When
 /// resuming, a tablet with a summary.json is finished and kept, and one with a checkpoint short
 /// of the end continues from it (bitwise the run that never stopped); any other starts afresh.
@@ -87,7 +104,9 @@ std::string pressTablet(const RunConfig& base, const std::string& dir, std::uint
     DieRun run(c, runDir, quiet);
     nlohmann::json summary = {
         {"name", c.name}, {"seed", c.seed}, {"threads", omp_get_max_threads()}};
-    summary.update(run.run({fill.get(), resume.get(), -1, fillPath(dir, seed), sub}));
+    summary.update(namingTablet(sub, [&] {
+        return run.run({fill.get(), resume.get(), -1, fillPath(dir, seed), sub});
+    }));
     summary["warnings"] = run.warnings();
     summary["status"] = "finished";
     writeFileAtomically(runDir + "/config.resolved.toml", resolvedConfigToml(c, run.resolved()));

@@ -2,7 +2,8 @@
 # series_breaking.sh TABLETSIM SOURCE WORKDIR — a series with diametral tests: series_table.csv's
 # breaking force and σ_t per thickness are the mean and sample sd of every test of every packing
 # at that thickness (read from the tablets' summary.json), and series_table.md shows them beside
-# the measured table's breaking forces; each warning a tablet gives is printed with its name.
+# the measured table's breaking forces; each warning a tablet gives is printed with its name, and
+# a tablet refused (a platen too fast) is named in the series' error.
 set -u
 bin=$1 src=$2 work=$3
 rm -rf "$work"
@@ -40,7 +41,17 @@ sys.exit(0 if ok else 1)
 PY
 status=$?
 grep -q '^| 2.10 | [0-9.]* ± [0-9.]* | [0-9.]* ± [0-9.]* | [0-4] of 4 | 22 ± 4 |$' "$work/series_table.md" || { echo "FAIL: no breaking row at 2.10 mm beside the measured 22 ± 4 N"; cat "$work/series_table.md"; status=1; }
+# A tablet whose test would not be quasi-static stops the series with exit 2, its message naming
+# the tablet (the thinnest run first, both packings at once), the key and a speed that passes.
+fast=$work.fast
+rm -rf "$fast" && mkdir -p "$fast"
+sed 's/^platen_speed = 0.005$/platen_speed = 0.5/' "$src/tests/cli/configs/tiny_series_breaking.toml" > "$fast/series.toml"
+cp "$src/tests/cli/configs/tiny_measured.csv" "$fast/"
+"$bin" series "$fast/series.toml" --out "$fast/out" --quiet 2> "$fast/log"
+code=$?
+[ $code -eq 2 ] || { echo "FAIL: a series with a platen too fast exited $code, expected 2"; status=1; }
+grep -q "^error: seed[12]_h1.90mm: breaking_test.platen_speed = 0.5 m/s: .* above 0.001.* use at most" "$fast/log" || { echo "FAIL: the refusal does not name its tablet: $(cat "$fast/log")"; status=1; }
 "$bin" report "$work" > /dev/null || { echo "FAIL: report failed"; status=1; }
 [ -s "$work/figures/breaking_vs_thickness.png" ] || { echo "FAIL: report: no figures/breaking_vs_thickness.png"; status=1; }
-[ $status -eq 0 ] && echo "OK: the series' breaking forces are its tests' mean ± sd"
+[ $status -eq 0 ] && echo "OK: the series' breaking forces are its tests' mean ± sd; a refused tablet is named"
 exit $status
